@@ -1,0 +1,602 @@
+"""The MJCF generator: a DriveTrain description -> MjSpec -> compiled MuJoCo model plus a name map.
+
+Bodies carry exact inertials; every elastic element is an exact linear spring: joint
+stiffness/damping where the spring acts on one joint relative to the body's reference frame, and
+fixed tendons (length = sum coef * q) otherwise. A tendon's coefficients are the Jacobian of the
+spring's deflection, taken from MuJoCo's own kinematics (``mj_jac``) of a first, spring-less
+compile, so the frames live in one place.
+
+Large rotation of planetary stages: sun, ring and carrier translate in the ground frame while the
+planets are children of the carrier. The coefficients of a mesh on ground-frame DOFs then depend on
+the carrier angle phi, exactly as C0 + Cc cos(phi) + Cs sin(phi) (a projection on a direction that
+turns with the carrier); the coefficients on angles are constants. ``CompiledDriveTrain.refresh``
+rewrites only those entries of ``model.wrap_prm`` from the current carrier angle.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from .bearing import rank_one_terms
+from .frames import DOF_AXIS, LEVEL_DOFS, is_translation, quat_from_matrix, rotation_z_to
+from .gears import GearPair, contact_geometry
+from .model import DriveTrain
+from .resolve import parallel_pair, planetary_geometry
+
+
+class BuildError(ValueError):
+    """A description that is valid on its own but cannot be built (names the field)."""
+
+
+@dataclass(frozen=True)
+class ComponentInfo:
+    name: str
+    body_id: int
+    dofs: dict[str, int]  # dof name -> dof address
+    stage: str | None = None
+    member: str | None = None  # sun, ring, carrier, planet, pinion, wheel
+    planet_angle: float | None = None
+    mass: float = 0.0
+    inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)  # principal values in the body frame, diag assumed
+
+
+@dataclass(frozen=True)
+class ElementInfo:
+    """An elastic element: its tendons and the joint springs it contributes."""
+
+    name: str
+    kind: str  # mesh, bearing, coupling, held, planet_bearing
+    components: tuple[str, ...]
+    tendons: tuple[int, ...] = ()
+    joint_springs: tuple[tuple[int, float, float], ...] = ()  # (dof address, stiffness, damping)
+
+
+@dataclass(frozen=True)
+class StageInfo:
+    name: str
+    kind: str  # planetary, parallel
+    members: dict[str, str]  # role -> component name
+    planets: tuple[str, ...] = ()
+    carrier_spin_qpos: int | None = None
+
+
+@dataclass(frozen=True)
+class RigidTie:
+    name: str
+    dof_a: int
+    dof_b: int
+    ratio: float  # q_b = ratio * q_a
+
+
+@dataclass
+class _Rotating:
+    wrap_index: np.ndarray
+    qpos_index: np.ndarray
+    c0: np.ndarray
+    cc: np.ndarray
+    cs: np.ndarray
+
+
+@dataclass
+class CompiledDriveTrain:
+    """The compiled MuJoCo model and the map from drive-train names to MuJoCo indices."""
+
+    name: str
+    level: str
+    model: mujoco.MjModel
+    spec: mujoco.MjSpec
+    components: dict[str, ComponentInfo]
+    elements: dict[str, ElementInfo]
+    stages: dict[str, StageInfo]
+    ties: tuple[RigidTie, ...]
+    dof_labels: tuple[str, ...]  # "component:dof" per dof address
+    warnings: list[str] = field(default_factory=list)
+    _rotating: _Rotating | None = None
+    _inertials: dict[str, tuple[float, np.ndarray]] = field(default_factory=dict)
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    def has_rotating_coefficients(self) -> bool:
+        return self._rotating is not None and len(self._rotating.wrap_index) > 0
+
+    def refresh(self, data: mujoco.MjData) -> None:
+        """Rewrite the carrier-angle-dependent tendon coefficients from ``data.qpos`` (cheap, vectorised)."""
+        r = self._rotating
+        if r is None or len(r.wrap_index) == 0:
+            return
+        phi = data.qpos[r.qpos_index]
+        self.model.wrap_prm[r.wrap_index] = r.c0 + r.cc * np.cos(phi) + r.cs * np.sin(phi)
+
+    def tendon_coefficients(self) -> np.ndarray:
+        """Dense (ntendon, nv) matrix of the current tendon coefficients."""
+        m = self.model
+        out = np.zeros((m.ntendon, m.nv))
+        for t in range(m.ntendon):
+            for k in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]):
+                out[t, m.jnt_dofadr[m.wrap_objid[k]]] += m.wrap_prm[k]
+        return out
+
+    def export_xml(self, path: str | os.PathLike) -> Path:
+        """Write MJCF that plain MuJoCo loads (coefficients at carrier angle 0). Written atomically."""
+        path = Path(path)
+        root = ET.fromstring(self.spec.to_xml())
+        m = self.model
+        # MjSpec.to_xml drops explicit inertials (mujoco issue #2370) and prints 6 digits: write the
+        # inertials and every number that carries physics back at full precision
+        for body in root.iter("body"):
+            name = body.get("name")
+            mass, inertia = self._inertials[name]
+            el = ET.Element("inertial", pos="0 0 0", mass=_num(mass),
+                            fullinertia=_num(inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                                             inertia[0, 1], inertia[0, 2], inertia[1, 2]))
+            body.insert(0, el)
+            bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+            body.set("pos", _num(*m.body_pos[bid]))
+            body.set("quat", _num(*m.body_quat[bid]))
+        for joint in root.iter("joint"):
+            if joint.get("name") is None:
+                continue
+            j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, joint.get("name"))
+            if j < 0:
+                continue
+            joint.set("stiffness", _num(m.jnt_stiffness[j]))
+            joint.set("damping", _num(m.dof_damping[m.jnt_dofadr[j]]))
+        tendon_root = root.find("tendon")
+        if tendon_root is not None:
+            for t, fixed in enumerate(tendon_root.iter("fixed")):
+                fixed.set("stiffness", _num(m.tendon_stiffness[t]))
+                fixed.set("damping", _num(m.tendon_damping[t]))
+                for k, jel in enumerate(fixed.iter("joint")):
+                    jel.set("coef", _num(m.wrap_prm[m.tendon_adr[t] + k]))
+        eq_root = root.find("equality")
+        if eq_root is not None:
+            for e, el in enumerate(eq_root):
+                el.set("polycoef", _num(*m.eq_data[e][:5]))
+        ET.indent(root)
+        text = ET.tostring(root, encoding="unicode")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(text + "\n")
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return path
+
+
+def _num(*values) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+# ----------------------------------------------------------------------------------------------
+@dataclass
+class _Body:
+    name: str
+    parent: str | None
+    pos: np.ndarray  # in parent frame
+    rot: np.ndarray  # 3x3 in parent frame
+    mass: float
+    inertia: np.ndarray
+    dofs: list[str]
+    stage: str | None = None
+    member: str | None = None
+    planet_angle: float | None = None
+    k: dict[str, float] = field(default_factory=dict)
+    c: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class _Spring:
+    """A scalar spring whose deflection is coef(data) @ q."""
+
+    element: str
+    stiffness: float
+    damping: float
+    coef: object  # callable(model, data) -> (nv,) array
+
+
+def _level_of(dt: DriveTrain, comp_level, stage_level) -> str:
+    return comp_level or stage_level or dt.level
+
+
+def _plan(dt: DriveTrain):
+    comps = {c.name: c for c in dt.components}
+    stage_level: dict[str, str] = {}
+    member_of: dict[str, tuple[str, str]] = {}
+    for s in dt.parallel_stages:
+        for m, role in ((s.pinion, "pinion"), (s.wheel, "wheel")):
+            if s.level:
+                stage_level[m] = s.level
+            member_of.setdefault(m, (s.name, role))
+    for s in dt.planetary_stages:
+        for role in ("sun", "ring", "carrier"):
+            m = getattr(s, role)
+            if s.level:
+                stage_level[m] = s.level
+            member_of[m] = (s.name, role)
+
+    bodies: dict[str, _Body] = {}
+    for c in dt.components:
+        level = _level_of(dt, c.level, stage_level.get(c.name))
+        dofs = [d for d in LEVEL_DOFS[level] if c.boundary.get(d, "free") == "free"]
+        st, role = member_of.get(c.name, (None, None))
+        bodies[c.name] = _Body(c.name, None, np.asarray(c.position, float), rotation_z_to(c.axis), c.mass,
+                               c.inertia.matrix(), dofs, st, role)
+    for s in dt.planetary_stages:
+        g = planetary_geometry(s, s.name)
+        held = s.held
+        if held is not None:
+            b = bodies[getattr(s, held.member)]
+            if held.torsional_stiffness is None:
+                b.dofs = [d for d in b.dofs if d != "spin"]
+        level = _level_of(dt, None, s.level)
+        for name, ang in zip(s.planet_names(), s.planets.angles()):
+            rot = np.array([[np.cos(ang), -np.sin(ang), 0.0], [np.sin(ang), np.cos(ang), 0.0], [0.0, 0.0, 1.0]])
+            pos = np.array([g.planet_centre_radius * np.cos(ang), g.planet_centre_radius * np.sin(ang), s.planets.offset])
+            pb = s.planets.bearing
+            body = _Body(name, s.carrier, pos, rot, s.planets.mass, s.planets.inertia.matrix(),
+                         list(LEVEL_DOFS[level]), s.name, "planet", ang)
+            for d, k, c in (("x", pb.radial, pb.radial_damping), ("y", pb.radial, pb.radial_damping),
+                            ("z", pb.axial, pb.axial_damping), ("tilt_x", pb.tilt, pb.tilt_damping),
+                            ("tilt_y", pb.tilt, pb.tilt_damping)):
+                body.k[d] = body.k.get(d, 0.0) + k
+                body.c[d] = body.c.get(d, 0.0) + c
+            bodies[name] = body
+    return comps, bodies
+
+
+def _world_pose(bodies: dict[str, _Body], name: str) -> tuple[np.ndarray, np.ndarray]:
+    b = bodies[name]
+    if b.parent is None:
+        return b.pos, b.rot
+    pp, pr = _world_pose(bodies, b.parent)
+    return pp + pr @ b.pos, pr @ b.rot
+
+
+def _add_bodies(spec: mujoco.MjSpec, bodies: dict[str, _Body]) -> None:
+    made: dict[str, object] = {}
+
+    def add(name: str):
+        if name in made:
+            return made[name]
+        b = bodies[name]
+        parent = spec.worldbody if b.parent is None else add(b.parent)
+        body = parent.add_body(name=name, pos=b.pos.tolist(), quat=quat_from_matrix(b.rot).tolist())
+        body.mass = b.mass
+        body.ipos = [0.0, 0.0, 0.0]  # must be set: an unset ipos mis-places a fullinertia (MuJoCo 4.0.1)
+        I = b.inertia
+        body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        body.explicitinertial = True
+        for d in b.dofs:
+            jtype = mujoco.mjtJoint.mjJNT_SLIDE if is_translation(d) else mujoco.mjtJoint.mjJNT_HINGE
+            j = body.add_joint(name=f"{name}:{d}", type=jtype, axis=list(DOF_AXIS[d]))
+            j.stiffness = [b.k.get(d, 0.0), 0.0, 0.0]
+            j.damping = [b.c.get(d, 0.0), 0.0, 0.0]
+        made[name] = body
+        return body
+
+    for name in bodies:
+        add(name)
+
+
+def _jac(m, d, body_id: int, point) -> tuple[np.ndarray, np.ndarray]:
+    jp = np.zeros((3, m.nv))
+    jr = np.zeros((3, m.nv))
+    if body_id > 0:
+        mujoco.mj_jac(m, d, jp, jr, np.asarray(point, float), body_id)
+    return jp, jr
+
+
+def _relative_rows(body_a: int, body_b: int, point_of, frame_of):
+    """6 x nv rows: relative translation at the point and relative rotation of A w.r.t. B, in A's frame."""
+
+    def rows(mm, dd):
+        p = point_of(mm, dd)
+        R = frame_of(mm, dd)
+        jpa, jra = _jac(mm, dd, body_a, p)
+        jpb, jrb = _jac(mm, dd, body_b, p)
+        return np.vstack([R.T @ (jpa - jpb), R.T @ (jra - jrb)])
+
+    return rows
+
+
+def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[str, int]):
+    springs: list[_Spring] = []
+    ties: list[tuple[str, str, str, float, str]] = []
+    joint_elems: list[tuple[str, str, str, float, float]] = []  # element, body, dof, k, c
+    elem_kind: dict[str, tuple[str, tuple[str, ...]]] = {}
+
+    def frame(name):
+        bid = body_ids[name]
+        return lambda m, d: d.xmat[bid].reshape(3, 3).copy()
+
+    def mesh(name: str, a: str, b: str, pair: GearPair, off_a: float, off_b: float, flank: int, k: float, c: float):
+        ia, ib = body_ids[a], body_ids[b]
+
+        def coef(m, d):
+            z = d.xmat[ia].reshape(3, 3)[:, 2]
+            g = contact_geometry(pair, centre_a=d.xpos[ia], centre_b=d.xpos[ib], axis=z, flank=flank,
+                                 offset_a=off_a, offset_b=off_b)
+            jpa, _ = _jac(m, d, ia, g.point_a)
+            jpb, _ = _jac(m, d, ib, g.point_b)
+            return g.normal @ (jpa - jpb)
+
+        springs.append(_Spring(name, k, c, coef))
+        elem_kind[name] = ("mesh", (a, b))
+
+    for i, s in enumerate(dt.parallel_stages):
+        a, b = bodies[s.pinion], bodies[s.wheel]
+        z = a.rot[:, 2]
+        dvec = b.pos - a.pos
+        dist = float(np.linalg.norm(dvec - z * (z @ dvec)))
+        pair, _ = parallel_pair(s, s.name, dist)
+        mesh(s.name, s.pinion, s.wheel, pair, s.pinion_gear.offset, s.wheel_gear.offset, s.flank,
+             s.mesh.stiffness, s.mesh.damping)
+
+    for s in dt.planetary_stages:
+        g = planetary_geometry(s, s.name)
+        for j, pn in enumerate(s.planet_names()):
+            mesh(f"{s.name}_sun_planet{j + 1}", s.sun, pn, g.sun_planet, s.sun_gear.offset, s.planets.gear.offset,
+                 s.flank, s.sun_planet.stiffness, s.sun_planet.damping)
+            mesh(f"{s.name}_ring_planet{j + 1}", s.ring, pn, g.ring_planet, s.ring_gear.offset,
+                 s.planets.gear.offset, s.flank, s.ring_planet.stiffness, s.ring_planet.damping)
+            joint_elems.append((f"{s.name}_planet{j + 1}_bearing", pn, "*planet", 0.0, 0.0))
+            elem_kind[f"{s.name}_planet{j + 1}_bearing"] = ("planet_bearing", (pn, s.carrier))
+        if s.held is not None and s.held.torsional_stiffness is not None:
+            member = getattr(s, s.held.member)
+            name = f"{s.name}_held_{s.held.member}"
+            joint_elems.append((name, member, "spin", s.held.torsional_stiffness, s.held.torsional_damping))
+            elem_kind[name] = ("held", (member,))
+
+    for i, brg in enumerate(dt.bearings):
+        body = bodies[brg.component]
+        K6, C6 = brg.stiffness_matrix(), brg.damping_matrix_6()
+        parent = body.parent
+        relative_to = brg.to if brg.to is not None else parent
+        diagonal = brg.matrix is None and brg.damping_matrix is None
+        elem_kind[brg.name] = ("bearing", (brg.component,) + ((relative_to,) if relative_to else ()))
+        if diagonal and brg.offset == 0.0 and relative_to == parent:
+            for j, dof in enumerate(("x", "y", "z", "tilt_x", "tilt_y", "spin")):
+                if K6[j, j] or C6[j, j]:
+                    joint_elems.append((brg.name, brg.component, dof, K6[j, j], C6[j, j]))
+            continue
+        ia = body_ids[brg.component]
+        ib = body_ids[relative_to] if relative_to else 0
+        off = brg.offset
+
+        def point(m, d, ia=ia, off=off):
+            return d.xpos[ia] + d.xmat[ia].reshape(3, 3)[:, 2] * off
+
+        rows = _relative_rows(ia, ib, point, frame(brg.component))
+        _rank_one_springs(springs, brg.name, K6, C6, rows)
+
+    for i, cp in enumerate(dt.couplings):
+        a, b = cp.between
+        elem_kind[cp.name] = ("coupling", (a, b))
+        if cp.kind == "rigid":
+            ties.append((cp.name, a, b, cp.ratio, f"couplings[{i}]"))
+            continue
+        ia, ib = body_ids[a], body_ids[b]
+
+        def mid(m, d, ia=ia, ib=ib):
+            return 0.5 * (d.xpos[ia] + d.xpos[ib])
+
+        rows = _relative_rows(ia, ib, mid, frame(a))
+        if cp.kind == "torsional":
+            K6 = np.diag([0, 0, 0, 0, 0, cp.torsional]).astype(float)
+            C6 = np.diag([0, 0, 0, 0, 0, cp.torsional_damping]).astype(float)
+        else:
+            K6 = np.diag([cp.radial, cp.radial, cp.axial, cp.tilt, cp.tilt, cp.torsional]).astype(float)
+            C6 = np.diag([cp.radial_damping, cp.radial_damping, cp.axial_damping, cp.tilt_damping,
+                          cp.tilt_damping, cp.torsional_damping]).astype(float)
+        _rank_one_springs(springs, cp.name, K6, C6, rows)
+    return springs, ties, joint_elems, elem_kind
+
+
+def _rank_one_springs(springs: list[_Spring], name: str, K6: np.ndarray, C6: np.ndarray, rows) -> None:
+    def diag(a):
+        return np.count_nonzero(a - np.diag(np.diag(a))) == 0
+
+    if diag(K6) and diag(C6):
+        for j in range(6):
+            if K6[j, j] or C6[j, j]:
+                springs.append(_Spring(name, float(K6[j, j]), float(C6[j, j]),
+                                       lambda m, d, j=j: rows(m, d)[j]))
+        return
+    for k, w in rank_one_terms(K6):
+        springs.append(_Spring(name, k, 0.0, lambda m, d, w=w: w @ rows(m, d)))
+    for c, w in rank_one_terms(C6):
+        springs.append(_Spring(name, 0.0, c, lambda m, d, w=w: w @ rows(m, d)))
+
+
+def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
+    """Build and compile a drive train. ``level`` overrides the modelling level of every body."""
+    if level is not None:
+        dt = _with_level(dt, level)
+    comps, bodies = _plan(dt)
+    warnings: list[str] = []
+    for s in dt.parallel_stages:
+        a, b = bodies[s.pinion], bodies[s.wheel]
+        z = a.rot[:, 2]
+        dv = b.pos - a.pos
+        warnings += parallel_pair(s, s.name, float(np.linalg.norm(dv - z * (z @ dv))))[1]
+    for s in dt.planetary_stages:
+        warnings += list(planetary_geometry(s, s.name).warnings)
+
+    def new_spec() -> mujoco.MjSpec:
+        spec = mujoco.MjSpec()
+        spec.modelname = dt.name
+        spec.compiler.degree = False
+        spec.option.gravity = [0.0, 0.0, -9.81] if dt.gravity else [0.0, 0.0, 0.0]
+        _add_bodies(spec, bodies)
+        return spec
+
+    # 1. skeleton: bodies and joints only, for the kinematics of the spring coefficients
+    spec = new_spec()
+    m0 = spec.compile()
+    d0 = mujoco.MjData(m0)
+    body_ids = {n: mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_BODY, n) for n in bodies}
+    springs, ties, joint_elems, elem_kind = _collect_springs(dt, bodies, body_ids)
+
+    # joint springs (relative to the body's reference frame)
+    joint_springs: dict[str, list[tuple[str, float, float]]] = {}
+    for elem, bname, dof, k, c in joint_elems:
+        b = bodies[bname]
+        if dof == "*planet":
+            for dd in b.dofs:
+                if b.k.get(dd, 0.0) or b.c.get(dd, 0.0):
+                    joint_springs.setdefault(elem, []).append((f"{bname}:{dd}", b.k.get(dd, 0.0), b.c.get(dd, 0.0)))
+            continue
+        if dof not in b.dofs:
+            continue  # a fixed DOF or one the level does not model
+        b.k[dof] = b.k.get(dof, 0.0) + k
+        b.c[dof] = b.c.get(dof, 0.0) + c
+        joint_springs.setdefault(elem, []).append((f"{bname}:{dof}", k, c))
+
+    # carriers whose angle turns the lines of action
+    carriers: dict[str, int] = {}
+    for s in dt.planetary_stages:
+        jid = mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, f"{s.carrier}:spin")
+        if jid >= 0:
+            carriers[s.name] = int(m0.jnt_qposadr[jid])
+
+    def evaluate(spring: _Spring, angles: dict[int, float]) -> np.ndarray:
+        d0.qpos[:] = 0.0
+        for adr, phi in angles.items():
+            d0.qpos[adr] = phi
+        mujoco.mj_kinematics(m0, d0)
+        mujoco.mj_comPos(m0, d0)  # mj_jac needs the com-based motion DOFs
+        return np.asarray(spring.coef(m0, d0), float)
+
+    plans = []
+    for sp in springs:
+        base = evaluate(sp, {})
+        scale = max(np.abs(base).max(), 1e-300)
+        rot = None
+        for stage, adr in carriers.items():
+            c90, c180 = evaluate(sp, {adr: np.pi / 2}), evaluate(sp, {adr: np.pi})
+            c0 = 0.5 * (base + c180)
+            cc = 0.5 * (base - c180)
+            cs = c90 - c0
+            if max(np.abs(cc).max(), np.abs(cs).max()) <= 1e-13 * scale:
+                continue
+            if rot is not None:
+                raise BuildError(f"element '{sp.element}' depends on the angles of two carriers; not supported")
+            probe = 1.1
+            pred = c0 + cc * np.cos(probe) + cs * np.sin(probe)
+            err = np.abs(evaluate(sp, {adr: probe}) - pred).max()
+            if err > 1e-10 * scale:
+                raise BuildError(f"element '{sp.element}': coefficients are not harmonic in the carrier angle ({err:.3g})")
+            rot = (adr, c0, cc, cs)
+        plans.append((sp, base, rot))
+
+    # 2. the real model: same bodies, joint springs, tendons, rigid ties
+    spec = new_spec()
+    dof_name = [m0.joint(int(m0.dof_jntid[i])).name for i in range(m0.nv)]
+    tendon_of: dict[str, list[int]] = {}
+    rot_entries = []
+    ntendon = 0
+    for sp, base, rot in plans:
+        mask = np.abs(base) > 1e-14 * max(np.abs(base).max(), 1e-300)
+        if rot is not None:
+            _, c0, cc, cs = rot
+            allc = np.abs(c0) + np.abs(cc) + np.abs(cs)
+            mask = allc > 1e-14 * allc.max()
+        if not mask.any():
+            continue  # the spring acts on no modelled DOF (e.g. a radial bearing at torsional level)
+        t = spec.add_tendon(name=f"{sp.element}#{len(tendon_of.get(sp.element, []))}")
+        for i in np.flatnonzero(mask):
+            t.wrap_joint(dof_name[i], float(base[i]))
+        t.stiffness = [sp.stiffness, 0.0, 0.0]
+        t.damping = [sp.damping, 0.0, 0.0]
+        t.springlength = [0.0, 0.0]
+        tendon_of.setdefault(sp.element, []).append(ntendon)
+        if rot is not None:
+            adr, c0, cc, cs = rot
+            rot_entries.append((ntendon, adr, np.flatnonzero(mask), c0, cc, cs))
+        ntendon += 1
+
+    tie_list = []
+    for name, a, b, ratio, field_path in ties:
+        ja, jb = f"{a}:spin", f"{b}:spin"
+        for side, jn in ((0, ja), (1, jb)):
+            if mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, jn) < 0:
+                raise BuildError(f"{field_path}.between[{side}]: '{jn.split(':')[0]}' has no spin DOF to tie (held or fixed)")
+        # MuJoCo joint equality: q(joint1) = polycoef(q(joint2)); rigid by intent (a kinematic tie)
+        spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name=name, name1=jb, name2=ja,
+                          data=[0.0, ratio, 0.0, 0.0, 0.0] + [0.0] * 6)
+        tie_list.append((name, ja, jb, ratio))
+
+    model = spec.compile()
+    dof_adr = {model.joint(j).name: int(model.jnt_dofadr[j]) for j in range(model.njnt)}
+
+    rotating = None
+    if rot_entries:
+        wi, qi, c0s, ccs, css = [], [], [], [], []
+        for tid, adr, cols, c0, cc, cs in rot_entries:
+            start, num = model.tendon_adr[tid], model.tendon_num[tid]
+            for k in range(start, start + num):
+                col = dof_adr[model.joint(int(model.wrap_objid[k])).name]
+                wi.append(k)
+                qi.append(adr)
+                c0s.append(c0[col])
+                ccs.append(cc[col])
+                css.append(cs[col])
+        rotating = _Rotating(np.array(wi), np.array(qi), np.array(c0s), np.array(ccs), np.array(css))
+
+    components = {}
+    for n, b in bodies.items():
+        components[n] = ComponentInfo(
+            name=n, body_id=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n),
+            dofs={d: dof_adr[f"{n}:{d}"] for d in b.dofs}, stage=b.stage, member=b.member,
+            planet_angle=b.planet_angle, mass=b.mass, inertia=tuple(np.diag(b.inertia)),
+        )
+    elements = {}
+    for name, (kind, members) in elem_kind.items():
+        js = tuple((dof_adr[j], k, c) for j, k, c in joint_springs.get(name, []))
+        elements[name] = ElementInfo(name, kind, tuple(members), tuple(tendon_of.get(name, [])), js)
+    stages = {}
+    for s in dt.planetary_stages:
+        stages[s.name] = StageInfo(s.name, "planetary", {"sun": s.sun, "ring": s.ring, "carrier": s.carrier},
+                                   tuple(s.planet_names()), carriers.get(s.name))
+    for s in dt.parallel_stages:
+        stages[s.name] = StageInfo(s.name, "parallel", {"pinion": s.pinion, "wheel": s.wheel})
+    labels = [""] * model.nv
+    for j in range(model.njnt):
+        labels[model.jnt_dofadr[j]] = model.joint(j).name
+    return CompiledDriveTrain(
+        name=dt.name,
+        level=level or dt.level,
+        model=model,
+        spec=spec,
+        components=components,
+        elements=elements,
+        stages=stages,
+        ties=tuple(RigidTie(n, dof_adr[a], dof_adr[b], r) for n, a, b, r in tie_list),
+        dof_labels=tuple(labels),
+        warnings=warnings,
+        _rotating=rotating,
+        _inertials={n: (b.mass, b.inertia) for n, b in bodies.items()},
+    )
+
+
+def _with_level(dt: DriveTrain, level: str) -> DriveTrain:
+    data = dt.model_dump()
+    data["level"] = level
+    for c in data["components"]:
+        c["level"] = None
+    for key in ("parallel_stages", "planetary_stages"):
+        for s in data[key]:
+            s["level"] = None
+    return DriveTrain.model_validate(data)

@@ -1,0 +1,133 @@
+"""Cross-field checks of a drive-train description. Each error names the field path."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .model import DriveTrain
+
+
+def _fail(field: str, message: str):
+    raise ValueError(f"{field}: {message}")
+
+
+def _axis(c) -> np.ndarray:
+    a = np.asarray(c.axis, float)
+    return a / np.linalg.norm(a)
+
+
+def check_drive_train(dt: "DriveTrain") -> None:
+    from .resolve import GeometryError, parallel_pair, planetary_geometry
+
+    comps = {c.name: c for c in dt.components}
+    counts = Counter(c.name for c in dt.components)
+    for i, c in enumerate(dt.components):
+        if counts[c.name] > 1:
+            _fail(f"components[{i}].name", f"duplicate component name '{c.name}'")
+    planets = {p: s for s in dt.planetary_stages for p in s.planet_names()}
+    bodies = set(comps) | set(planets)
+    seen: dict[str, str] = {n: "component" for n in comps}
+
+    def unique(name: str, field: str):
+        if name in seen:
+            _fail(field, f"name '{name}' is already used by a {seen[name]}")
+        seen[name] = field
+
+    def ref(name: str, field: str, allow_planets: bool = False):
+        pool = bodies if allow_planets else set(comps)
+        if name not in pool:
+            _fail(field, f"unknown component '{name}' (known: {', '.join(sorted(pool)) or 'none'})")
+
+    for i, s in enumerate(dt.parallel_stages):
+        p = f"parallel_stages[{i}]"
+        unique(s.name, f"{p}.name")
+        ref(s.pinion, f"{p}.pinion")
+        ref(s.wheel, f"{p}.wheel")
+        if s.pinion == s.wheel:
+            _fail(f"{p}.wheel", "pinion and wheel must be different components")
+        a, b = comps[s.pinion], comps[s.wheel]
+        if abs(abs(_axis(a) @ _axis(b)) - 1.0) > 1e-9:
+            _fail(f"{p}.wheel", f"axes of '{a.name}' and '{b.name}' are not parallel")
+        z = _axis(a)
+        d = np.subtract(b.position, a.position)
+        dist = float(np.linalg.norm(d - z * (z @ d)))
+        if dist <= 0:
+            _fail(f"{p}.wheel", f"'{a.name}' and '{b.name}' are coaxial; a parallel stage needs distinct axes")
+        try:
+            parallel_pair(s, p, dist)
+        except GeometryError as exc:
+            _fail(exc.field, str(exc).split(": ", 1)[1])
+
+    roles: dict[str, str] = {}
+    for i, s in enumerate(dt.planetary_stages):
+        p = f"planetary_stages[{i}]"
+        unique(s.name, f"{p}.name")
+        for member in ("sun", "ring", "carrier"):
+            name = getattr(s, member)
+            ref(name, f"{p}.{member}")
+            if name in roles:
+                _fail(f"{p}.{member}", f"component '{name}' is already the {roles[name]}")
+            roles[name] = f"{member} of stage '{s.name}'"
+        for j, pn in enumerate(s.planet_names()):
+            unique(pn, f"{p}.planets (generated name of planet {j + 1})")
+        c = comps[s.carrier]
+        z = _axis(c)
+        for member in ("sun", "ring"):
+            m = comps[getattr(s, member)]
+            d = np.subtract(m.position, c.position)
+            if abs(abs(_axis(m) @ z) - 1.0) > 1e-9 or np.linalg.norm(d - z * (z @ d)) > 1e-9:
+                _fail(f"{p}.{member}", f"'{m.name}' is not coaxial with carrier '{c.name}'")
+        try:
+            g = planetary_geometry(s, p)
+        except GeometryError as exc:
+            _fail(exc.field, str(exc).split(": ", 1)[1])
+        ang = np.sort(np.mod(s.planets.angles(), 2 * np.pi))
+        if s.planets.count > 1:
+            gaps = np.diff(np.append(ang, ang[0] + 2 * np.pi))
+            outer = g.ring_planet.tip_radius_b or s.planets.gear.base_radius
+            min_gap = float(gaps.min())
+            chord = 2 * g.planet_centre_radius * np.sin(min_gap / 2)
+            if chord < 2 * outer:
+                _fail(
+                    f"{p}.planets.angles_deg" if s.planets.angles_deg else f"{p}.planets.count",
+                    f"planets collide: centres {chord * 1e3:.2f} mm apart, planet {'tip' if g.ring_planet.tip_radius_b else 'base'} "
+                    f"diameter {2 * outer * 1e3:.2f} mm",
+                )
+        if s.held is not None and s.held.torsional_stiffness is None and s.held.torsional_damping:
+            _fail(f"{p}.held.torsional_damping", "a rigidly held member has no damping; give torsional_stiffness")
+
+    for i, b in enumerate(dt.bearings):
+        p = f"bearings[{i}]"
+        unique(b.name, f"{p}.name")
+        ref(b.component, f"{p}.component", allow_planets=True)
+        if b.to is not None:
+            ref(b.to, f"{p}.to", allow_planets=True)
+            if b.to == b.component:
+                _fail(f"{p}.to", "a bearing connects two different bodies")
+
+    for i, c in enumerate(dt.couplings):
+        p = f"couplings[{i}]"
+        unique(c.name, f"{p}.name")
+        for k, n in enumerate(c.between):
+            ref(n, f"{p}.between[{k}]", allow_planets=True)
+
+    if dt.drive is not None:
+        ref(dt.drive.input, "drive.input", allow_planets=True)
+        ref(dt.drive.output, "drive.output", allow_planets=True)
+
+    # a component may take its level from at most one stage
+    stage_level: dict[str, tuple[str, str]] = {}
+    for kind, stages in (("parallel_stages", dt.parallel_stages), ("planetary_stages", dt.planetary_stages)):
+        for i, s in enumerate(stages):
+            if s.level is None:
+                continue
+            members = [s.pinion, s.wheel] if kind == "parallel_stages" else [s.sun, s.ring, s.carrier]
+            for m in members:
+                if m in stage_level and stage_level[m][0] != s.level:
+                    _fail(f"{kind}[{i}].level",
+                          f"component '{m}' is also in {stage_level[m][1]} at level '{stage_level[m][0]}'")
+                stage_level[m] = (s.level, f"{kind}[{i}]")

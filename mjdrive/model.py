@@ -1,0 +1,368 @@
+"""The drive-train description: typed objects that mirror the YAML model file one to one.
+
+SI units throughout (m, kg, s, N, rad); a field in other units says so in its name
+(``helix_angle_deg``, ``normal_module_mm``). The description never touches MuJoCo: the builder
+(`mjdrive.build`) turns it into an MjSpec.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from .frames import DOF_NAMES
+
+Level = Literal["torsional", "planar", "rigid"]
+Dof = Literal["x", "y", "z", "tilt_x", "tilt_y", "spin"]
+Vec3 = tuple[float, float, float]
+PosFloat = Annotated[float, Field(gt=0)]
+NonNeg = Annotated[float, Field(ge=0)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class Inertia(_Strict):
+    """Inertia about the centre of mass, in the component frame (local z = spin axis).
+
+    Either ``polar`` (about the axis) with ``transverse`` (about any axis normal to it), or the full
+    symmetric ``tensor`` (kg m^2).
+    """
+
+    polar: PosFloat | None = None
+    transverse: PosFloat | None = None
+    tensor: tuple[Vec3, Vec3, Vec3] | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.tensor is not None:
+            if self.polar is not None or self.transverse is not None:
+                raise ValueError("give either polar/transverse or tensor, not both")
+            t = np.asarray(self.tensor, dtype=float)
+            if not np.allclose(t, t.T, rtol=0, atol=1e-12 * np.abs(t).max()):
+                raise ValueError("tensor must be symmetric")
+            self._check_principal(np.linalg.eigvalsh(t))
+        else:
+            if self.polar is None:
+                raise ValueError("polar inertia (or a full tensor) is required")
+            transverse = self.transverse if self.transverse is not None else self.polar / 2
+            self._check_principal(np.array([transverse, transverse, self.polar]))
+        return self
+
+    @staticmethod
+    def _check_principal(ev: np.ndarray) -> None:
+        if ev.min() <= 0:
+            raise ValueError(f"inertia is not positive definite (principal values {ev.tolist()})")
+        a, b, c = np.sort(ev)
+        if a + b < c * (1 - 1e-9):
+            raise ValueError(
+                f"principal inertias {a:.4g}, {b:.4g}, {c:.4g} violate the triangle inequality "
+                "(no rigid body has them)"
+            )
+
+    def matrix(self) -> np.ndarray:
+        if self.tensor is not None:
+            return np.asarray(self.tensor, dtype=float)
+        transverse = self.transverse if self.transverse is not None else self.polar / 2
+        return np.diag([transverse, transverse, self.polar])
+
+
+class Component(_Strict):
+    """A rigid drive-train part: shaft with its gear, carrier, ring with housing, rotor, generator."""
+
+    name: str = Field(min_length=1)
+    mass: PosFloat
+    inertia: Inertia
+    position: Vec3 = (0.0, 0.0, 0.0)  # centre of mass, m
+    axis: Vec3 = (0.0, 0.0, 1.0)  # spin axis
+    level: Level | None = None
+    boundary: dict[Dof, Literal["free", "fixed"]] = Field(default_factory=dict)
+    role: Literal["rotor", "generator", "shaft", "gear", "carrier", "ring", "housing"] | None = None
+
+    @field_validator("axis")
+    @classmethod
+    def _axis(cls, v):
+        if np.linalg.norm(v) == 0:
+            raise ValueError("axis must be a non-zero vector")
+        return v
+
+
+class Gear(_Strict):
+    """One gear wheel of a pair or stage.
+
+    Lumped: ``base_radius`` (m). Geometric: ``teeth`` (with the pair's module, pressure angle and
+    helix angle) and ``profile_shift``. ``offset`` places the mesh plane along the axis relative to
+    the component's centre of mass (m); ``face_width`` is used for checks and visuals.
+    """
+
+    base_radius: PosFloat | None = None
+    teeth: Annotated[int, Field(ge=3)] | None = None
+    profile_shift: float = 0.0
+    face_width: PosFloat | None = None
+    offset: float = 0.0
+
+
+class GearGeometry(_Strict):
+    """Geometric data shared by the gears of a pair or a stage (ISO 21771)."""
+
+    normal_module_mm: PosFloat
+    normal_pressure_angle_deg: Annotated[float, Field(gt=0, lt=45)] = 20.0
+    helix_angle_deg: Annotated[float, Field(gt=-45, lt=45)] = 0.0
+    centre_distance: PosFloat | None = None  # m; default: from the profile shifts
+
+
+class GearMesh(_Strict):
+    """The tooth-contact spring: stiffness along the line of contact in the normal plane (seed eq. 4.26)."""
+
+    stiffness: PosFloat  # N/m
+    damping: NonNeg = 0.0  # N s/m
+
+
+class ParallelStage(_Strict):
+    """A parallel gear pair: pinion (gear A) on one component, wheel (gear B) on another.
+
+    Lumped: give both gears' ``base_radius``, ``pressure_angle_deg`` (operating, transverse) and
+    ``base_helix_angle_deg``. Geometric: give both gears' ``teeth`` and ``geometry``; the centre
+    distance must equal the distance between the two components' axes.
+    """
+
+    name: str = Field(min_length=1)
+    pinion: str
+    wheel: str
+    pinion_gear: Gear
+    wheel_gear: Gear
+    pressure_angle_deg: Annotated[float, Field(gt=0, lt=60)] | None = None
+    base_helix_angle_deg: Annotated[float, Field(gt=-45, lt=45)] = 0.0
+    geometry: GearGeometry | None = None
+    mesh: GearMesh
+    flank: Literal[1, -1] = 1
+    level: Level | None = None
+
+
+class PlanetBearing(_Strict):
+    """Bearing of each planet on its carrier pin, in the carrier frame."""
+
+    radial: NonNeg = 0.0
+    axial: NonNeg = 0.0
+    tilt: NonNeg = 0.0
+    radial_damping: NonNeg = 0.0
+    axial_damping: NonNeg = 0.0
+    tilt_damping: NonNeg = 0.0
+
+
+class Planets(_Strict):
+    count: Annotated[int, Field(ge=1, le=24)]
+    angles_deg: list[float] | None = None  # default: equally spaced from 0
+    mass: PosFloat
+    inertia: Inertia
+    gear: Gear
+    bearing: PlanetBearing = PlanetBearing()
+    offset: float = 0.0  # axial position of the planet centres relative to the carrier CoM, m
+
+    @model_validator(mode="after")
+    def _angles(self):
+        if self.angles_deg is not None:
+            if len(self.angles_deg) != self.count:
+                raise ValueError(f"angles_deg has {len(self.angles_deg)} entries for {self.count} planets")
+        return self
+
+    def angles(self) -> list[float]:
+        if self.angles_deg is None:
+            return [2 * np.pi * i / self.count for i in range(self.count)]
+        return [float(np.radians(a)) for a in self.angles_deg]
+
+
+class HeldMember(_Strict):
+    """The member of a planetary stage held against rotation, rigidly or through a torsional spring."""
+
+    member: Literal["ring", "carrier", "sun"]
+    torsional_stiffness: PosFloat | None = None  # N m/rad to ground; None = rigidly held
+    torsional_damping: NonNeg = 0.0
+
+
+class PlanetaryStage(_Strict):
+    """A planetary stage: sun, ring and carrier are components; the planets are generated.
+
+    Planets are named ``<stage>_planet<i>`` (i from 1); the meshes ``<stage>_sun_planet<i>`` and
+    ``<stage>_ring_planet<i>``. Lumped data: ``sun_gear.base_radius``, ``ring_gear.base_radius``,
+    ``planets.gear.base_radius``, ``planet_centre_radius`` and the two pressure angles (Lin & Parker
+    style). Geometric: teeth with ``geometry``.
+    """
+
+    name: str = Field(min_length=1)
+    sun: str
+    ring: str
+    carrier: str
+    sun_gear: Gear
+    ring_gear: Gear
+    planets: Planets
+    planet_centre_radius: PosFloat | None = None  # m
+    sun_planet_pressure_angle_deg: Annotated[float, Field(gt=0, lt=60)] | None = None
+    ring_planet_pressure_angle_deg: Annotated[float, Field(gt=0, lt=60)] | None = None
+    base_helix_angle_deg: Annotated[float, Field(gt=-45, lt=45)] = 0.0
+    geometry: GearGeometry | None = None
+    sun_planet: GearMesh
+    ring_planet: GearMesh
+    held: HeldMember | None = None
+    flank: Literal[1, -1] = 1
+    level: Level | None = None
+
+    def planet_names(self) -> list[str]:
+        return [f"{self.name}_planet{i + 1}" for i in range(self.planets.count)]
+
+
+class Bearing(_Strict):
+    """A bearing (or any support) between a component and its reference frame or another component.
+
+    Diagonal stiffness in the component frame: ``radial`` (x and y, N/m), ``axial`` (z, N/m),
+    ``tilt`` (about x and y, N m/rad), ``torsional`` (about z, N m/rad; a torsional spring to
+    ground). Or a full symmetric ``matrix`` (6x6 on x, y, z, tilt_x, tilt_y, spin). ``offset`` places
+    the bearing along the axis relative to the centre of mass (m). ``to``: another component
+    (default: the component's reference frame, i.e. the ground or, for a planet, its carrier).
+    """
+
+    name: str = Field(min_length=1)
+    component: str
+    to: str | None = None
+    radial: NonNeg = 0.0
+    axial: NonNeg = 0.0
+    tilt: NonNeg = 0.0
+    torsional: NonNeg = 0.0
+    radial_damping: NonNeg = 0.0
+    axial_damping: NonNeg = 0.0
+    tilt_damping: NonNeg = 0.0
+    torsional_damping: NonNeg = 0.0
+    matrix: list[list[float]] | None = None
+    damping_matrix: list[list[float]] | None = None
+    offset: float = 0.0
+
+    @field_validator("matrix", "damping_matrix")
+    @classmethod
+    def _sym_psd(cls, v):
+        if v is None:
+            return v
+        a = np.asarray(v, dtype=float)
+        if a.shape != (6, 6):
+            raise ValueError(f"must be 6x6, got shape {a.shape}")
+        if not np.allclose(a, a.T, rtol=1e-12, atol=1e-12 * max(np.abs(a).max(), 1.0)):
+            raise ValueError("must be symmetric")
+        ev = np.linalg.eigvalsh(a)
+        if ev.min() < -1e-9 * max(ev.max(), 0.0):
+            raise ValueError(f"must be positive semi-definite (eigenvalue {ev.min():.4g})")
+        return v
+
+    @model_validator(mode="after")
+    def _one_form(self):
+        diag = any(getattr(self, k) for k in ("radial", "axial", "tilt", "torsional"))
+        if self.matrix is not None and diag:
+            raise ValueError("give either a full matrix or radial/axial/tilt/torsional values, not both")
+        if self.matrix is None and not diag:
+            raise ValueError("bearing has no stiffness (give radial/axial/tilt/torsional or matrix)")
+        return self
+
+    def stiffness_matrix(self) -> np.ndarray:
+        from .bearing import bearing_matrix
+
+        if self.matrix is not None:
+            return np.asarray(self.matrix, dtype=float)
+        return bearing_matrix(self.radial, self.axial, self.tilt, self.torsional)
+
+    def damping_matrix_6(self) -> np.ndarray:
+        from .bearing import bearing_matrix
+
+        if self.damping_matrix is not None:
+            return np.asarray(self.damping_matrix, dtype=float)
+        return bearing_matrix(self.radial_damping, self.axial_damping, self.tilt_damping, self.torsional_damping)
+
+
+class Coupling(_Strict):
+    """A shaft or coupling between two components.
+
+    ``kind: torsional``: a spring on the relative spin (``torsional`` N m/rad). ``six_dof``: a
+    bearing-like spring on all relative motions at the midpoint of the two centres (``radial``,
+    ``axial``, ``tilt``, ``torsional``). ``rigid``: a kinematic tie of the spins (spin_b =
+    ``ratio`` * spin_a), enforced by a rigid constraint, never a spring.
+    """
+
+    name: str = Field(min_length=1)
+    between: tuple[str, str]
+    kind: Literal["torsional", "six_dof", "rigid"] = "torsional"
+    torsional: NonNeg = 0.0
+    radial: NonNeg = 0.0
+    axial: NonNeg = 0.0
+    tilt: NonNeg = 0.0
+    torsional_damping: NonNeg = 0.0
+    radial_damping: NonNeg = 0.0
+    axial_damping: NonNeg = 0.0
+    tilt_damping: NonNeg = 0.0
+    ratio: float = 1.0
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.between[0] == self.between[1]:
+            raise ValueError("a coupling needs two different components")
+        if self.kind == "torsional" and self.torsional <= 0:
+            raise ValueError("torsional coupling needs torsional > 0")
+        if self.kind == "six_dof" and not any((self.torsional, self.radial, self.axial, self.tilt)):
+            raise ValueError("six_dof coupling needs at least one stiffness")
+        if self.kind == "rigid" and self.ratio == 0:
+            raise ValueError("ratio must be non-zero")
+        return self
+
+
+class Drive(_Strict):
+    """Which components carry the drive input and output (used by static and transient analyses)."""
+
+    input: str
+    output: str
+
+
+class DriveTrain(_Strict):
+    """A drive-train model file."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    level: Level = "rigid"
+    gravity: bool = False
+    components: list[Component] = Field(min_length=1)
+    parallel_stages: list[ParallelStage] = Field(default_factory=list)
+    planetary_stages: list[PlanetaryStage] = Field(default_factory=list)
+    bearings: list[Bearing] = Field(default_factory=list)
+    couplings: list[Coupling] = Field(default_factory=list)
+    drive: Drive | None = None
+
+    @model_validator(mode="after")
+    def _cross_references(self):
+        from .checks import check_drive_train
+
+        check_drive_train(self)
+        return self
+
+    def component(self, name: str) -> Component:
+        for c in self.components:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+
+__all__ = [
+    "Bearing",
+    "Component",
+    "Coupling",
+    "Drive",
+    "DriveTrain",
+    "Gear",
+    "GearGeometry",
+    "GearMesh",
+    "HeldMember",
+    "Inertia",
+    "Level",
+    "ParallelStage",
+    "PlanetBearing",
+    "PlanetaryStage",
+    "Planets",
+    "DOF_NAMES",
+]

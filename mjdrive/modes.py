@@ -1,0 +1,253 @@
+"""Normal modes: generalised symmetric eigenproblem, repeated roots, families, energies, MAC.
+
+Families follow Lin & Parker for planetary stages and are detected from the shape, never assumed:
+``rotational`` (sun, ring, carrier purely rotate; all planets move alike), ``translational``
+(central members purely translate), ``planet`` (central members still), ``out_of_plane`` (no
+in-plane motion at all), ``rigid_body`` (zero frequency), ``other``. The tests are linear subspace
+conditions, so they hold for any basis of a repeated root.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import scipy.linalg
+
+from .build import CompiledDriveTrain
+from .frames import IN_PLANE
+from .linear import LinearModel, linearise
+
+FAMILIES = ("rigid_body", "rotational", "translational", "planet", "out_of_plane", "other")
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One natural frequency with its (possibly repeated) shapes.
+
+    ``shapes`` is (nv, multiplicity), mass-normalised, in MuJoCo DOF order. Energies are fractions
+    of the mode's total (per component: kinetic; per element: strain), averaged over the shapes.
+    """
+
+    index: int
+    frequency_hz: float
+    multiplicity: int
+    family: str
+    dominant: str
+    shapes: np.ndarray
+    kinetic_energy: dict[str, float]
+    strain_energy: dict[str, float]
+    strain_energy_by_component: dict[str, float]
+
+    def shape_by_component(self, cdt: CompiledDriveTrain, k: int = 0) -> dict[str, dict[str, float]]:
+        v = self.shapes[:, k]
+        scale = np.abs(v).max() or 1.0
+        return {c.name: {dof: float(v[a] / scale) for dof, a in c.dofs.items()} for c in cdt.components.values()}
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    model: str
+    level: str
+    n_dof: int
+    frequencies_hz: np.ndarray  # every root, ascending (length n_dof)
+    shapes: np.ndarray  # (nv, n_dof) mass-normalised
+    modes: list[Mode]
+    linear: LinearModel
+    warnings: list[str] = field(default_factory=list)
+
+    def frequencies_of(self, family: str) -> list[float]:
+        return [m.frequency_hz for m in self.modes if m.family == family]
+
+    def to_dict(self) -> dict:
+        return {
+            "model": self.model,
+            "level": self.level,
+            "n_dof": self.n_dof,
+            "carrier_angles_rad": self.linear.carrier_angles,
+            "stiffness_deviation": self.linear.stiffness_deviation,
+            "warnings": list(self.warnings),
+            "modes": [
+                {
+                    "index": m.index,
+                    "frequency_hz": m.frequency_hz,
+                    "multiplicity": m.multiplicity,
+                    "family": m.family,
+                    "dominant": m.dominant,
+                    "kinetic_energy": m.kinetic_energy,
+                    "strain_energy": m.strain_energy,
+                }
+                for m in self.modes
+            ],
+        }
+
+
+def mac(phi_a: np.ndarray, phi_b: np.ndarray, M: np.ndarray | None = None) -> np.ndarray:
+    """Modal assurance criterion between the columns of phi_a (n, p) and phi_b (n, q): (p, q) in [0, 1]."""
+    a = np.atleast_2d(np.asarray(phi_a).T).T
+    b = np.atleast_2d(np.asarray(phi_b).T).T
+    W = np.eye(a.shape[0]) if M is None else M
+    cross = a.T @ W @ b
+    na = np.einsum("ip,ij,jp->p", a, W, a)
+    nb = np.einsum("iq,ij,jq->q", b, W, b)
+    return np.abs(cross) ** 2 / np.outer(na, nb)
+
+
+def _body_energies(cdt: CompiledDriveTrain, qpos: np.ndarray, shapes: np.ndarray) -> dict[str, np.ndarray]:
+    """Kinetic energy 1/2 v^T M_b v of every body for each shape column (unit modal velocity)."""
+    m = cdt.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = qpos
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    out = {}
+    for name, c in cdt.components.items():
+        jp = np.zeros((3, m.nv))
+        jr = np.zeros((3, m.nv))
+        mujoco.mj_jacBodyCom(m, d, jp, jr, c.body_id)
+        v = jp @ shapes
+        w = jr @ shapes
+        R = d.ximat[c.body_id].reshape(3, 3)
+        I = R @ np.diag(m.body_inertia[c.body_id]) @ R.T
+        out[name] = 0.5 * (m.body_mass[c.body_id] * np.sum(v * v, axis=0) + np.einsum("ik,ij,jk->k", w, I, w))
+    return out
+
+
+def _element_energies(cdt: CompiledDriveTrain, shapes: np.ndarray) -> dict[str, np.ndarray]:
+    m = cdt.model
+    coef = cdt.tendon_coefficients()
+    out = {}
+    for name, e in cdt.elements.items():
+        en = np.zeros(shapes.shape[1])
+        for t in e.tendons:
+            en += 0.5 * m.tendon_stiffness[t] * (coef[t] @ shapes) ** 2
+        for dof, k, _ in e.joint_springs:
+            en += 0.5 * k * shapes[dof] ** 2
+        out[name] = en
+    return out
+
+
+def _family(cdt: CompiledDriveTrain, lin: LinearModel, shapes: np.ndarray, freq: float, zero: bool,
+            tol: float = 1e-6) -> str:
+    if zero:
+        return "rigid_body"
+    wdiag = np.sqrt(np.clip(np.diag(lin.M), 0.0, None))
+    w = shapes * wdiag[:, None]  # mass-weighted amplitudes
+    total = np.sum(w * w)
+
+    def share(dofs) -> float:
+        idx = list(dofs)
+        return float(np.sum(w[idx] ** 2) / total) if idx else 0.0
+
+    comps = cdt.components
+    in_plane = [a for c in comps.values() for dof, a in c.dofs.items() if dof in IN_PLANE]
+    has_out = any(dof not in IN_PLANE for c in comps.values() for dof in c.dofs)
+    if has_out and share(in_plane) < tol:
+        return "out_of_plane"
+    planetary = [s for s in cdt.stages.values() if s.kind == "planetary"]
+    if planetary:
+        # classify by the stage that moves most
+        def stage_share(s):
+            names = list(s.members.values()) + list(s.planets)
+            return share(a for n in names for a in comps[n].dofs.values())
+
+        s = max(planetary, key=stage_share)
+        central = [comps[n] for n in s.members.values()]
+        cen_all = [a for c in central for a in c.dofs.values()]
+        cen_rot = [a for c in central for dof, a in c.dofs.items() if dof == "spin"]
+        cen_trans = [a for c in central for dof, a in c.dofs.items() if dof != "spin"]
+        if share(cen_all) < tol:
+            return "planet"
+        planets = [comps[p] for p in s.planets]
+        dev = 0.0
+        if planets:
+            for dof in planets[0].dofs:
+                rows = np.array([w[p.dofs[dof]] for p in planets])  # (N, mult)
+                dev += float(np.sum((rows - rows.mean(axis=0)) ** 2))
+        if share(cen_trans) < tol and dev / total < tol:
+            return "rotational"
+        if share(cen_rot) < tol:
+            return "translational"
+        return "other"
+    rot = [a for c in comps.values() for dof, a in c.dofs.items() if dof == "spin"]
+    if 1.0 - share(rot) < tol:
+        return "rotational"
+    return "other"
+
+
+def normal_modes(
+    cdt: CompiledDriveTrain,
+    *,
+    carrier_angles: dict[str, float] | None = None,
+    linear: LinearModel | None = None,
+    rtol_repeated: float = 1e-6,
+    stiffness: str = "K",
+) -> ModalResult:
+    """Natural frequencies and modes of the undamped linearised drive train.
+
+    ``stiffness``: ``"K"`` (from MuJoCo's forces) or ``"K_analytic"`` (tendon assembly; use it where
+    an invariance must hold to round-off, e.g. at very large carrier angles).
+    """
+    lin = linear if linear is not None else linearise(cdt, carrier_angles=carrier_angles)
+    T = lin.T
+    Kr = T.T @ getattr(lin, stiffness) @ T
+    Mr = T.T @ lin.M @ T
+    lam, vec = scipy.linalg.eigh(Kr, Mr)
+    lam_max = max(lam.max(), 1e-300)
+    zero = lam < 1e-11 * lam_max
+    freqs = np.where(zero, 0.0, np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi))
+    shapes = T @ vec
+    kin = _body_energies(cdt, lin.qpos, shapes)
+    strain = _element_energies(cdt, shapes)
+
+    groups: list[list[int]] = []
+    for i in range(len(freqs)):
+        if groups:
+            j = groups[-1][0]
+            same = (zero[i] and zero[j]) or (
+                not zero[i] and not zero[j] and freqs[i] - freqs[j] <= rtol_repeated * freqs[j])
+            if same:
+                groups[-1].append(i)
+                continue
+        groups.append([i])
+
+    modes: list[Mode] = []
+    warnings = list(cdt.warnings)
+    for gi, g in enumerate(groups):
+        f = float(np.mean(freqs[g]))
+        ke = {n: float(np.sum(v[g])) for n, v in kin.items()}
+        tot = sum(ke.values()) or 1.0
+        ke = {n: x / tot for n, x in ke.items()}
+        se = {n: float(np.sum(v[g])) for n, v in strain.items()}
+        stot = sum(se.values())
+        se = {n: (x / stot if stot > 0 else 0.0) for n, x in se.items()}
+        se_comp: dict[str, float] = {}
+        for n, x in se.items():
+            members = [c for c in cdt.elements[n].components if c]
+            for c in members:
+                se_comp[c] = se_comp.get(c, 0.0) + x / len(members)
+        dominant = max(ke, key=ke.get)
+        fam = _family(cdt, lin, shapes[:, g], f, bool(zero[g[0]]))
+        modes.append(Mode(gi + 1, f, len(g), fam, dominant, shapes[:, g], ke, se, se_comp))
+        if zero[g[0]]:
+            warnings += _rigid_body_warnings(cdt, lin, shapes[:, g], ke)
+    return ModalResult(cdt.name, cdt.level, T.shape[1], freqs, shapes, modes, lin, warnings)
+
+
+def _rigid_body_warnings(cdt, lin, shapes, ke) -> list[str]:
+    """Rotation of the drive line is intended; a free translation/tilt or a lone spinning part is not."""
+    out = []
+    wdiag = np.sqrt(np.clip(np.diag(lin.M), 0.0, None))
+    w = shapes * wdiag[:, None]
+    total = np.sum(w * w)
+    for c in cdt.components.values():
+        idx = [a for dof, a in c.dofs.items() if dof != "spin"]
+        if idx and np.sum(w[idx] ** 2) / total > 1e-3:
+            dofs = [dof for dof, a in c.dofs.items() if dof != "spin" and np.sum(w[a] ** 2) / total > 1e-4]
+            out.append(f"component '{c.name}' is free in {', '.join(dofs)}: rigid-body mode (no bearing restrains it)")
+    if len(cdt.components) > 1 and shapes.shape[1] >= 1:
+        for n, x in ke.items():
+            if x > 0.999 and not any(n in m for m in out):
+                out.append(f"component '{n}' spins freely on its own: rigid-body mode not connected to the drive train")
+    return out
