@@ -16,7 +16,6 @@ rewrites only those entries of ``model.wrap_prm`` from the current carrier angle
 from __future__ import annotations
 
 import os
-import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +27,7 @@ from .bearing import rank_one_terms
 from .frames import DOF_AXIS, LEVEL_DOFS, is_translation, quat_from_matrix, rotation_z_to
 from .gears import GearPair, contact_geometry
 from .model import DriveTrain
+from .outputs import atomic_write_text
 from .resolve import parallel_pair, planetary_geometry
 
 
@@ -135,6 +135,8 @@ class CompiledDriveTrain:
         for body in root.iter("body"):
             name = body.get("name")
             mass, inertia = self._inertials[name]
+            for old in body.findall("inertial"):
+                body.remove(old)
             el = ET.Element("inertial", pos="0 0 0", mass=_num(mass),
                             fullinertia=_num(inertia[0, 0], inertia[1, 1], inertia[2, 2],
                                              inertia[0, 1], inertia[0, 2], inertia[1, 2]))
@@ -162,16 +164,7 @@ class CompiledDriveTrain:
             for e, el in enumerate(eq_root):
                 el.set("polycoef", _num(*m.eq_data[e][:5]))
         ET.indent(root)
-        text = ET.tostring(root, encoding="unicode")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w") as f:
-                f.write(text + "\n")
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        atomic_write_text(path, ET.tostring(root, encoding="unicode") + "\n")
         return path
 
 
@@ -535,7 +528,7 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
                 raise BuildError(f"{field_path}.between[{side}]: '{jn.split(':')[0]}' has no spin DOF to tie (held or fixed)")
         # MuJoCo joint equality: q(joint1) = polycoef(q(joint2)); rigid by intent (a kinematic tie)
         spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name=name, name1=jb, name2=ja,
-                          data=[0.0, ratio, 0.0, 0.0, 0.0] + [0.0] * 6)
+                          data=[0.0, ratio, 0.0, 0.0, 0.0] + [0.0] * 7)
         tie_list.append((name, ja, jb, ratio))
 
     model = spec.compile()

@@ -146,20 +146,22 @@ def _family(cdt: CompiledDriveTrain, lin: LinearModel, shapes: np.ndarray, freq:
     if has_out and share(in_plane) < tol:
         return "out_of_plane"
     planetary = [s for s in cdt.stages.values() if s.kind == "planetary"]
-    if planetary:
-        # classify by the stage that moves most
-        def stage_share(s):
-            names = list(s.members.values()) + list(s.planets)
-            return share(a for n in names for a in comps[n].dofs.values())
 
-        s = max(planetary, key=stage_share)
-        central = [comps[n] for n in s.members.values()]
+    def stage_share(s):
+        names = list(s.members.values()) + list(s.planets)
+        return share(a for n in names for a in comps[n].dofs.values())
+
+    # classify by the planetary stage that moves most; a mode that leaves every planetary stage
+    # (nearly) still belongs to the rest of the drive train
+    stage = max(planetary, key=stage_share) if planetary else None
+    if stage is not None and stage_share(stage) > 1e-3:
+        central = [comps[n] for n in stage.members.values()]
         cen_all = [a for c in central for a in c.dofs.values()]
         cen_rot = [a for c in central for dof, a in c.dofs.items() if dof == "spin"]
         cen_trans = [a for c in central for dof, a in c.dofs.items() if dof != "spin"]
         if share(cen_all) < tol:
             return "planet"
-        planets = [comps[p] for p in s.planets]
+        planets = [comps[p] for p in stage.planets]
         dev = 0.0
         if planets:
             for dof in planets[0].dofs:

@@ -1,0 +1,29 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = ROOT / "models"
+REFERENCE = ROOT / "benchmarks" / "reference" / "benchmarks.yaml"
+
+
+@pytest.fixture(scope="session")
+def reference():
+    return yaml.safe_load(REFERENCE.read_text())
+
+
+def model_path(name: str) -> Path:
+    return MODELS / f"{name}.yaml"
+
+
+def load_yaml(name: str) -> dict:
+    from mjdrive.loader import read_yaml
+
+    return read_yaml(model_path(name).read_text())
+
+
+def rel(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.abs(a - b) / np.abs(b)
