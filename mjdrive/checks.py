@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections import Counter
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -24,10 +23,11 @@ def check_drive_train(dt: "DriveTrain") -> None:
     from .resolve import GeometryError, parallel_pair, planetary_geometry
 
     comps = {c.name: c for c in dt.components}
-    counts = Counter(c.name for c in dt.components)
+    first: dict[str, int] = {}
     for i, c in enumerate(dt.components):
-        if counts[c.name] > 1:
-            _fail(f"components[{i}].name", f"duplicate component name '{c.name}'")
+        if c.name in first:
+            _fail(f"components[{i}].name", f"duplicate component name '{c.name}' (also components[{first[c.name]}])")
+        first[c.name] = i
     planets = {p: s for s in dt.planetary_stages for p in s.planet_names()}
     bodies = set(comps) | set(planets)
     seen: dict[str, str] = {n: "component" for n in comps}

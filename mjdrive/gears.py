@@ -24,8 +24,8 @@ def involute(angle: float) -> float:
 
 def inverse_involute(value: float) -> float:
     """Pressure angle whose involute function equals ``value`` (0 <= angle < 80 deg)."""
-    if value < 0:
-        raise ValueError("involute function value must be non-negative")
+    if value <= 0:
+        raise ValueError("profile shifts give a working pressure angle <= 0 (no such mesh)")
     return float(brentq(lambda a: involute(a) - value, 0.0, np.radians(80.0), xtol=1e-15))
 
 
@@ -89,7 +89,8 @@ def geometric_pair(
     if internal:
         if teeth_a <= teeth_b:
             raise ValueError(f"internal gear needs more teeth than its pinion ({teeth_a} <= {teeth_b})")
-        inv_w = involute(alpha_t) + 2 * np.tan(normal_pressure_angle) * (profile_shift_a - profile_shift_b) / (teeth_a - teeth_b)
+        # ISO 21771 / DIN 3960 sign convention: z of the internal gear counts negative
+        inv_w = involute(alpha_t) + 2 * np.tan(normal_pressure_angle) * (profile_shift_a + profile_shift_b) / (teeth_b - teeth_a)
         a_from_shift = (rb_a - rb_b) / np.cos(inverse_involute(inv_w))
         tip_a = r_a - normal_module * (1.0 + profile_shift_a)  # internal teeth point inwards
     else:
