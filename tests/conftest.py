@@ -11,7 +11,9 @@ REFERENCE = ROOT / "benchmarks" / "reference" / "benchmarks.yaml"
 
 @pytest.fixture(scope="session")
 def reference():
-    return yaml.safe_load(REFERENCE.read_text())
+    from mjdrive.loader import read_yaml
+
+    return read_yaml(REFERENCE.read_text())
 
 
 def model_path(name: str) -> Path:
