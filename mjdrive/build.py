@@ -116,6 +116,19 @@ class CompiledDriveTrain:
         phi = data.qpos[r.qpos_index]
         self.model.wrap_prm[r.wrap_index] = r.c0 + r.cc * np.cos(phi) + r.cs * np.sin(phi)
 
+    def step(self, data: mujoco.MjData, nstep: int = 1, *, refresh_every: int = 1) -> None:
+        """``nstep`` calls of ``mj_step``, refreshing the carrier-dependent coefficients every
+        ``refresh_every`` steps (the lag is one step's carrier rotation, a second-order error)."""
+        m = self.model
+        if not self.has_rotating_coefficients():
+            for _ in range(nstep):
+                mujoco.mj_step(m, data)
+            return
+        for i in range(nstep):
+            if i % refresh_every == 0:
+                self.refresh(data)
+            mujoco.mj_step(m, data)
+
     def tendon_coefficients(self) -> np.ndarray:
         """Dense (ntendon, nv) matrix of the current tendon coefficients."""
         m = self.model

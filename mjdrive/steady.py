@@ -1,0 +1,90 @@
+"""Steady rigid spinning under balanced torques: the start state of a transient without a start-up shock.
+
+The drive train turns along its rigid-body (zero-strain) rotation at a given carrier or shaft speed,
+deflected by the applied torques and by the centrifugal loads of the spinning planets (MuJoCo's
+``qfrc_bias`` at that speed), so that ``mj_step`` from this state stays in equilibrium.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import scipy.linalg
+
+from .build import CompiledDriveTrain
+from .linear import analytic_matrices, tie_basis
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """Arrays (nv,) to put in MjData: ``qpos``, ``qvel`` and ``qfrc_applied`` (the torques)."""
+
+    qpos: np.ndarray
+    qvel: np.ndarray
+    qfrc_applied: np.ndarray
+
+    def apply(self, data: mujoco.MjData) -> None:
+        data.qpos[:] = self.qpos
+        data.qvel[:] = self.qvel
+        data.qfrc_applied[:] = self.qfrc_applied
+
+
+def rigid_rotation(cdt: CompiledDriveTrain, component: str) -> np.ndarray:
+    """The zero-strain motion with unit spin of ``component`` (nv,), or ValueError if it has none."""
+    K, _ = analytic_matrices(cdt)
+    T = tie_basis(cdt)
+    Kr = T.T @ K @ T
+    w, v = scipy.linalg.eigh(Kr)
+    zero = v[:, w <= 1e-11 * max(w.max(), 1e-300)]
+    if zero.shape[1] == 0:
+        raise ValueError("the drive train has no rigid-body rotation (every member is held)")
+    dof = cdt.components[component].dofs.get("spin")
+    if dof is None:
+        raise ValueError(f"'{component}' has no spin DOF")
+    row = (T @ zero)[dof]
+    if np.abs(row).max() < 1e-12:
+        raise ValueError(f"'{component}' does not turn in any rigid-body motion of the drive train")
+    coef = np.linalg.lstsq(row[None, :], [1.0], rcond=None)[0]
+    return T @ (zero @ coef)
+
+
+def steady_spin_state(
+    cdt: CompiledDriveTrain,
+    *,
+    component: str,
+    speed: float,
+    torques: dict[str, float],
+    iterations: int = 3,
+) -> SteadyState:
+    """qpos, qvel and the applied generalised force for spinning at ``speed`` (rad/s of ``component``) under ``torques`` (N m on named spins).
+
+    The torques must do no net work on the rigid-body rotation (a balanced load case), otherwise the
+    drive train would accelerate; ValueError says by how much they are out of balance.
+    """
+    m = cdt.model
+    mode = rigid_rotation(cdt, component)
+    f = np.zeros(m.nv)
+    for name, tq in torques.items():
+        if name not in cdt.components or "spin" not in cdt.components[name].dofs:
+            raise ValueError(f"torques: '{name}' is not a component with a spin DOF")
+        f[cdt.components[name].dofs["spin"]] += tq
+    scale = max(np.abs(f).max() * np.abs(mode).max(), 1e-300)
+    if abs(mode @ f) > 1e-9 * scale:
+        raise ValueError(f"torques are not balanced: net power {mode @ f * speed:.6g} W at this speed")
+    K, _ = analytic_matrices(cdt)
+    T = tie_basis(cdt)
+    Kr = T.T @ K @ T
+    qvel = mode * speed
+    d = mujoco.MjData(m)
+    q = np.zeros(m.nv)
+    for _ in range(iterations):
+        d.qpos[:] = q
+        d.qvel[:] = qvel
+        cdt.refresh(d)
+        mujoco.mj_forward(m, d)
+        rhs = T.T @ (f - d.qfrc_bias)
+        # zero-strain directions carry no load; solve in the complement (minimum-norm solution)
+        q = T @ scipy.linalg.lstsq(Kr, rhs, cond=1e-11)[0]
+    return SteadyState(qpos=q, qvel=qvel, qfrc_applied=f)
