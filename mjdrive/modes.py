@@ -216,19 +216,25 @@ def normal_modes(
 
     modes: list[Mode] = []
     warnings = list(cdt.warnings)
+    starts = [g[0] for g in groups]
+    comp_names, elem_names = list(kin), list(strain)
+    ke_g = np.add.reduceat(np.vstack([kin[n] for n in comp_names]), starts, axis=1)
+    se_g = np.add.reduceat(np.vstack([strain[n] for n in elem_names]), starts, axis=1) if elem_names else None
+    elem_members = [[c for c in cdt.elements[n].components if c] for n in elem_names]
     for gi, g in enumerate(groups):
         f = float(np.mean(freqs[g]))
-        ke = {n: float(np.sum(v[g])) for n, v in kin.items()}
-        tot = sum(ke.values()) or 1.0
-        ke = {n: x / tot for n, x in ke.items()}
-        se = {n: float(np.sum(v[g])) for n, v in strain.items()}
-        stot = sum(se.values())
-        se = {n: (x / stot if stot > 0 else 0.0) for n, x in se.items()}
+        col = ke_g[:, gi]
+        ke = dict(zip(comp_names, (col / (col.sum() or 1.0)).tolist()))
+        se: dict[str, float] = {}
         se_comp: dict[str, float] = {}
-        for n, x in se.items():
-            members = [c for c in cdt.elements[n].components if c]
-            for c in members:
-                se_comp[c] = se_comp.get(c, 0.0) + x / len(members)
+        if se_g is not None:
+            scol = se_g[:, gi]
+            stot = scol.sum()
+            scol = scol / stot if stot > 0 else np.zeros_like(scol)
+            se = dict(zip(elem_names, scol.tolist()))
+            for members, x in zip(elem_members, scol.tolist()):
+                for c in members:
+                    se_comp[c] = se_comp.get(c, 0.0) + x / len(members)
         dominant = max(ke, key=ke.get)
         fam = _family(cdt, lin, shapes[:, g], f, bool(zero[g[0]]))
         modes.append(Mode(gi + 1, f, len(g), fam, dominant, shapes[:, g], ke, se, se_comp))
