@@ -44,7 +44,6 @@ class ComponentInfo:
     member: str | None = None  # sun, ring, carrier, planet, pinion, wheel
     planet_angle: float | None = None
     mass: float = 0.0
-    inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)  # principal values in the body frame, diag assumed
 
 
 @dataclass(frozen=True)
@@ -216,8 +215,7 @@ def _level_of(dt: DriveTrain, comp_level, stage_level) -> str:
     return comp_level or stage_level or dt.level
 
 
-def _plan(dt: DriveTrain):
-    comps = {c.name: c for c in dt.components}
+def _plan(dt: DriveTrain) -> dict[str, _Body]:
     stage_level: dict[str, str] = {}
     member_of: dict[str, tuple[str, str]] = {}
     for s in dt.parallel_stages:
@@ -259,15 +257,7 @@ def _plan(dt: DriveTrain):
                 body.k[d] = body.k.get(d, 0.0) + k
                 body.c[d] = body.c.get(d, 0.0) + c
             bodies[name] = body
-    return comps, bodies
-
-
-def _world_pose(bodies: dict[str, _Body], name: str) -> tuple[np.ndarray, np.ndarray]:
-    b = bodies[name]
-    if b.parent is None:
-        return b.pos, b.rot
-    pp, pr = _world_pose(bodies, b.parent)
-    return pp + pr @ b.pos, pr @ b.rot
+    return bodies
 
 
 def _add_bodies(spec: mujoco.MjSpec, bodies: dict[str, _Body]) -> None:
@@ -430,7 +420,7 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     """Build and compile a drive train. ``level`` overrides the modelling level of every body."""
     if level is not None:
         dt = _with_level(dt, level)
-    comps, bodies = _plan(dt)
+    bodies = _plan(dt)
     warnings: list[str] = []
     for s in dt.parallel_stages:
         a, b = bodies[s.pinion], bodies[s.wheel]
@@ -530,7 +520,7 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
         tendon_of.setdefault(sp.element, []).append(ntendon)
         if rot is not None:
             adr, c0, cc, cs = rot
-            rot_entries.append((ntendon, adr, np.flatnonzero(mask), c0, cc, cs))
+            rot_entries.append((ntendon, adr, c0, cc, cs))
         ntendon += 1
 
     tie_list = []
@@ -546,11 +536,13 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
 
     model = spec.compile()
     dof_adr = {model.joint(j).name: int(model.jnt_dofadr[j]) for j in range(model.njnt)}
+    # the coefficient arrays are indexed by the skeleton's DOF layout, which the model keeps
+    assert [dof_adr[n] for n in dof_name] == list(range(m0.nv))
 
     rotating = None
     if rot_entries:
         wi, qi, c0s, ccs, css = [], [], [], [], []
-        for tid, adr, cols, c0, cc, cs in rot_entries:
+        for tid, adr, c0, cc, cs in rot_entries:
             start, num = model.tendon_adr[tid], model.tendon_num[tid]
             for k in range(start, start + num):
                 col = dof_adr[model.joint(int(model.wrap_objid[k])).name]
@@ -566,7 +558,7 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
         components[n] = ComponentInfo(
             name=n, body_id=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n),
             dofs={d: dof_adr[f"{n}:{d}"] for d in b.dofs}, stage=b.stage, member=b.member,
-            planet_angle=b.planet_angle, mass=b.mass, inertia=tuple(np.diag(b.inertia)),
+            planet_angle=b.planet_angle, mass=b.mass,
         )
     elements = {}
     for name, (kind, members) in elem_kind.items():

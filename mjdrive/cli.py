@@ -64,6 +64,7 @@ def modes(
     csv_out: Optional[Path] = typer.Option(None, "--csv", help="write the modes as CSV"),
     carrier_angle: list[str] = typer.Option([], help="operating point: STAGE=DEGREES (repeatable)"),
     limit: int = typer.Option(0, help="print only the first N modes (0: all)"),
+    shapes: bool = typer.Option(False, "--shapes", help="include each mode's shape per component DOF in --json"),
 ):
     """Natural frequencies and mode families of a drive train."""
     dt, cdt = _load(model, level)
@@ -86,7 +87,7 @@ def modes(
     out.print(f"modal analysis: {wall:.3f} s wall", highlight=False)
     try:
         if json_out is not None:
-            data = res.to_dict()
+            data = res.to_dict(cdt if shapes else None)
             data["wall_time_s"] = wall
             write_json(json_out, data)
         if csv_out is not None:

@@ -60,8 +60,9 @@ class ModalResult:
     def frequencies_of(self, family: str) -> list[float]:
         return [m.frequency_hz for m in self.modes if m.family == family]
 
-    def to_dict(self) -> dict:
-        return {
+    def to_dict(self, cdt: CompiledDriveTrain | None = None) -> dict:
+        """JSON-ready summary; with ``cdt``, each mode also carries its shape per component DOF."""
+        out = {
             "model": self.model,
             "level": self.level,
             "n_dof": self.n_dof,
@@ -81,6 +82,10 @@ class ModalResult:
                 for m in self.modes
             ],
         }
+        if cdt is not None:
+            for entry, m in zip(out["modes"], self.modes):
+                entry["shape"] = m.shape_by_component(cdt)
+        return out
 
 
 def mac(phi_a: np.ndarray, phi_b: np.ndarray, M: np.ndarray | None = None) -> np.ndarray:
@@ -128,8 +133,7 @@ def _element_energies(cdt: CompiledDriveTrain, shapes: np.ndarray) -> dict[str, 
     return out
 
 
-def _family(cdt: CompiledDriveTrain, lin: LinearModel, shapes: np.ndarray, freq: float, zero: bool,
-            tol: float = 1e-6) -> str:
+def _family(cdt: CompiledDriveTrain, lin: LinearModel, shapes: np.ndarray, zero: bool, tol: float = 1e-6) -> str:
     if zero:
         return "rigid_body"
     wdiag = np.sqrt(np.clip(np.diag(lin.M), 0.0, None))
@@ -236,7 +240,7 @@ def normal_modes(
                 for c in members:
                     se_comp[c] = se_comp.get(c, 0.0) + x / len(members)
         dominant = max(ke, key=ke.get)
-        fam = _family(cdt, lin, shapes[:, g], f, bool(zero[g[0]]))
+        fam = _family(cdt, lin, shapes[:, g], bool(zero[g[0]]))
         modes.append(Mode(gi + 1, f, len(g), fam, dominant, shapes[:, g], ke, se, se_comp))
         if zero[g[0]]:
             warnings += _rigid_body_warnings(cdt, lin, shapes[:, g], ke)

@@ -33,6 +33,16 @@ def test_modes_json_has_the_documented_structure(tmp_path):
     assert modes[1]["frequency_hz"] == pytest.approx(727.0, rel=5e-4)
 
 
+def test_modes_json_with_shapes(tmp_path):
+    out = tmp_path / "m.json"
+    res = runner.invoke(app, ["modes", str(model_path("kahraman_helical_pair")), "--level", "torsional",
+                              "--shapes", "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    torsion = json.loads(out.read_text())["modes"][1]["shape"]
+    # the torsional mode of two equal gears: spins of equal size (unit-normalised), opposite mesh motion
+    assert abs(torsion["pinion"]["spin"]) == pytest.approx(1.0) and abs(torsion["wheel"]["spin"]) == pytest.approx(1.0)
+
+
 def test_modes_level_override_and_csv(tmp_path):
     out = tmp_path / "m.csv"
     res = runner.invoke(app, ["modes", str(model_path("lin_parker_1999_n5")), "--level", "rigid", "--csv", str(out)])
