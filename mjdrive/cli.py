@@ -22,8 +22,8 @@ from .modes import normal_modes
 from .outputs import write_csv, write_json
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Wind-turbine drive-train dynamics on MuJoCo.")
-out = Console()
-err = Console(stderr=True)
+out = Console(soft_wrap=True)
+err = Console(stderr=True, soft_wrap=True)  # messages are never broken mid-line
 
 LEVELS = ("torsional", "planar", "rigid")
 
