@@ -55,6 +55,10 @@ class ElementInfo:
     components: tuple[str, ...]
     tendons: tuple[int, ...] = ()
     joint_springs: tuple[tuple[int, float, float], ...] = ()  # (dof address, stiffness, damping)
+    # bearings and couplings: (6, nv) relative motion [x y z tilt_x tilt_y spin] of the first
+    # component w.r.t. the second (or its reference frame), in the first's frame, at carrier angle 0
+    rows: np.ndarray | None = None
+    stiffness6: np.ndarray | None = None  # (6, 6) as described
 
 
 @dataclass(frozen=True)
@@ -64,6 +68,7 @@ class StageInfo:
     members: dict[str, str]  # role -> component name
     planets: tuple[str, ...] = ()
     carrier_spin_qpos: int | None = None
+    teeth: dict[str, int | None] = field(default_factory=dict)  # ring / pinion / sun ... when given
 
 
 @dataclass(frozen=True)
@@ -96,6 +101,7 @@ class CompiledDriveTrain:
     stages: dict[str, StageInfo]
     ties: tuple[RigidTie, ...]
     dof_labels: tuple[str, ...]  # "component:dof" per dof address
+    drive: tuple[str, str] | None = None  # (input, output) components named by the model file
     warnings: list[str] = field(default_factory=list)
     _rotating: _Rotating | None = None
     _inertials: dict[str, tuple[float, np.ndarray]] = field(default_factory=dict)
@@ -312,6 +318,7 @@ def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[st
     ties: list[tuple[str, str, str, float, str]] = []
     joint_elems: list[tuple[str, str, str, float, float]] = []  # element, body, dof, k, c
     elem_kind: dict[str, tuple[str, tuple[str, ...]]] = {}
+    elem_rows: dict[str, tuple[object, np.ndarray]] = {}  # element -> (rows(m, d) or dof list, K6)
 
     def frame(name):
         bid = body_ids[name]
@@ -349,6 +356,9 @@ def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[st
                  s.planets.gear.offset, s.flank, s.ring_planet.stiffness, s.ring_planet.damping)
             joint_elems.append((f"{s.name}_planet{j + 1}_bearing", pn, "*planet", 0.0, 0.0))
             elem_kind[f"{s.name}_planet{j + 1}_bearing"] = ("planet_bearing", (pn, s.carrier))
+            pb = s.planets.bearing
+            elem_rows[f"{s.name}_planet{j + 1}_bearing"] = (pn, np.diag([pb.radial, pb.radial, pb.axial, pb.tilt,
+                                                                          pb.tilt, 0.0]))
         if s.held is not None and s.held.torsional_stiffness is not None:
             member = getattr(s, s.held.member)
             name = f"{s.name}_held_{s.held.member}"
@@ -363,6 +373,7 @@ def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[st
         diagonal = brg.matrix is None and brg.damping_matrix is None
         elem_kind[brg.name] = ("bearing", (brg.component,) + ((relative_to,) if relative_to else ()))
         if diagonal and brg.offset == 0.0 and relative_to == parent:
+            elem_rows[brg.name] = (brg.component, K6)
             for j, dof in enumerate(("x", "y", "z", "tilt_x", "tilt_y", "spin")):
                 if K6[j, j] or C6[j, j]:
                     joint_elems.append((brg.name, brg.component, dof, K6[j, j], C6[j, j]))
@@ -375,6 +386,7 @@ def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[st
             return d.xpos[ia] + d.xmat[ia].reshape(3, 3)[:, 2] * off
 
         rows = _relative_rows(ia, ib, point, frame(brg.component))
+        elem_rows[brg.name] = (rows, K6)
         _rank_one_springs(springs, brg.name, K6, C6, rows)
 
     for i, cp in enumerate(dt.couplings):
@@ -396,8 +408,9 @@ def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[st
             K6 = np.diag([cp.radial, cp.radial, cp.axial, cp.tilt, cp.tilt, cp.torsional]).astype(float)
             C6 = np.diag([cp.radial_damping, cp.radial_damping, cp.axial_damping, cp.tilt_damping,
                           cp.tilt_damping, cp.torsional_damping]).astype(float)
+        elem_rows[cp.name] = (rows, K6)
         _rank_one_springs(springs, cp.name, K6, C6, rows)
-    return springs, ties, joint_elems, elem_kind
+    return springs, ties, joint_elems, elem_kind, elem_rows
 
 
 def _rank_one_springs(springs: list[_Spring], name: str, K6: np.ndarray, C6: np.ndarray, rows) -> None:
@@ -443,7 +456,7 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     m0 = spec.compile()
     d0 = mujoco.MjData(m0)
     body_ids = {n: mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_BODY, n) for n in bodies}
-    springs, ties, joint_elems, elem_kind = _collect_springs(dt, bodies, body_ids)
+    springs, ties, joint_elems, elem_kind, elem_rows = _collect_springs(dt, bodies, body_ids)
 
     # joint springs (relative to the body's reference frame)
     joint_springs: dict[str, list[tuple[str, float, float]]] = {}
@@ -560,16 +573,31 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
             dofs={d: dof_adr[f"{n}:{d}"] for d in b.dofs}, stage=b.stage, member=b.member,
             planet_angle=b.planet_angle, mass=b.mass,
         )
+    d0.qpos[:] = 0.0
+    mujoco.mj_kinematics(m0, d0)
+    mujoco.mj_comPos(m0, d0)
     elements = {}
     for name, (kind, members) in elem_kind.items():
         js = tuple((dof_adr[j], k, c) for j, k, c in joint_springs.get(name, []))
-        elements[name] = ElementInfo(name, kind, tuple(members), tuple(tendon_of.get(name, [])), js)
+        rows = K6 = None
+        if name in elem_rows:
+            how, K6 = elem_rows[name]
+            if isinstance(how, str):  # joint springs on the body's own DOFs
+                rows = np.zeros((6, m0.nv))
+                for j, dof in enumerate(("x", "y", "z", "tilt_x", "tilt_y", "spin")):
+                    if f"{how}:{dof}" in dof_adr:
+                        rows[j, dof_adr[f"{how}:{dof}"]] = 1.0
+            else:
+                rows = np.asarray(how(m0, d0), float)
+        elements[name] = ElementInfo(name, kind, tuple(members), tuple(tendon_of.get(name, [])), js, rows, K6)
     stages = {}
     for s in dt.planetary_stages:
         stages[s.name] = StageInfo(s.name, "planetary", {"sun": s.sun, "ring": s.ring, "carrier": s.carrier},
-                                   tuple(s.planet_names()), carriers.get(s.name))
+                                   tuple(s.planet_names()), carriers.get(s.name),
+                                   {"sun": s.sun_gear.teeth, "ring": s.ring_gear.teeth, "planet": s.planets.gear.teeth})
     for s in dt.parallel_stages:
-        stages[s.name] = StageInfo(s.name, "parallel", {"pinion": s.pinion, "wheel": s.wheel})
+        stages[s.name] = StageInfo(s.name, "parallel", {"pinion": s.pinion, "wheel": s.wheel},
+                                   teeth={"pinion": s.pinion_gear.teeth, "wheel": s.wheel_gear.teeth})
     labels = [""] * model.nv
     for j in range(model.njnt):
         labels[model.jnt_dofadr[j]] = model.joint(j).name
@@ -583,6 +611,7 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
         stages=stages,
         ties=tuple(RigidTie(n, dof_adr[a], dof_adr[b], r) for n, a, b, r in tie_list),
         dof_labels=tuple(labels),
+        drive=(dt.drive.input, dt.drive.output) if dt.drive else None,
         warnings=warnings,
         _rotating=rotating,
         _inertials={n: (b.mass, b.inertia) for n, b in bodies.items()},

@@ -22,7 +22,7 @@ from .modes import normal_modes
 from .outputs import write_csv, write_json
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Wind-turbine drive-train dynamics on MuJoCo.")
-out = Console(soft_wrap=True)
+out = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 160)
 err = Console(stderr=True, soft_wrap=True)  # messages are never broken mid-line
 
 LEVELS = ("torsional", "planar", "rigid")
@@ -114,6 +114,250 @@ def export(
     if cdt.has_rotating_coefficients():
         out.print("note: mesh coefficients are written at carrier angle 0; under large carrier rotation "
                   "mjdrive refreshes them every step (CompiledDriveTrain.refresh)", highlight=False)
+
+
+def _write(fn, *args):
+    try:
+        return fn(*args)
+    except OSError as exc:
+        _fail(f"cannot write output: {exc}")
+    except ValueError as exc:
+        _fail(str(exc))
+
+
+def _slug(name: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
+
+
+@app.command()
+def frf(
+    model: Path = typer.Argument(..., help="drive-train model file (YAML)"),
+    input: str = typer.Option(..., "--input", help="<component>:torque | <component>:force_x|y|z | <mesh>:force"),
+    output: list[str] = typer.Option(..., "--output", help="output channel (repeatable), e.g. ring:torque, s1_sun_planet1:force"),
+    fmin: float = typer.Option(1.0, help="lowest frequency [Hz]"),
+    fmax: float = typer.Option(3000.0, help="highest frequency [Hz]"),
+    points: int = typer.Option(2000, help="frequency points of the analytic FRF"),
+    zeta: float = typer.Option(0.02, help="damping ratio added as stiffness-proportional damping (exact in MuJoCo too)"),
+    zeta_at: Optional[float] = typer.Option(None, help="frequency [Hz] where --zeta holds (default: lowest elastic mode)"),
+    from_time: bool = typer.Option(False, "--from-time", help="also estimate the FRF from a MuJoCo run (Welch, H1)"),
+    duration: float = typer.Option(1.0, help="--from-time: simulated time [s]"),
+    resolution: float = typer.Option(10.0, help="--from-time: Welch frequency resolution [Hz]"),
+    level: Optional[str] = typer.Option(None, help="override the modelling level"),
+    csv_out: Optional[Path] = typer.Option(None, "--csv", help="CSV: frequency_hz, magnitude, phase_deg (a file per output)"),
+    plot: Optional[Path] = typer.Option(None, help="plot file (.png or .svg)"),
+):
+    """Frequency response functions, analytic and (optionally) from a MuJoCo transient."""
+    from .damping import add_stiffness_proportional_damping, beta_for_ratio
+    from .frf import analytic_frf, time_frf
+    from .linear import linearise
+
+    if not 0 <= fmin < fmax:
+        _fail("--fmin/--fmax: need 0 <= fmin < fmax")
+    if not 0 <= zeta < 1:
+        _fail("--zeta: must be in [0, 1)")
+    _, cdt = _load(model, level)
+    try:
+        if zeta > 0:
+            ref = zeta_at
+            if ref is None:
+                f0 = normal_modes(cdt).frequencies_hz
+                ref = float(f0[f0 > 0][0]) if np.any(f0 > 0) else fmax
+            add_stiffness_proportional_damping(cdt, beta_for_ratio(zeta, ref))
+        lin = linearise(cdt)
+        freqs = np.linspace(max(fmin, 1e-3), fmax, points)
+        an = analytic_frf(cdt, lin, input, output, freqs)
+        tf = time_frf(cdt, lin, input, output, fmax_hz=fmax, duration_s=duration,
+                      resolution_hz=resolution) if from_time else None
+    except ValueError as exc:
+        _fail(str(exc))
+    table = Table(title=f"FRF {input} -> outputs, peaks of |H|")
+    for col in ("output", "peak [Hz]", "|H| [dB]") + (("from time [Hz]", "|H| [dB] ", "coherence") if tf else ()):
+        table.add_column(col)
+    from .frf import peaks
+
+    for k, a in enumerate(an):
+        pa = peaks(a)
+        pt = peaks(tf[k]) if tf else []
+        for j, i in enumerate(pa):
+            row = [a.output, f"{a.frequency_hz[i]:.1f}", f"{20 * np.log10(a.magnitude[i]):.2f}"]
+            if tf:
+                t = tf[k]
+                if len(pt):
+                    near = pt[np.argmin(np.abs(t.frequency_hz[pt] - a.frequency_hz[i]))]
+                    row += [f"{t.frequency_hz[near]:.1f}", f"{20 * np.log10(t.magnitude[near]):.2f}",
+                            f"{t.coherence[near]:.3f}"]
+                else:
+                    row += ["-", "-", "-"]
+            table.add_row(*row)
+    out.print(table)
+    if csv_out is not None:
+        for k, a in enumerate(an):
+            path = csv_out if len(an) == 1 else csv_out.with_name(f"{csv_out.stem}__{_slug(a.output)}{csv_out.suffix}")
+            if tf:
+                t = tf[k]
+                ref = analytic_frf(cdt, lin, input, [a.output], t.frequency_hz)[0]
+                rows = [[f, abs(h), np.degrees(np.angle(h)), abs(r), np.degrees(np.angle(r)), c]
+                        for f, h, r, c in zip(t.frequency_hz, t.H, ref.H, t.coherence)]
+                header = ["frequency_hz", "magnitude", "phase_deg", "magnitude_analytic", "phase_deg_analytic", "coherence"]
+            else:
+                rows = [[f, abs(h), np.degrees(np.angle(h))] for f, h in zip(a.frequency_hz, a.H)]
+                header = ["frequency_hz", "magnitude", "phase_deg"]
+            _write(write_csv, path, header, rows)
+            out.print(f"wrote {path}", highlight=False)
+    if plot is not None:
+        from .plots import plot_frf
+
+        curves = [(f"{a.output} (analytic)", a.frequency_hz, a.H) for a in an]
+        if tf:
+            curves += [(f"{t.output} (from time)", t.frequency_hz, t.H) for t in tf]
+        _write(plot_frf, plot, curves)
+        out.print(f"wrote {plot}", highlight=False)
+
+
+def _speed_range(text: str) -> tuple[float, float]:
+    lo, sep, hi = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        return float(lo), float(hi)
+    except ValueError:
+        _fail(f"--speed-range: expected LOW:HIGH, got '{text}'")
+
+
+@app.command()
+def campbell(
+    model: Path = typer.Argument(..., help="drive-train model file (YAML)"),
+    speed_range: str = typer.Option(..., help="LOW:HIGH speed of the reference component"),
+    unit: str = typer.Option("rpm", help="rpm, rad_s or hz"),
+    harmonics: int = typer.Option(1, help="mesh-frequency harmonics to draw"),
+    gyroscopic: bool = typer.Option(False, "--gyroscopic", help="speed-dependent frequencies (rotating-frame linearisation)"),
+    reference: Optional[str] = typer.Option(None, help="component whose speed is on the x axis (default: drive input)"),
+    points: int = typer.Option(41, help="speeds evaluated"),
+    path: Optional[str] = typer.Option(None, help="INPUT>OUTPUT: keep only modes this FRF shows as dominant"),
+    level: Optional[str] = typer.Option(None, help="override the modelling level"),
+    csv_out: Optional[Path] = typer.Option(None, "--csv", help="CSV of the crossings"),
+    plot: Optional[Path] = typer.Option(None, help="plot file (.png or .svg)"),
+):
+    """Campbell diagram: gear-mesh orders against the natural frequencies, with every crossing."""
+    from .campbell import campbell as run_campbell
+    from .frf import modal_participation
+
+    _, cdt = _load(model, level)
+    lo, hi = _speed_range(speed_range)
+    try:
+        keep = None
+        if path is not None:
+            inp, sep, outp = path.partition(">")
+            if not sep:
+                _fail(f"--path: expected INPUT>OUTPUT, got '{path}'")
+            base = normal_modes(cdt)
+            _, part = modal_participation(cdt, base.linear, inp, outp)
+            keep = [i + 1 for i in np.flatnonzero(part > 1e-3 * part.max())]
+        res = run_campbell(cdt, speed_range=(lo, hi), unit=unit, harmonics=harmonics, reference=reference,
+                           gyroscopic=gyroscopic, points=points, modes=keep)
+    except ValueError as exc:
+        _fail(str(exc))
+    for w in res.warnings:
+        err.print(f"[yellow]warning:[/] {w}", highlight=False)
+    table = Table(title=f"Campbell crossings ({'gyroscopic' if gyroscopic else 'fixed frequencies'}), "
+                        f"{res.reference} {lo:g}-{hi:g} {unit}")
+    for col in ("speed", "frequency [Hz]", "order", "stage", "mode", "family"):
+        table.add_column(col)
+    for c in res.crossings:
+        table.add_row(f"{c.speed:.2f}", f"{c.frequency_hz:.1f}", str(c.order), c.stage, str(c.mode_index), c.family)
+    out.print(table)
+    if csv_out is not None:
+        _write(write_csv, csv_out, ["speed", "frequency_hz", "order", "stage", "mode_index", "family"],
+               [[c.speed, c.frequency_hz, c.order, c.stage, c.mode_index, c.family] for c in res.crossings])
+    if plot is not None:
+        from .plots import plot_campbell
+
+        _write(plot_campbell, plot, res)
+
+
+@app.command()
+def stiffness(
+    model: Path = typer.Argument(..., help="drive-train model file (YAML)"),
+    torque: float = typer.Option(..., help="drive torque on the input [N m]"),
+    input: Optional[str] = typer.Option(None, "--input", help="component driven (default: the model's drive input)"),
+    fix: Optional[str] = typer.Option(None, help="component held (default: the model's drive output)"),
+    level: Optional[str] = typer.Option(None, help="override the modelling level"),
+    json_out: Optional[Path] = typer.Option(None, "--json", help="write the results as JSON"),
+):
+    """Static torsional stiffness, bearing and mesh loads, and flexibility shares."""
+    from .static import static_stiffness
+
+    _, cdt = _load(model, level)
+    try:
+        r = static_stiffness(cdt, torque=torque, input=input, fix=fix)
+    except ValueError as exc:
+        _fail(str(exc))
+    out.print(f"{r.torque_Nm:g} N m on '{r.input}', '{r.fixed}' held: input rotation {r.input_rotation_rad:.6g} rad",
+              highlight=False)
+    out.print(f"torsional stiffness {r.stiffness_input_side:.6g} N m/rad (input side), "
+              f"{r.stiffness_output_side:.6g} N m/rad (output side, speed ratio {r.speed_ratio:.6g})", highlight=False)
+    t = Table(title="bearings")
+    for col in ("bearing", "radial [um]", "axial [um]", "tilt [mrad]", "radial force [N]", "axial force [N]"):
+        t.add_column(col)
+    for n, b in r.bearings.items():
+        t.add_row(n, f"{b['radial_deflection_m'] * 1e6:.4f}", f"{b['axial_deflection_m'] * 1e6:.4f}",
+                  f"{b['tilt_rad'] * 1e3:.5f}", f"{b['radial_force_N']:.2f}", f"{b['axial_force_N']:.2f}")
+    out.print(t)
+    t = Table(title="meshes")
+    for col in ("mesh", "deflection [um]", "force [N]"):
+        t.add_column(col)
+    for n, msh in r.meshes.items():
+        t.add_row(n, f"{msh['deflection_m'] * 1e6:.4f}", f"{msh['force_N']:.2f}")
+    out.print(t)
+    out.print("flexibility shares (strain-energy partition): " +
+              ", ".join(f"{k} {100 * v:.1f} %" for k, v in r.flexibility_share.items()), highlight=False)
+    for w in r.warnings:
+        err.print(f"[yellow]warning:[/] {w}", highlight=False)
+    if json_out is not None:
+        _write(write_json, json_out, r.to_dict())
+
+
+@app.command()
+def sweep(
+    model: Path = typer.Argument(..., help="drive-train model file (YAML)"),
+    param: str = typer.Option(..., help="parameter pattern, e.g. 'bearings.*.radial' or '*.radial'"),
+    factors: str = typer.Option("0.5,1,2,5,10", help="comma-separated multiplication factors"),
+    level: Optional[str] = typer.Option(None, help="override the modelling level"),
+    workers: Optional[int] = typer.Option(None, help="parallel processes (default: one per core)"),
+    limit: int = typer.Option(12, help="modes printed"),
+    csv_out: Optional[Path] = typer.Option(None, "--csv", help="CSV: branch, family, then one column per factor"),
+    plot: Optional[Path] = typer.Option(None, help="plot file (.png or .svg)"),
+):
+    """Scale parameters, recompute modes, and track each mode through the sweep by MAC."""
+    from .loader import read_yaml
+    from .sweep import sweep as run_sweep
+
+    dt, _ = _load(model, level)
+    try:
+        fs = [float(x) for x in factors.split(",") if x.strip()]
+    except ValueError:
+        _fail(f"--factors: expected numbers separated by commas, got '{factors}'")
+    try:
+        res = run_sweep(read_yaml(model.read_text()), param, fs, level=level, workers=workers)
+    except ValueError as exc:
+        _fail(str(exc))
+    out.print(f"scaled: {', '.join(res.parameters)}", highlight=False)
+    t = Table(title="frequencies [Hz], modes tracked by MAC")
+    t.add_column("branch")
+    t.add_column("family")
+    for f in res.factors:
+        t.add_column(f"x{f:g}")
+    t.add_column("min MAC")
+    for i in range(min(limit, len(res.families))):
+        t.add_row(str(i + 1), res.families[i], *[f"{x:.1f}" for x in res.frequencies_hz[i]], f"{res.mac_min[i]:.3f}")
+    out.print(t)
+    if csv_out is not None:
+        _write(write_csv, csv_out, ["branch", "family"] + [f"factor_{f:g}" for f in res.factors],
+               [[i + 1, res.families[i], *res.frequencies_hz[i]] for i in range(len(res.families))])
+    if plot is not None:
+        from .plots import plot_sweep
+
+        _write(plot_sweep, plot, res)
 
 
 @app.command()

@@ -4,6 +4,7 @@ import csv
 import json
 
 import mujoco
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -75,3 +76,72 @@ def test_export_writes_mjcf_plain_mujoco_loads(tmp_path):
 def test_check_command():
     res = runner.invoke(app, ["check", str(model_path("kahraman_helical_pair"))])
     assert res.exit_code == 0 and "ok" in res.output
+
+
+def test_frf_csv_and_plot(tmp_path):
+    out, png = tmp_path / "h.csv", tmp_path / "h.png"
+    res = runner.invoke(app, ["frf", str(model_path("lin_parker_1999_n4")), "--input", "carrier:torque",
+                              "--output", "ring:torque", "--fmax", "3000", "--csv", str(out), "--plot", str(png)])
+    assert res.exit_code == 0, res.output
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0]) == ["frequency_hz", "magnitude", "phase_deg"]
+    mags = [float(r["magnitude"]) for r in rows]
+    f = [float(r["frequency_hz"]) for r in rows]
+    assert f[int(np.argmax(mags))] == pytest.approx(1536.5, rel=0.01)  # the first elastic rotational mode
+    assert png.stat().st_size > 1000
+
+
+def test_campbell_csv(tmp_path):
+    import yaml
+
+    from mjdrive.loader import read_yaml
+
+    data = read_yaml(model_path("kahraman_helical_pair").read_text())
+    data["parallel_stages"][0]["pinion_gear"]["teeth"] = 20
+    p = tmp_path / "k.yaml"
+    p.write_text(yaml.safe_dump(data))
+    out = tmp_path / "c.csv"
+    res = runner.invoke(app, ["campbell", str(p), "--speed-range", "0:12000", "--unit", "rpm", "--harmonics", "2",
+                              "--csv", str(out), "--plot", str(tmp_path / "c.svg")])
+    assert res.exit_code == 0, res.output
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0]) == ["speed", "frequency_hz", "order", "stage", "mode_index", "family"]
+    for r in rows:
+        assert float(r["frequency_hz"]) == pytest.approx(int(r["order"]) * 20 * float(r["speed"]) / 60, rel=1e-6)
+
+
+def test_stiffness_json_structure(tmp_path):
+    out = tmp_path / "s.json"
+    res = runner.invoke(app, ["stiffness", str(model_path("seed_two_stage_gearbox")), "--torque", "500", "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    d = json.loads(out.read_text())
+    assert set(d["torsional_stiffness_Nm_per_rad"]) == {"input_side", "output_side"}
+    assert isinstance(d["input_rotation_rad"], float)
+    assert "radial_deflection_m" in d["bearings"]["wheel_bearings"]
+    assert "force_N" in d["meshes"]["s1_sun_planet1"]
+    assert set(d["flexibility_share"]) == {"mesh", "bearing", "component"}
+    assert sum(d["flexibility_share"].values()) == pytest.approx(1.0)
+
+
+def test_sweep_runs_points_in_processes(tmp_path):
+    out = tmp_path / "s.csv"
+    res = runner.invoke(app, ["sweep", str(model_path("kahraman_helical_pair")), "--param", "bearings.*.radial",
+                              "--factors", "1,10,100", "--workers", "2", "--csv", str(out)])
+    assert res.exit_code == 0, res.output
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0])[:2] == ["branch", "family"] and len(rows) == 12
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["frf", "models/lin_parker_1999_n4.yaml", "--input", "moon:torque", "--output", "ring:torque"], "moon"),
+    (["frf", "models/lin_parker_1999_n4.yaml", "--input", "carrier:torque", "--output", "ring:colour"], "colour"),
+    (["campbell", "models/lin_parker_1999_n4.yaml", "--speed-range", "3000"], "LOW:HIGH"),
+    (["stiffness", "models/lin_parker_1999_n4.yaml", "--torque", "1", "--fix", "carrier"], "--fix"),
+    (["stiffness", "models/lin_parker_1999_n4.yaml", "--torque", "1", "--fix", "s1_planet9"], "s1_planet9"),
+    (["sweep", "models/lin_parker_1999_n4.yaml", "--param", "nothing.*"], "--param"),
+    (["sweep", "models/lin_parker_1999_n4.yaml", "--param", "*.radial", "--factors", "1,x"], "--factors"),
+])
+def test_analysis_commands_reject_bad_options(args, needle):
+    res = runner.invoke(app, args)
+    assert res.exit_code == 2
+    assert needle in res.output

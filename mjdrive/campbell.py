@@ -1,0 +1,222 @@
+"""Campbell diagram: gear-mesh excitation orders against the natural frequencies over a speed range.
+
+Mesh frequencies: a planetary stage meshes at z_ring * |carrier speed - ring speed|, a parallel stage
+at z_pinion * |pinion speed| (harmonics: multiples). Speeds follow the drive train's rigid-body
+rotation from the reference component.
+
+``gyroscopic=True`` linearises at each speed about the steady rotation. Sun, ring and carrier
+translate in the ground frame while the planets ride on the carrier, so the linearised equations
+are time-invariant only in the carrier's frame: with q = T(phi) r (central members' translations
+and tilts rotated by the carrier angle phi = Omega t),
+
+    M r'' + (2 Omega M T' + G) r' + (Omega^2 M T'' + Omega G T' + K) r = 0,
+
+where G and K are MuJoCo's velocity and position derivatives of (qfrc_passive - qfrc_bias) at the
+steady motion (Coriolis, centrifugal and elastic terms) and T', T'' the derivatives of T at phi = 0.
+This is Lin & Parker's rotating-frame model, obtained from MuJoCo's own dynamics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import scipy.linalg
+
+from .build import CompiledDriveTrain
+from .linear import tie_basis
+from .modes import normal_modes
+from .steady import rigid_rotation
+
+
+@dataclass(frozen=True)
+class Crossing:
+    speed: float  # in the requested unit
+    frequency_hz: float
+    order: int
+    stage: str
+    mode_index: int
+    family: str
+
+
+@dataclass(frozen=True)
+class CampbellResult:
+    reference: str
+    unit: str
+    speeds: np.ndarray  # (ns,) in ``unit``
+    frequencies_hz: np.ndarray  # (n_modes, ns), branch k of the diagram
+    families: list[str]
+    mesh_lines: dict[str, np.ndarray]  # stage -> (ns,) fundamental mesh frequency in Hz
+    harmonics: int
+    crossings: list[Crossing]
+    warnings: list[str]
+
+
+UNITS = {"rpm": 2 * np.pi / 60, "rad_s": 1.0, "hz": 2 * np.pi}
+
+
+def mesh_frequency_per_rad_s(cdt: CompiledDriveTrain, reference: str) -> tuple[dict[str, float], list[str]]:
+    """Fundamental mesh frequency (Hz) of each stage per rad/s of ``reference``; stages without teeth skipped."""
+    mode = rigid_rotation(cdt, reference)
+    out, warn = {}, []
+
+    def speed(name):
+        dof = cdt.components[name].dofs.get("spin")
+        return 0.0 if dof is None else float(mode[dof])
+
+    for s in cdt.stages.values():
+        if s.kind == "planetary":
+            z = s.teeth.get("ring")
+            if z is None:
+                warn.append(f"stage '{s.name}': ring_gear.teeth not given, no mesh-frequency line")
+                continue
+            out[s.name] = z * abs(speed(s.members["carrier"]) - speed(s.members["ring"])) / (2 * np.pi)
+        else:
+            z = s.teeth.get("pinion")
+            if z is None:
+                warn.append(f"stage '{s.name}': pinion_gear.teeth not given, no mesh-frequency line")
+                continue
+            out[s.name] = z * abs(speed(s.members["pinion"])) / (2 * np.pi)
+    return out, warn
+
+
+def _forces(m, d):
+    mujoco.mj_forward(m, d)
+    return d.qfrc_passive - d.qfrc_bias
+
+
+def linearise_at_speed(cdt: CompiledDriveTrain, *, reference: str, speed: float,
+                       h_q: float = 1e-6, h_v: float = 1e-3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M, G, K) of the rotating-frame equations (see module docstring), reduced by the rigid ties.
+
+    ``speed`` in rad/s of ``reference``. G holds damping and gyroscopic terms, K elastic and
+    centrifugal ones; neither is symmetric in general.
+    """
+    m = cdt.model
+    mode = rigid_rotation(cdt, reference)
+    v0 = speed * mode
+    omegas = set()
+    Tp = np.zeros((m.nv, m.nv))
+    for s in cdt.stages.values():
+        if s.kind != "planetary":
+            continue
+        cs = cdt.components[s.members["carrier"]].dofs.get("spin")
+        om = float(v0[cs]) if cs is not None else 0.0
+        omegas.add(round(om, 9))
+        for role in ("sun", "ring", "carrier"):
+            dofs = cdt.components[s.members[role]].dofs
+            for a, b in (("x", "y"), ("tilt_x", "tilt_y")):
+                if a in dofs and b in dofs:
+                    Tp[dofs[a], dofs[b]] = -1.0
+                    Tp[dofs[b], dofs[a]] = 1.0
+    if len(omegas) > 1:
+        raise ValueError("gyroscopic linearisation needs every planetary carrier at one speed "
+                         f"(found {sorted(omegas)} rad/s); use the fixed-frequency Campbell diagram")
+    Omega = omegas.pop() if omegas else 0.0
+    Tpp = Tp @ Tp
+    d = mujoco.MjData(m)
+    d.qpos[:] = 0.0
+    d.qvel[:] = v0
+    cdt.refresh(d)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    K = np.zeros_like(M)
+    G = np.zeros_like(M)
+    for i in range(m.nv):
+        d.qpos[:] = 0.0
+        d.qvel[:] = v0
+        d.qpos[i] = h_q
+        fp = _forces(m, d)
+        d.qpos[i] = -h_q
+        fm = _forces(m, d)
+        K[:, i] = -(fp - fm) / (2 * h_q)
+        d.qpos[:] = 0.0
+        d.qvel[i] = v0[i] + h_v
+        fp = _forces(m, d)
+        d.qvel[i] = v0[i] - h_v
+        fm = _forces(m, d)
+        G[:, i] = -(fp - fm) / (2 * h_v)
+    Gr = 2 * Omega * M @ Tp + G
+    Kr = Omega**2 * M @ Tpp + Omega * G @ Tp + K
+    T = tie_basis(cdt)
+    return T.T @ M @ T, T.T @ Gr @ T, T.T @ Kr @ T
+
+
+def quadratic_frequencies(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Natural frequencies (Hz, ascending, one per mode) and complex shapes (n, n) of M x'' + G x' + K x = 0."""
+    n = len(M)
+    Minv = scipy.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ G]])
+    lam, vec = scipy.linalg.eig(A)
+    w = np.abs(lam.imag)
+    scale = max(w.max(), 1e-300)
+    # keep one of each conjugate pair; a rigid-body mode gives a double zero root
+    keep = np.flatnonzero(lam.imag > 1e-9 * scale)
+    zeros = np.flatnonzero(np.abs(lam) <= 1e-6 * scale)
+    n_zero = n - len(keep)
+    order = keep[np.argsort(w[keep])]
+    f = np.concatenate([np.zeros(n_zero), w[order] / (2 * np.pi)])
+    shapes = np.concatenate([vec[:n, zeros[:n_zero]] if n_zero else np.zeros((n, 0)), vec[:n, order]], axis=1)
+    return f, shapes
+
+
+def campbell(cdt: CompiledDriveTrain, *, speed_range: tuple[float, float], unit: str = "rpm", harmonics: int = 1,
+             reference: str | None = None, gyroscopic: bool = False, points: int = 41,
+             modes: list[int] | None = None) -> CampbellResult:
+    """Campbell diagram over ``speed_range`` of ``reference`` (default: the model's drive input).
+
+    ``modes``: 1-based indices of the zero-speed modes to keep (e.g. those an FRF shows as dominant).
+    """
+    if unit not in UNITS:
+        raise ValueError(f"--unit: '{unit}' is not one of {', '.join(UNITS)}")
+    lo, hi = speed_range
+    if not (0 <= lo < hi):
+        raise ValueError("--speed-range: need 0 <= LOW < HIGH")
+    if reference is None:
+        if cdt.drive is None:
+            raise ValueError("--reference: the model names no drive input")
+        reference = cdt.drive[0]
+    if reference not in cdt.components:
+        raise ValueError(f"--reference: '{reference}' is not a component")
+    per, warnings = mesh_frequency_per_rad_s(cdt, reference)
+    speeds = np.linspace(lo, hi, points)
+    rad = speeds * UNITS[unit]
+    base = normal_modes(cdt)
+    fam0 = [mo.family for mo in base.modes for _ in range(mo.multiplicity)]
+    shapes0 = base.shapes
+    n = base.n_dof
+    if gyroscopic:
+        F = np.zeros((n, points))
+        for k, w in enumerate(rad):
+            M, G, K = linearise_at_speed(cdt, reference=reference, speed=w)
+            f, sh = quadratic_frequencies(M, G, K)
+            F[:, k] = f[:n]
+        families = fam0
+    else:
+        F = np.repeat(base.frequencies_hz[:, None], points, axis=1)
+        families = fam0
+    keep = list(range(n)) if modes is None else [i - 1 for i in modes if 1 <= i <= n]
+    lines = {s: p * rad for s, p in per.items()}
+    crossings: list[Crossing] = []
+    for stage, line in lines.items():
+        for order in range(1, harmonics + 1):
+            excite = order * line
+            for i in keep:
+                if families[i] == "rigid_body":
+                    continue
+                diff = F[i] - excite
+                for k in range(points - 1):
+                    a, b = diff[k], diff[k + 1]
+                    if a == 0 or a * b < 0:
+                        t = a / (a - b) if a != b else 0.0
+                        sp = speeds[k] + t * (speeds[k + 1] - speeds[k])
+                        fr = F[i, k] + t * (F[i, k + 1] - F[i, k])
+                        crossings.append(Crossing(float(sp), float(fr), order, stage, i + 1, families[i]))
+    crossings.sort(key=lambda c: (c.speed, c.frequency_hz))
+    return CampbellResult(reference, unit, speeds, F, families, lines, harmonics, crossings, warnings)
+
+
+__all__ = ["CampbellResult", "Crossing", "campbell", "linearise_at_speed", "mesh_frequency_per_rad_s",
+           "quadratic_frequencies"]

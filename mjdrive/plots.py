@@ -1,0 +1,88 @@
+"""Matplotlib figures for the CLI's --plot (PNG or SVG by the file suffix). Headless (Agg)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    if path.suffix.lower() not in (".png", ".svg", ".pdf"):
+        plt.close(fig)
+        raise ValueError(f"--plot: '{path.name}' must end in .png, .svg or .pdf")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+        plt.close(fig)
+    return path
+
+
+def plot_frf(path, curves: list[tuple[str, np.ndarray, np.ndarray]], *, title: str = "") -> Path:
+    """curves: (label, frequency_hz, complex H). Magnitude in dB over phase."""
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    for label, f, H in curves:
+        a1.plot(f, 20 * np.log10(np.maximum(np.abs(H), 1e-300)), label=label)
+        a2.plot(f, np.degrees(np.angle(H)), label=label)
+    a1.set_ylabel("magnitude [dB]")
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("frequency [Hz]")
+    a1.legend(fontsize=8)
+    a1.grid(True, alpha=0.3)
+    a2.grid(True, alpha=0.3)
+    a1.set_title(title)
+    return _save(fig, path)
+
+
+def plot_campbell(path, res, *, title: str = "") -> Path:
+    fig, ax = plt.subplots(figsize=(8, 6))
+    colors = {"rotational": "C0", "translational": "C1", "planet": "C2", "out_of_plane": "C3", "other": "C7"}
+    seen = set()
+    for i, fam in enumerate(res.families):
+        if fam == "rigid_body":
+            continue
+        ax.plot(res.speeds, res.frequencies_hz[i], color=colors.get(fam, "C7"), lw=1,
+                label=fam if fam not in seen else None)
+        seen.add(fam)
+    for stage, line in res.mesh_lines.items():
+        for order in range(1, res.harmonics + 1):
+            ax.plot(res.speeds, order * line, "k--", lw=0.8)
+            ax.annotate(f"{stage} x{order}", (res.speeds[-1], order * line[-1]), fontsize=7)
+    for c in res.crossings:
+        ax.plot(c.speed, c.frequency_hz, "ro", ms=3)
+    fmax = np.nanmax(res.frequencies_hz) if res.frequencies_hz.size else 1.0
+    lines_max = max((res.harmonics * line.max() for line in res.mesh_lines.values()), default=fmax)
+    ax.set_ylim(0, 1.05 * min(fmax, max(lines_max, 1.0)))
+    ax.set_xlabel(f"{res.reference} speed [{res.unit}]")
+    ax.set_ylabel("frequency [Hz]")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def plot_sweep(path, res, *, title: str = "") -> Path:
+    fig, ax = plt.subplots(figsize=(8, 6))
+    for i in range(res.frequencies_hz.shape[0]):
+        if res.families[i] == "rigid_body":
+            continue
+        ax.plot(res.factors, res.frequencies_hz[i], marker=".", lw=1)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("multiplication factor")
+    ax.set_ylabel("natural frequency [Hz]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title(title or ", ".join(res.parameters[:3]) + (" ..." if len(res.parameters) > 3 else ""))
+    return _save(fig, path)

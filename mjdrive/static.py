@@ -1,0 +1,134 @@
+"""Static analysis: K u = f under a drive torque with the output held (seed section 5.5, table 6.2).
+
+Flexibility shares are a partition of the strain energy. For one load case U = 1/2 T theta_in is
+exactly the sum of the element energies, and each class's energy share is its share of the
+input-side torsional compliance. Stiffening one class at a time (the other way the seed's
+table 6.2 could be read) gives shares that do not add up to 100 %, because the load paths
+redistribute; the partition is additive and needs a single solve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from .build import CompiledDriveTrain
+from .linear import LinearModel, linearise
+from .steady import rigid_rotation
+
+CLASS_OF = {"mesh": "mesh", "bearing": "bearing", "planet_bearing": "bearing", "coupling": "component",
+            "held": "component"}
+
+
+@dataclass(frozen=True)
+class StaticResult:
+    torque_Nm: float
+    input: str
+    fixed: str
+    input_rotation_rad: float
+    speed_ratio: float  # output speed / input speed of the unloaded kinematics
+    stiffness_input_side: float  # N m/rad
+    stiffness_output_side: float
+    bearings: dict[str, dict[str, float]]
+    meshes: dict[str, dict[str, float]]
+    element_energy_J: dict[str, float]
+    flexibility_share: dict[str, float]
+    displacement: np.ndarray = field(repr=False)
+    warnings: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict:
+        return {
+            "torque_Nm": self.torque_Nm,
+            "input": self.input,
+            "fixed": self.fixed,
+            "torsional_stiffness_Nm_per_rad": {"input_side": self.stiffness_input_side,
+                                               "output_side": self.stiffness_output_side},
+            "input_rotation_rad": self.input_rotation_rad,
+            "speed_ratio": self.speed_ratio,
+            "bearings": self.bearings,
+            "meshes": self.meshes,
+            "flexibility_share": self.flexibility_share,
+            "element_strain_energy_J": self.element_energy_J,
+            "warnings": list(self.warnings),
+        }
+
+
+def _spin(cdt: CompiledDriveTrain, name: str, field: str) -> int:
+    if name not in cdt.components:
+        raise ValueError(f"{field}: '{name}' is not a component of model '{cdt.name}'")
+    dof = cdt.components[name].dofs.get("spin")
+    if dof is None:
+        raise ValueError(f"{field}: '{name}' has no spin DOF (held or fixed)")
+    return dof
+
+
+def static_stiffness(cdt: CompiledDriveTrain, *, torque: float, input: str | None = None, fix: str | None = None,
+                     linear: LinearModel | None = None) -> StaticResult:
+    """Apply ``torque`` (N m) to the spin of ``input``, hold the spin of ``fix``; defaults: the model's drive."""
+    if input is None or fix is None:
+        if cdt.drive is None:
+            raise ValueError("--input/--fix: the model names no 'drive' input and output; give both")
+        input = input or cdt.drive[0]
+        fix = fix or cdt.drive[1]
+    if input == fix:
+        raise ValueError("--fix: the held component must differ from the input")
+    i_in, i_fix = _spin(cdt, input, "--input"), _spin(cdt, fix, "--fix")
+    lin = linear if linear is not None else linearise(cdt)
+    K = lin.K_analytic
+    G = np.zeros((1, cdt.nv))
+    G[0, i_fix] = 1.0
+    T = lin.T @ scipy.linalg.null_space(G @ lin.T)
+    f = np.zeros(cdt.nv)
+    f[i_in] = torque
+    Kr = T.T @ K @ T
+    warnings = []
+    w = scipy.linalg.eigvalsh(Kr)
+    if w.min() <= 1e-11 * w.max():
+        warnings.append("the held model still has a rigid-body mode; the minimum-norm deflection is reported")
+    u = T @ scipy.linalg.lstsq(Kr, T.T @ f, cond=1e-11)[0]
+    theta = float(u[i_in])
+    try:
+        mode = rigid_rotation(cdt, input)
+        ratio = float(mode[i_fix])
+    except ValueError:
+        ratio = float("nan")
+    k_in = torque / theta if theta else float("inf")
+    k_out = k_in / ratio**2 if ratio and np.isfinite(ratio) else float("nan")
+
+    m = cdt.model
+    coef = cdt.tendon_coefficients()
+    energy: dict[str, float] = {}
+    meshes: dict[str, dict[str, float]] = {}
+    bearings: dict[str, dict[str, float]] = {}
+    for name, e in cdt.elements.items():
+        en = sum(0.5 * m.tendon_stiffness[t] * (coef[t] @ u) ** 2 for t in e.tendons)
+        en += sum(0.5 * k * u[dof] ** 2 for dof, k, _ in e.joint_springs)
+        energy[name] = float(en)
+        if e.kind == "mesh":
+            t = e.tendons[0]
+            delta = float(coef[t] @ u)
+            meshes[name] = {"deflection_m": delta, "force_N": float(m.tendon_stiffness[t] * delta)}
+        elif e.rows is not None and e.kind in ("bearing", "planet_bearing", "coupling"):
+            r = e.rows @ u
+            F = e.stiffness6 @ r
+            bearings[name] = {
+                "radial_deflection_m": float(np.hypot(r[0], r[1])), "axial_deflection_m": float(r[2]),
+                "tilt_rad": float(np.hypot(r[3], r[4])), "torsion_rad": float(r[5]),
+                "radial_force_N": float(np.hypot(F[0], F[1])), "axial_force_N": float(F[2]),
+                "tilt_moment_Nm": float(np.hypot(F[3], F[4])), "torque_Nm": float(F[5]),
+                "Fx_N": float(F[0]), "Fy_N": float(F[1]),
+            }
+            if e.kind == "coupling":
+                bearings[name]["kind"] = "coupling"
+    total = sum(energy.values())
+    share = {"mesh": 0.0, "bearing": 0.0, "component": 0.0}
+    for name, en in energy.items():
+        share[CLASS_OF[cdt.elements[name].kind]] += en / total if total > 0 else 0.0
+    work = 0.5 * torque * theta
+    if total > 0 and abs(work - total) > 1e-6 * abs(work):
+        warnings.append(f"strain energy {total:.6g} J differs from the input work {work:.6g} J")
+    return StaticResult(torque, input, fix, theta, ratio, k_in, k_out,
+                        {k: v for k, v in bearings.items() if v.get("kind") != "coupling"}, meshes, energy, share, u,
+                        tuple(warnings))
