@@ -40,6 +40,8 @@ class Row:
     def deviation(self) -> float:
         if self.reference == 0:
             return abs(self.value)
+        if np.isnan(self.reference):
+            return float("nan")
         return (self.value - self.reference) / abs(self.reference)
 
     @property
@@ -161,6 +163,49 @@ def seed_table_5_3() -> list[Row]:
     return rows
 
 
+def seed_section_5_5() -> list[Row]:
+    from mjdrive.static import static_stiffness
+
+    ref = REF["two_stage_gearbox_stiffness"]
+    T = ref["drive_torque_on_carrier_Nm"]
+    rows = []
+    why = ("the seed's 6.27 um = F_t / k_brad means a sun torque of 6.27e-6 * 3.5e8 * 0.05 = 109.7 N m = 500 / 4.56, "
+           "the geometric ratio 1 + r_b,ring / r_b,sun = 4.553; Lin & Parker's lumped carrier radius gives 4.154")
+    for label, rc in (("Lin & Parker carrier radius 88.4 mm", None),
+                      ("geometric planet-centre radius 97.7 mm", (0.0387 + 0.05015) / np.cos(np.radians(24.6)))):
+        def mutate(d, rc=rc):
+            if rc is not None:
+                d["planetary_stages"][0]["planet_centre_radius"] = rc
+        data = read_yaml((ROOT / "models" / "seed_two_stage_gearbox.yaml").read_text())
+        mutate(data)
+        r = static_stiffness(md.build(md.parse_model(data)), torque=T)
+        case = f"seed 5.5, {label}"
+        rows.append(Row(case, "output bearing radial deformation [um]", ref["results"]["output_shaft_bearing_radial_deformation_um"],
+                        r.bearings["wheel_bearings"]["radial_deflection_m"] * 1e6, 0.03 if rc else None,
+                        "" if rc else why))
+        rows.append(Row(case, "carrier rotation [mrad]", ref["results"]["carrier_rotation_mrad"],
+                        r.input_rotation_rad * 1e3, None,
+                        "same kinematic ratio, plus the seed's DADS planetary stiffness (table 5.3 differs from Lin & Parker)"))
+        rows.append(Row(case, "torsional stiffness, low-speed side [MN m/rad]", ref["results"]["torsional_stiffness_MNm_per_rad"],
+                        r.stiffness_input_side / 1e6, None, "= 500 N m / carrier rotation"))
+    return rows
+
+
+def kahraman_shares() -> list[Row]:
+    """Seed table 6.2 style shares for Kahraman's pair (the seed's table is the wind-turbine stage: same trend)."""
+    from mjdrive.static import static_stiffness
+
+    rows = []
+    for beta in (0, 5, 10, 15, 20):
+        data = read_yaml((ROOT / "models" / "kahraman_helical_pair.yaml").read_text())
+        data["parallel_stages"][0]["base_helix_angle_deg"] = beta
+        r = static_stiffness(md.build(md.parse_model(data)), torque=100.0)
+        for cls in ("mesh", "bearing", "component"):
+            rows.append(Row(f"Kahraman beta'_b = {beta} deg", f"{cls} share [%]", float("nan"),
+                            100 * r.flexibility_share[cls], None, "strain-energy partition, pinion driven, wheel held"))
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--csv", type=Path, help="write all rows to this CSV file")
@@ -168,14 +213,17 @@ def main(argv=None) -> int:
     console = Console(width=200)
     all_rows: list[Row] = []
     for title, fn in (("Kahraman / seed fig. 5.1, eq. 5.1", kahraman), ("Lin & Parker (1999) table 2", lin_parker),
-                      ("Seed table 5.2 (torsional)", seed_table_5_2), ("Seed table 5.3 (rigid, DADS)", seed_table_5_3)):
+                      ("Seed table 5.2 (torsional)", seed_table_5_2), ("Seed table 5.3 (rigid, DADS)", seed_table_5_3),
+                      ("Seed section 5.5 (gearbox stiffness, 500 N m on the carrier, output held)", seed_section_5_5),
+                      ("Flexibility shares, Kahraman pair (seed table 6.2 style)", kahraman_shares)):
         rows = fn()
         all_rows += rows
         t = Table(title=title, title_justify="left")
         for col in ("case", "quantity", "reference", "mjdrive", "deviation", "tolerance", "", "note"):
             t.add_column(col, overflow="fold")
         for r in rows:
-            t.add_row(r.case, r.quantity, f"{r.reference:.6g}", f"{r.value:.6g}", f"{100 * r.deviation:+.4f} %",
+            t.add_row(r.case, r.quantity, "-" if np.isnan(r.reference) else f"{r.reference:.6g}", f"{r.value:.6g}",
+                      "-" if np.isnan(r.deviation) else f"{100 * r.deviation:+.4f} %",
                       "-" if r.tolerance is None else f"{100 * r.tolerance:g} %",
                       "ok" if r.ok else "[bold red]FAIL[/]", r.note)
         console.print(t)

@@ -2,7 +2,8 @@
 
 A parameter path is dotted; list entries are addressed by their ``name`` (or index), e.g.
 ``bearings.*.radial``, ``bearings.pinion_bearings.*``, ``planetary_stages.s1.sun_planet.stiffness``,
-``components.*.mass``. Patterns use shell wildcards (fnmatch). Each point of a sweep is a pure
+``components.*.mass``, ``components.*.density`` (mass and inertia together, as a denser material of
+the same geometry would). Patterns use shell wildcards (fnmatch). Each point of a sweep is a pure
 function of (model data, factor) and runs in its own process.
 """
 
@@ -24,6 +25,8 @@ from .modes import mac, normal_modes
 
 def _walk(node, prefix: str):
     if isinstance(node, dict):
+        if "mass" in node and "inertia" in node:
+            yield (f"{prefix}.density" if prefix else "density"), 1.0  # mass and inertia together
         for k, v in node.items():
             yield from _walk(v, f"{prefix}.{k}" if prefix else str(k))
     elif isinstance(node, list) and node and all(isinstance(x, dict) for x in node):
@@ -51,7 +54,7 @@ def _numeric(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-SCALABLE = ("stiffness", "damping", "radial", "axial", "tilt", "torsional", "mass", "polar", "transverse", "tensor",
+SCALABLE = ("density", "stiffness", "damping", "radial", "axial", "tilt", "torsional", "mass", "polar", "transverse", "tensor",
             "matrix", "torsional_stiffness", "radial_damping", "axial_damping", "tilt_damping", "torsional_damping")
 
 
@@ -80,7 +83,11 @@ def scaled(data: dict, paths: list[str], factor: float) -> dict:
                 node = next((x for x in node if x.get("name") == k), None) or node[int(k)]
             else:
                 node = node[k]
-        node[keys[-1]] = _scale(node[keys[-1]], factor)
+        if keys[-1] == "density":  # same geometry, denser material: mass and every inertia scale
+            node["mass"] = _scale(node["mass"], factor)
+            node["inertia"] = {k: (_scale(v, factor) if v is not None else None) for k, v in node["inertia"].items()}
+        else:
+            node[keys[-1]] = _scale(node[keys[-1]], factor)
     return out
 
 

@@ -196,3 +196,11 @@ def test_fixed_campbell_crossings_are_analytic():
     f = md.normal_modes(c).frequencies_hz
     for cr in res.crossings:
         assert cr.speed == pytest.approx(f[cr.mode_index - 1] * 60 / (20 * cr.order), rel=1e-9)
+
+
+def test_density_sweep_scales_frequencies_by_inverse_sqrt():
+    """Scaling every mass and inertia by f lowers every frequency by sqrt(f) (same stiffness)."""
+    r = sweep(md.load_model(model_path("lin_parker_1999_n4")), "*.density", [1.0, 4.0], workers=1)
+    assert any(p.endswith("planets.density") for p in r.parameters)
+    nz = r.frequencies_hz[:, 0] > 0
+    np.testing.assert_allclose(r.frequencies_hz[nz, 1], r.frequencies_hz[nz, 0] / 2.0, rtol=1e-9)

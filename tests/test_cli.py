@@ -145,3 +145,20 @@ def test_analysis_commands_reject_bad_options(args, needle):
     res = runner.invoke(app, args)
     assert res.exit_code == 2
     assert needle in res.output
+
+
+def test_campbell_path_keeps_only_dominant_modes(tmp_path):
+    import yaml
+
+    from mjdrive.loader import read_yaml
+
+    data = read_yaml(model_path("lin_parker_1999_n4").read_text())
+    data["planetary_stages"][0]["ring_gear"]["teeth"] = 87
+    p = tmp_path / "lp.yaml"
+    p.write_text(yaml.safe_dump(data))
+    out = tmp_path / "c.csv"
+    res = runner.invoke(app, ["campbell", str(p), "--speed-range", "0:3000", "--path", "carrier:torque>ring:torque",
+                              "--csv", str(out)])
+    assert res.exit_code == 0, res.output
+    fams = {r["family"] for r in csv.DictReader(out.open())}
+    assert fams == {"rotational"}
