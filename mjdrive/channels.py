@@ -34,11 +34,6 @@ class Output:
         s = (1j * omega) ** self.rate
         return s * (self.stiffness @ H_q) + 1j * omega * (self.damping @ H_q)
 
-    def value(self, qpos: np.ndarray, qvel: np.ndarray) -> float:
-        if self.rate:
-            raise ValueError("rates are evaluated from the time history")
-        return float(self.stiffness @ qpos + self.damping @ qvel)
-
 
 def _component_or_element(cdt: CompiledDriveTrain, name: str, field: str):
     if name in cdt.components:

@@ -57,14 +57,15 @@ def analytic_frf(cdt: CompiledDriveTrain, lin: LinearModel, inp: str, outputs: l
 
 
 def modal_participation(cdt: CompiledDriveTrain, lin: LinearModel, inp: str, out: str) -> tuple[np.ndarray, np.ndarray]:
-    """(frequencies_hz, |c^T phi_r| |phi_r^T b|) of every mode: how much each mode carries in the FRF."""
+    """(frequencies_hz, |c^T phi_r| |phi_r^T b|) of every mode: how much each mode carries in the FRF
+    (the residue of its term in the modal expansion; the output's damper part is left out)."""
     b = input_vector(cdt, inp)
     o = output_channel(cdt, out)
     T = lin.T
     w2, phi = scipy.linalg.eigh(T.T @ lin.K @ T, T.T @ lin.M @ T)
     shapes = T @ phi
     f = np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi)
-    return f, np.abs(o.stiffness @ shapes + 0 * (o.damping @ shapes)) * np.abs(b @ shapes)
+    return f, np.abs(o.stiffness @ shapes) * np.abs(b @ shapes)
 
 
 def choose_time_step(lin: LinearModel, fmax_hz: float) -> float:

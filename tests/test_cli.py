@@ -91,15 +91,22 @@ def test_frf_csv_and_plot(tmp_path):
     assert png.stat().st_size > 1000
 
 
-def test_campbell_csv(tmp_path):
+def edited_model(tmp_path, name, edit):
+    """A copy of a shipped model with ``edit(data)`` applied, as a file."""
     import yaml
 
     from mjdrive.loader import read_yaml
 
-    data = read_yaml(model_path("kahraman_helical_pair").read_text())
-    data["parallel_stages"][0]["pinion_gear"]["teeth"] = 20
-    p = tmp_path / "k.yaml"
+    data = read_yaml(model_path(name).read_text())
+    edit(data)
+    p = tmp_path / f"{name}_edited.yaml"
     p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_campbell_csv(tmp_path):
+    p = edited_model(tmp_path, "kahraman_helical_pair",
+                     lambda d: d["parallel_stages"][0]["pinion_gear"].update(teeth=20))
     out = tmp_path / "c.csv"
     res = runner.invoke(app, ["campbell", str(p), "--speed-range", "0:12000", "--unit", "rpm", "--harmonics", "2",
                               "--csv", str(out), "--plot", str(tmp_path / "c.svg")])
@@ -148,14 +155,7 @@ def test_analysis_commands_reject_bad_options(args, needle):
 
 
 def test_campbell_path_keeps_only_dominant_modes(tmp_path):
-    import yaml
-
-    from mjdrive.loader import read_yaml
-
-    data = read_yaml(model_path("lin_parker_1999_n4").read_text())
-    data["planetary_stages"][0]["ring_gear"]["teeth"] = 87
-    p = tmp_path / "lp.yaml"
-    p.write_text(yaml.safe_dump(data))
+    p = edited_model(tmp_path, "lin_parker_1999_n4", lambda d: d["planetary_stages"][0]["ring_gear"].update(teeth=87))
     out = tmp_path / "c.csv"
     res = runner.invoke(app, ["campbell", str(p), "--speed-range", "0:3000", "--path", "carrier:torque>ring:torque",
                               "--csv", str(out)])
