@@ -28,6 +28,7 @@ from .frames import DOF_AXIS, LEVEL_DOFS, is_translation, quat_from_matrix, rota
 from .gears import GearPair, contact_geometry
 from .model import DriveTrain
 from .outputs import atomic_write_text
+from .parts import PartShape, part_shapes
 from .resolve import parallel_pair, planetary_geometry
 
 
@@ -104,7 +105,8 @@ class CompiledDriveTrain:
     drive: tuple[str, str] | None = None  # (input, output) components named by the model file
     warnings: list[str] = field(default_factory=list)
     _rotating: _Rotating | None = None
-    _inertials: dict[str, tuple[float, np.ndarray]] = field(default_factory=dict)
+    _inertials: dict[str, tuple[float, np.ndarray, np.ndarray]] = field(default_factory=dict)
+    parts: dict[str, "PartShape"] = field(default_factory=dict)  # what each body looks like (visuals)
 
     @property
     def nv(self) -> int:
@@ -143,8 +145,12 @@ class CompiledDriveTrain:
                 out[t, m.jnt_dofadr[m.wrap_objid[k]]] += m.wrap_prm[k]
         return out
 
-    def export_xml(self, path: str | os.PathLike) -> Path:
-        """Write MJCF that plain MuJoCo loads (coefficients at carrier angle 0). Written atomically."""
+    def export_xml(self, path: str | os.PathLike, *, visual: bool = True) -> Path:
+        """Write MJCF that plain MuJoCo loads (coefficients at carrier angle 0). Written atomically.
+
+        ``visual``: each body gets its part as a mesh geom (no collision, no mass), the STL files in
+        ``<name>_assets/`` beside the XML, so ``python -m mujoco.viewer --mjcf=...`` shows the gearbox.
+        """
         path = Path(path)
         root = ET.fromstring(self.spec.to_xml())
         m = self.model
@@ -152,10 +158,10 @@ class CompiledDriveTrain:
         # inertials and every number that carries physics back at full precision
         for body in root.iter("body"):
             name = body.get("name")
-            mass, inertia = self._inertials[name]
+            mass, inertia, com = self._inertials[name]
             for old in body.findall("inertial"):
                 body.remove(old)
-            el = ET.Element("inertial", pos="0 0 0", mass=_num(mass),
+            el = ET.Element("inertial", pos=_num(*com), mass=_num(mass),
                             fullinertia=_num(inertia[0, 0], inertia[1, 1], inertia[2, 2],
                                              inertia[0, 1], inertia[0, 2], inertia[1, 2]))
             body.insert(0, el)
@@ -181,9 +187,49 @@ class CompiledDriveTrain:
         if eq_root is not None:
             for e, el in enumerate(eq_root):
                 el.set("polycoef", _num(*m.eq_data[e][:5]))
+        if visual and self.parts:
+            self._add_visuals(root, path)
         ET.indent(root)
         atomic_write_text(path, ET.tostring(root, encoding="unicode") + "\n")
         return path
+
+
+    def _add_visuals(self, root: ET.Element, path: Path) -> None:
+        from .parts import part_mesh
+
+        assets_dir = path.parent / f"{path.stem}_assets"
+        assets_dir.mkdir(parents=True, exist_ok=True)
+        compiler = root.find("compiler")
+        if compiler is None:
+            compiler = ET.SubElement(root, "compiler")
+        compiler.set("inertiafromgeom", "false")  # the inertials above are the physics; meshes only look
+        asset = root.find("asset")
+        if asset is None:
+            asset = ET.Element("asset")
+            root.insert(list(root).index(compiler) + 1, asset)
+        vis = root.find("visual")
+        if vis is None:
+            vis = ET.Element("visual")
+            root.insert(list(root).index(asset) + 1, vis)
+        ET.SubElement(vis, "headlight", ambient="0.35 0.35 0.35", diffuse="0.7 0.7 0.7", specular="0.1 0.1 0.1")
+        done: dict[PartShape, str] = {}
+        for body in root.iter("body"):
+            name = body.get("name")
+            shape = self.parts.get(name)
+            if shape is None:
+                continue
+            if shape not in done:
+                fname = f"{name}.stl"
+                data = part_mesh(shape).export(file_type="stl")
+                tmp = assets_dir / f".{fname}.tmp"
+                tmp.write_bytes(data)
+                os.replace(tmp, assets_dir / fname)
+                ET.SubElement(asset, "mesh", name=f"{name}_mesh", file=f"{assets_dir.name}/{fname}")
+                done[shape] = f"{name}_mesh"
+            rgba = "0.55 0.6 0.7 0.35" if shape.translucent else "0.75 0.72 0.6 1"
+            geom = ET.Element("geom", type="mesh", mesh=done[shape], contype="0", conaffinity="0", group="1",
+                              rgba=rgba, mass="0")
+            body.insert(1, geom)
 
 
 def _num(*values) -> str:
@@ -205,6 +251,7 @@ class _Body:
     planet_angle: float | None = None
     k: dict[str, float] = field(default_factory=dict)
     c: dict[str, float] = field(default_factory=dict)
+    com: np.ndarray = field(default_factory=lambda: np.zeros(3))  # in the body frame
 
 
 @dataclass
@@ -241,8 +288,9 @@ def _plan(dt: DriveTrain) -> dict[str, _Body]:
         level = _level_of(dt, c.level, stage_level.get(c.name))
         dofs = [d for d in LEVEL_DOFS[level] if c.boundary.get(d, "free") == "free"]
         st, role = member_of.get(c.name, (None, None))
-        bodies[c.name] = _Body(c.name, None, np.asarray(c.position, float), rotation_z_to(c.axis), c.mass,
-                               c.inertia.matrix(), dofs, st, role)
+        mass, inertia, com = c.mass_properties()
+        bodies[c.name] = _Body(c.name, None, np.asarray(c.position, float), rotation_z_to(c.axis), mass,
+                               inertia, dofs, st, role, com=com)
     for s in dt.planetary_stages:
         g = planetary_geometry(s, s.name)
         held = s.held
@@ -276,7 +324,7 @@ def _add_bodies(spec: mujoco.MjSpec, bodies: dict[str, _Body]) -> None:
         parent = spec.worldbody if b.parent is None else add(b.parent)
         body = parent.add_body(name=name, pos=b.pos.tolist(), quat=quat_from_matrix(b.rot).tolist())
         body.mass = b.mass
-        body.ipos = [0.0, 0.0, 0.0]  # must be set: an unset ipos mis-places a fullinertia (MuJoCo 4.0.1)
+        body.ipos = b.com.tolist()  # must be set: an unset ipos mis-places a fullinertia (MuJoCo 4.0.1)
         I = b.inertia
         body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
         body.explicitinertial = True
@@ -614,7 +662,8 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
         drive=(dt.drive.input, dt.drive.output) if dt.drive else None,
         warnings=warnings,
         _rotating=rotating,
-        _inertials={n: (b.mass, b.inertia) for n, b in bodies.items()},
+        _inertials={n: (b.mass, b.inertia, b.com) for n, b in bodies.items()},
+        parts=part_shapes(dt),
     )
 
 

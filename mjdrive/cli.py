@@ -65,6 +65,7 @@ def modes(
     carrier_angle: list[str] = typer.Option([], help="operating point: STAGE=DEGREES (repeatable)"),
     limit: int = typer.Option(0, help="print only the first N modes (0: all)"),
     shapes: bool = typer.Option(False, "--shapes", help="include each mode's shape per component DOF in --json"),
+    plot: Optional[Path] = typer.Option(None, help="per-mode kinetic energy bars by component (.png or .svg)"),
 ):
     """Natural frequencies and mode families of a drive train."""
     dt, cdt = _load(model, level)
@@ -95,6 +96,10 @@ def modes(
                       [[m.index, repr(m.frequency_hz), m.multiplicity, m.family, m.dominant] for m in res.modes])
     except OSError as exc:
         _fail(f"cannot write output: {exc}")
+    if plot is not None:
+        from .plots import plot_mode_energy
+
+        _write(plot_mode_energy, plot, res)
 
 
 @app.command()
@@ -358,6 +363,37 @@ def sweep(
         from .plots import plot_sweep
 
         _write(plot_sweep, plot, res)
+
+
+@app.command()
+def view(
+    model: Path = typer.Argument(..., help="drive-train model file (YAML)"),
+    rrd: Path = typer.Option(..., "--rrd", help="rerun recording to write (.rrd)"),
+    run: Optional[Path] = typer.Option(None, help="recorded run folder (holds states.parquet) to play back"),
+    modes: int = typer.Option(0, help="animate the first K elastic modes"),
+    channel: list[str] = typer.Option([], help="time-series channel beside the scene (repeatable)"),
+    exaggeration: Optional[float] = typer.Option(None, help="elastic exaggeration (default: 5 % of part size)"),
+    level: Optional[str] = typer.Option(None, help="override the modelling level"),
+    spawn: bool = typer.Option(False, "--spawn", help="also open the rerun viewer"),
+):
+    """A rerun scene of the drive train: transient playback and mode shapes (headless by default)."""
+    from .view import read_states, write_scene
+
+    if rrd.suffix != ".rrd":
+        _fail(f"--rrd: '{rrd.name}' must end in .rrd")
+    _, cdt = _load(model, level)
+    try:
+        states = read_states(run, cdt) if run is not None else None
+        res = normal_modes(cdt) if modes > 0 else None
+        if states is not None and not channel:
+            channel = [f"{e.name}:force" for e in cdt.elements.values() if e.kind == "mesh"][:4]
+        summary = write_scene(cdt, rrd, run=states, modes=res, n_modes=modes, channels=channel,
+                              exaggeration=exaggeration, spawn=spawn)
+    except (ValueError, OSError) as exc:
+        _fail(str(exc))
+    out.print(f"wrote {summary.path}: {len(summary.bodies)} bodies, {summary.frames} frames"
+              + (f", elastic motion x{summary.exaggeration:.4g}" if states is not None else "")
+              + (f", modes {summary.modes}" if summary.modes else ""), highlight=False)
 
 
 @app.command()

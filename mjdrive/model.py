@@ -70,12 +70,58 @@ class Inertia(_Strict):
         return np.diag([transverse, transverse, self.polar])
 
 
+class CylinderShape(_Strict):
+    outer_radius: PosFloat
+    inner_radius: NonNeg = 0.0
+    length: PosFloat
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.inner_radius >= self.outer_radius:
+            raise ValueError("inner_radius must be smaller than outer_radius")
+        return self
+
+
+class GearShape(_Strict):
+    """An involute gear solid (spur, or helical by twisting the section along the face width)."""
+
+    teeth: Annotated[int, Field(ge=3)]
+    normal_module_mm: PosFloat
+    normal_pressure_angle_deg: Annotated[float, Field(gt=0, lt=45)] = 20.0
+    helix_angle_deg: Annotated[float, Field(gt=-45, lt=45)] = 0.0
+    profile_shift: float = 0.0
+    face_width: PosFloat
+    internal: bool = False
+    rim_radius: PosFloat | None = None  # internal gear: outer radius of the ring, m
+    bore_radius: NonNeg = 0.0  # external gear: bore, m
+
+
+class Shape(_Strict):
+    """The solid of a component (part frame: spin axis z, mid-face at z = 0): exactly one entry."""
+
+    cylinder: CylinderShape | None = None
+    gear: GearShape | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.cylinder is None) == (self.gear is None):
+            raise ValueError("give exactly one of cylinder or gear")
+        return self
+
+
 class Component(_Strict):
-    """A rigid drive-train part: shaft with its gear, carrier, ring with housing, rotor, generator."""
+    """A rigid drive-train part: shaft with its gear, carrier, ring with housing, rotor, generator.
+
+    Mass properties are given (``mass``, ``inertia``), or computed from the solid with
+    ``inertia: from_geometry``, a ``density`` (kg/m^3) and a ``shape``; then ``mass`` is omitted and
+    ``position`` is the part-frame origin (the centre of mass follows from the solid).
+    """
 
     name: str = Field(min_length=1)
-    mass: PosFloat
-    inertia: Inertia
+    mass: PosFloat | None = None
+    inertia: Inertia | Literal["from_geometry"]
+    density: PosFloat | None = None
+    shape: Shape | None = None
     position: Vec3 = (0.0, 0.0, 0.0)  # centre of mass, m
     axis: Vec3 = (0.0, 0.0, 1.0)  # spin axis
     level: Level | None = None
@@ -88,6 +134,28 @@ class Component(_Strict):
         if np.linalg.norm(v) == 0:
             raise ValueError("axis must be a non-zero vector")
         return v
+
+    @model_validator(mode="after")
+    def _mass_source(self):
+        if self.inertia == "from_geometry":
+            if self.shape is None or self.density is None:
+                raise ValueError("inertia: from_geometry needs a 'shape' and a 'density'")
+            if self.mass is not None:
+                raise ValueError("mass: omit it with inertia: from_geometry (it follows from shape and density)")
+            self.mass_properties()  # fails here, naming the component, if the solid is impossible
+        elif self.mass is None:
+            raise ValueError("mass is required (or use inertia: from_geometry with a shape and a density)")
+        return self
+
+    def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """(mass, inertia about the CoM in the component frame, CoM in the component frame)."""
+        if self.inertia != "from_geometry":
+            return float(self.mass), self.inertia.matrix(), np.zeros(3)
+        from .geometry import mass_properties
+        from .parts import solid_of_shape
+
+        mp = mass_properties(solid_of_shape(self.shape), self.density)
+        return mp.mass, mp.inertia, mp.com
 
 
 class Gear(_Strict):
@@ -349,6 +417,9 @@ class DriveTrain(_Strict):
 
 
 __all__ = [
+    "CylinderShape",
+    "GearShape",
+    "Shape",
     "Bearing",
     "Component",
     "Coupling",

@@ -86,3 +86,37 @@ def plot_sweep(path, res, *, title: str = "") -> Path:
     ax.grid(True, which="both", alpha=0.3)
     ax.set_title(title or ", ".join(res.parameters[:3]) + (" ..." if len(res.parameters) > 3 else ""))
     return _save(fig, path)
+
+
+def plot_timeseries(path, times: np.ndarray, series: dict[str, np.ndarray], *, title: str = "") -> Path:
+    """One panel per channel against time."""
+    n = max(1, len(series))
+    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(8, 2.2 * n), squeeze=False)
+    for ax, (name, y) in zip(axes[:, 0], series.items()):
+        ax.plot(times, y, lw=0.8)
+        ax.set_ylabel(name, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[0, 0].set_title(title)
+    return _save(fig, path)
+
+
+def plot_mode_energy(path, res, *, n_modes: int = 12, kind: str = "kinetic", title: str = "") -> Path:
+    """Per-mode energy shares by component (stacked bars): kinetic, or strain by component."""
+    modes = [m for m in res.modes if m.family != "rigid_body"][:n_modes]
+    data = [m.kinetic_energy if kind == "kinetic" else m.strain_energy_by_component for m in modes]
+    names = sorted({k for d in data for k in d})
+    fig, ax = plt.subplots(figsize=(max(6, 0.6 * len(modes) + 3), 5))
+    bottom = np.zeros(len(modes))
+    x = np.arange(len(modes))
+    for n in names:
+        v = np.array([d.get(n, 0.0) for d in data])
+        if v.max() < 1e-3:
+            continue
+        ax.bar(x, v, bottom=bottom, label=n)
+        bottom += v
+    ax.set_xticks(x, [f"{m.index}\n{m.frequency_hz:.0f} Hz\n{m.family}" for m in modes], fontsize=7)
+    ax.set_ylabel(f"{kind} energy share")
+    ax.legend(fontsize=7, bbox_to_anchor=(1.01, 1), loc="upper left")
+    ax.set_title(title or f"{res.model}: {kind} energy by component")
+    return _save(fig, path)

@@ -1,4 +1,8 @@
+import os
 from pathlib import Path
+
+# offscreen rendering: EGL works headless here (GUIDE section 4); set before mujoco is imported
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest

@@ -1,0 +1,158 @@
+"""Part geometry with shapely and trimesh: involute gear sections, extruded and twisted solids, discs.
+
+Pure functions: a transverse section (shapely polygon, m) and solids (trimesh, m) in the part frame
+(spin axis z, mid-face at z = 0). Mass properties come from the solids (``mass_properties``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+import trimesh
+from shapely.geometry import Point, Polygon
+
+
+def _inv(a):
+    return np.tan(a) - a
+
+
+def _tooth_outline(r: float, rb: float, r_root: float, r_tip: float, half_thickness_angle_at_base: float,
+                   n_flank: int) -> list[tuple[float, float]]:
+    """One tooth (centred on +x) from root to tip and back, counter-clockwise, as (x, y) points."""
+    r_start = max(rb, r_root)
+    radii = np.linspace(r_start, r_tip, n_flank)
+    alpha = np.arccos(np.clip(rb / radii, -1.0, 1.0))
+    theta = half_thickness_angle_at_base - _inv(alpha)  # half angle of the tooth at each radius
+    theta = np.maximum(theta, 0.0)  # a pointed tooth is clipped at its tip
+    right = [(ri * np.cos(-t), ri * np.sin(-t)) for ri, t in zip(radii, theta)]
+    left = [(ri * np.cos(t), ri * np.sin(t)) for ri, t in zip(radii[::-1], theta[::-1])]
+    pts = []
+    if r_root < rb:  # radial flank below the base circle
+        pts.append((r_root * np.cos(-theta[0]), r_root * np.sin(-theta[0])))
+    pts += right + left
+    if r_root < rb:
+        pts.append((r_root * np.cos(theta[0]), r_root * np.sin(theta[0])))
+    return pts
+
+
+def involute_section(*, teeth: int, module: float, pressure_angle: float, profile_shift: float = 0.0,
+                     internal: bool = False, rim_radius: float | None = None, n_flank: int = 8,
+                     n_root: int = 4) -> Polygon:
+    """Transverse section of a spur gear (helical: the section in the transverse plane).
+
+    ``module`` and ``pressure_angle`` are transverse values. External: teeth on a root disc.
+    Internal: a ring whose tooth spaces have the involute shape of an external tooth of the same
+    module (ISO 21771 sign convention for the profile shift of an internal gear).
+    """
+    z, m, a, x = teeth, module, pressure_angle, profile_shift
+    r = z * m / 2.0
+    rb = r * np.cos(a)
+    pitch = 2 * np.pi / z
+    if not internal:
+        r_tip, r_root = r + m * (1.0 + x), r - m * (1.25 - x)
+        s = m * (np.pi / 2 + 2 * x * np.tan(a))  # tooth thickness on the pitch circle
+    else:
+        # the cut-out: "teeth" are the internal gear's spaces, from its tip (inner) to its root (outer)
+        r_root, r_tip = r - m * (1.0 + x), r + m * (1.25 + x)
+        s = m * (np.pi / 2 + 2 * x * np.tan(a))  # space width on the pitch circle
+    if r_root <= 0:
+        raise ValueError("root circle radius <= 0: too few teeth for this profile shift")
+    half_base = s / (2 * r) + _inv(a)
+    if not internal:
+        # tip shortening: keep a top land of at least 0.2 m (a pointed tooth is not a real gear)
+        radii = np.linspace(max(rb, r_root), r_tip, 200)
+        land = 2 * radii * (half_base - _inv(np.arccos(np.clip(rb / radii, -1, 1))))
+        ok = radii[land >= 0.2 * m]
+        if len(ok) == 0:
+            raise ValueError("teeth are pointed below the tip circle (profile shift too large)")
+        r_tip = float(ok.max())
+    pts: list[tuple[float, float]] = []
+    tooth = np.array(_tooth_outline(r, rb, r_root, r_tip, half_base, n_flank))
+    first_angle = np.arctan2(tooth[0, 1], tooth[0, 0])
+    last_angle = np.arctan2(tooth[-1, 1], tooth[-1, 0])
+    for k in range(z):
+        c, sn = np.cos(k * pitch), np.sin(k * pitch)
+        rot = tooth @ np.array([[c, sn], [-sn, c]])
+        pts += [tuple(p) for p in rot]
+        # root arc to the next tooth
+        a0, a1 = last_angle + k * pitch, first_angle + (k + 1) * pitch
+        for t in np.linspace(a0, a1, n_root + 2)[1:-1]:
+            pts.append((r_root * np.cos(t), r_root * np.sin(t)))
+    outline = Polygon(pts)
+    if not outline.is_valid:
+        outline = shapely.make_valid(outline)
+        if outline.geom_type != "Polygon":
+            raise ValueError("gear outline is self-intersecting (check teeth, module, profile shift)")
+    if not internal:
+        return outline
+    rim = rim_radius if rim_radius is not None else r_tip + 2.5 * m
+    if rim <= r_tip:
+        raise ValueError("rim radius must exceed the internal gear's root circle")
+    return Point(0.0, 0.0).buffer(rim, quad_segs=max(16, z)).difference(outline)
+
+
+def annulus(outer: float, inner: float = 0.0, segments: int = 128) -> Polygon:
+    if outer <= inner or outer <= 0:
+        raise ValueError("annulus needs outer > inner >= 0")
+    disc = Point(0.0, 0.0).buffer(outer, quad_segs=segments // 4)
+    return disc.difference(Point(0.0, 0.0).buffer(inner, quad_segs=segments // 4)) if inner > 0 else disc
+
+
+def extrude(section: Polygon, width: float, *, twist: float = 0.0, slices: int = 1) -> trimesh.Trimesh:
+    """Solid of ``section`` between z = -width/2 and +width/2, turned by ``twist`` rad over the width
+    (a helical gear: twist = width tan(beta) / r_pitch). Watertight."""
+    if width <= 0:
+        raise ValueError("width must be positive")
+    if twist == 0.0 or slices <= 1:
+        mesh = trimesh.creation.extrude_polygon(section, width)
+        mesh.apply_translation([0.0, 0.0, -width / 2])
+        return mesh
+    verts2, faces2 = trimesh.creation.triangulate_polygon(section)
+    verts2 = np.asarray(verts2, float)
+    nb = len(verts2)
+    zs = np.linspace(-width / 2, width / 2, slices + 1)
+    angles = np.linspace(-twist / 2, twist / 2, slices + 1)
+    layers = []
+    for zk, ak in zip(zs, angles):
+        c, s = np.cos(ak), np.sin(ak)
+        xy = verts2 @ np.array([[c, s], [-s, c]])
+        layers.append(np.column_stack([xy, np.full(nb, zk)]))
+    V = np.vstack(layers)
+    faces = [np.asarray(faces2)[:, ::-1], np.asarray(faces2) + slices * nb]  # bottom faces down, top up
+    # side walls along every boundary edge of the triangulation (edges used by one triangle)
+    edges = np.sort(np.vstack([np.asarray(faces2)[:, [0, 1]], np.asarray(faces2)[:, [1, 2]],
+                               np.asarray(faces2)[:, [2, 0]]]), axis=1)
+    uniq, counts = np.unique(edges, axis=0, return_counts=True)
+    boundary = {tuple(e) for e in uniq[counts == 1]}
+    directed = [(a, b) for f in np.asarray(faces2) for a, b in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0]))
+                if tuple(sorted((a, b))) in boundary]
+    walls = []
+    for k in range(slices):
+        lo, hi = k * nb, (k + 1) * nb
+        for a, b in directed:
+            walls.append([a + lo, b + lo, b + hi])
+            walls.append([a + lo, b + hi, a + hi])
+    mesh = trimesh.Trimesh(V, np.vstack(faces + [np.array(walls)]), process=True)
+    trimesh.repair.fix_normals(mesh)
+    return mesh
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    mass: float
+    com: np.ndarray  # (3,) in the part frame
+    inertia: np.ndarray  # (3, 3) about the centre of mass, part axes
+
+
+def mass_properties(mesh: trimesh.Trimesh, density: float) -> MassProperties:
+    if not mesh.is_watertight:
+        raise ValueError("mass properties need a watertight solid")
+    m = mesh.copy()
+    m.density = density
+    return MassProperties(float(m.mass), np.asarray(m.center_mass, float), np.asarray(m.moment_inertia, float))
+
+
+def cylinder(outer: float, length: float, inner: float = 0.0, segments: int = 128) -> trimesh.Trimesh:
+    return extrude(annulus(outer, inner, segments), length)

@@ -1,0 +1,168 @@
+"""What each part looks like: shape records derived from the description, and their solids.
+
+The builder stores one ``PartShape`` per body in the compiled model (so visual tools never need
+the description); ``part_mesh`` turns a record into a watertight trimesh in the body frame.
+Gears with teeth counts are involute solids; lumped gears without teeth are discs of their
+operating pitch radius; carriers are plates behind the planets; other parts are cylinders sized
+from their inertia (solid cylinder: J = m r^2 / 2, I = m (3 r^2 + L^2) / 12).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from .geometry import annulus, extrude, involute_section
+from .model import DriveTrain, Shape
+
+
+@dataclass(frozen=True)
+class PartShape:
+    kind: str  # gear, disc, cylinder
+    outer_radius: float
+    width: float
+    inner_radius: float = 0.0
+    offset: float = 0.0  # along the axis, from the body origin
+    teeth: int | None = None
+    module: float | None = None  # transverse
+    pressure_angle: float | None = None  # transverse, of the rack
+    profile_shift: float = 0.0
+    internal: bool = False
+    twist: float = 0.0  # rad over the face width (helical)
+    translucent: bool = False
+
+    @property
+    def size(self) -> float:
+        """A length that stands for the part (its outer radius)."""
+        return self.outer_radius
+
+
+def _gear_from_teeth(z, mn, alpha_n, beta, x, width, internal, rim=None, bore=0.0, offset=0.0, translucent=False):
+    mt = mn / np.cos(beta)
+    at = np.arctan(np.tan(alpha_n) / np.cos(beta))
+    r = z * mt / 2
+    twist = width * np.tan(beta) / r
+    if internal:
+        rim = rim if rim is not None else r + mt * (1.25 + x) + 2.5 * mt
+        return PartShape("gear", rim, width, r - mt * (1 + x), offset, z, mt, at, x, True, twist, translucent)
+    return PartShape("gear", r + mt * (1 + x), width, bore, offset, z, mt, at, x, False, twist, translucent)
+
+
+def shape_of(shape: Shape) -> PartShape:
+    if shape.cylinder is not None:
+        c = shape.cylinder
+        return PartShape("cylinder", c.outer_radius, c.length, c.inner_radius)
+    g = shape.gear
+    return _gear_from_teeth(g.teeth, g.normal_module_mm * 1e-3, np.radians(g.normal_pressure_angle_deg),
+                            np.radians(g.helix_angle_deg), g.profile_shift, g.face_width, g.internal, g.rim_radius,
+                            g.bore_radius)
+
+
+def solid_of_shape(shape: Shape) -> trimesh.Trimesh:
+    return part_mesh(shape_of(shape))
+
+
+def part_mesh(p: PartShape) -> trimesh.Trimesh:
+    if p.kind == "gear":
+        sec = involute_section(teeth=p.teeth, module=p.module, pressure_angle=p.pressure_angle,
+                               profile_shift=p.profile_shift, internal=p.internal,
+                               rim_radius=p.outer_radius if p.internal else None)
+        if not p.internal and p.inner_radius > 0:
+            sec = sec.difference(annulus(p.inner_radius))
+        slices = max(1, int(np.ceil(abs(p.twist) / np.radians(2.0)))) if p.twist else 1
+        mesh = extrude(sec, p.width, twist=p.twist, slices=slices)
+    else:
+        mesh = extrude(annulus(p.outer_radius, p.inner_radius), p.width)
+    if p.offset:
+        mesh.apply_translation([0.0, 0.0, p.offset])
+    return mesh
+
+
+def _lumped_or_teeth(gear, rb: float, alpha: float, beta: float, width_default: float, internal: bool = False,
+                     rim: float | None = None, offset: float = 0.0, translucent: bool = False) -> PartShape:
+    width = gear.face_width or width_default
+    rp = rb / np.cos(alpha)
+    if gear.teeth is not None:
+        # module consistent with the operating pitch radius
+        mt = 2 * rp / gear.teeth
+        r = gear.teeth * mt / 2
+        twist = width * np.tan(beta) / r
+        if internal:
+            outer = rim if rim is not None else r + 4 * mt
+            return PartShape("gear", outer, width, r - mt, offset, gear.teeth, mt, alpha, 0.0, True, twist, translucent)
+        return PartShape("gear", r + mt, width, 0.0, offset, gear.teeth, mt, alpha, 0.0, False, twist, translucent)
+    if internal:
+        return PartShape("disc", rim if rim is not None else 1.15 * rp, width, rp, offset, translucent=translucent)
+    return PartShape("disc", rp, width, 0.0, offset)
+
+
+def part_shapes(dt: DriveTrain) -> dict[str, PartShape]:
+    """One shape per body (components and generated planets)."""
+    from .resolve import parallel_pair, planetary_geometry
+
+    out: dict[str, PartShape] = {}
+    comps = {c.name: c for c in dt.components}
+    for c in dt.components:
+        if c.shape is not None:
+            out[c.name] = shape_of(c.shape)
+    for s in dt.planetary_stages:
+        g = planetary_geometry(s, s.name)
+        sp, rp = g.sun_planet, g.ring_planet
+        rc = g.planet_centre_radius
+        if s.geometry is not None:
+            geo = s.geometry
+            mn, an, beta = geo.normal_module_mm * 1e-3, np.radians(geo.normal_pressure_angle_deg), np.radians(geo.helix_angle_deg)
+            fw = s.sun_gear.face_width or s.planets.gear.face_width or 0.3 * rc
+            shapes = {
+                s.sun: _gear_from_teeth(s.sun_gear.teeth, mn, an, -beta, s.sun_gear.profile_shift,
+                                        s.sun_gear.face_width or fw, False, offset=s.sun_gear.offset),
+                s.ring: _gear_from_teeth(s.ring_gear.teeth, mn, an, beta, s.ring_gear.profile_shift,
+                                         s.ring_gear.face_width or fw, True, offset=s.ring_gear.offset, translucent=True),
+                "planet": _gear_from_teeth(s.planets.gear.teeth, mn, an, beta, s.planets.gear.profile_shift,
+                                           s.planets.gear.face_width or fw, False, offset=s.planets.gear.offset),
+            }
+        else:
+            fw = 0.3 * rc
+            shapes = {
+                s.sun: _lumped_or_teeth(s.sun_gear, sp.base_radius_a, sp.pressure_angle, -sp.beta_b, fw,
+                                        offset=s.sun_gear.offset),
+                s.ring: _lumped_or_teeth(s.ring_gear, rp.base_radius_a, rp.pressure_angle, rp.beta_b, fw, True,
+                                         offset=s.ring_gear.offset, translucent=True),
+                "planet": _lumped_or_teeth(s.planets.gear, sp.base_radius_b, sp.pressure_angle, sp.beta_b, fw,
+                                           offset=s.planets.gear.offset),
+            }
+        for name in (s.sun, s.ring):
+            out.setdefault(name, shapes[name])
+        for pn in s.planet_names():
+            out[pn] = shapes["planet"]
+        planet_r = shapes["planet"].outer_radius
+        out.setdefault(s.carrier, PartShape("disc", rc + 0.7 * planet_r, 0.25 * fw, 0.0, -(0.5 * fw + 0.2 * fw)))
+    for s in dt.parallel_stages:
+        a, b = comps[s.pinion], comps[s.wheel]
+        z = np.asarray(a.axis, float) / np.linalg.norm(a.axis)
+        dv = np.subtract(b.position, a.position)
+        pair, _ = parallel_pair(s, s.name, float(np.linalg.norm(dv - z * (z @ dv))))
+        fw = 0.4 * min(pair.base_radius_a, pair.base_radius_b)
+        if s.geometry is not None:
+            geo = s.geometry
+            mn, an, beta = geo.normal_module_mm * 1e-3, np.radians(geo.normal_pressure_angle_deg), np.radians(geo.helix_angle_deg)
+            out.setdefault(s.pinion, _gear_from_teeth(s.pinion_gear.teeth, mn, an, -beta, s.pinion_gear.profile_shift,
+                                                      s.pinion_gear.face_width or fw, False, offset=s.pinion_gear.offset))
+            out.setdefault(s.wheel, _gear_from_teeth(s.wheel_gear.teeth, mn, an, beta, s.wheel_gear.profile_shift,
+                                                     s.wheel_gear.face_width or fw, False, offset=s.wheel_gear.offset))
+        else:
+            out.setdefault(s.pinion, _lumped_or_teeth(s.pinion_gear, pair.base_radius_a, pair.pressure_angle,
+                                                      -pair.beta_b, fw, offset=s.pinion_gear.offset))
+            out.setdefault(s.wheel, _lumped_or_teeth(s.wheel_gear, pair.base_radius_b, pair.pressure_angle,
+                                                     pair.beta_b, fw, offset=s.wheel_gear.offset))
+    for c in dt.components:
+        if c.name in out:
+            continue
+        m, I, _ = c.mass_properties()
+        J, It = I[2, 2], 0.5 * (I[0, 0] + I[1, 1])
+        r = float(np.sqrt(2 * J / m))
+        L2 = 12 * It / m - 3 * r * r
+        out[c.name] = PartShape("cylinder", r, float(np.sqrt(L2)) if L2 > 0 else 0.5 * r)
+    return out

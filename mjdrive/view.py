@@ -1,0 +1,230 @@
+"""rerun scenes: the drive train in 3D, transient playback with exaggerated elastic motion, mode shapes.
+
+Entity layout:
+  ``scene/<body>``        exact simulated pose of the body (world frame), timeline ``sim_time``
+  ``scene/<body>/shape``  the part mesh, and on ``sim_time`` the extra transform that exaggerates
+                          the elastic motion by the printed factor (the parent stays exact)
+  ``plots/<name>/<quantity>``  time series of the chosen channels (``name:quantity``), ``sim_time``
+  ``info/...``            text: model, exaggeration, one document per mode
+Mode k plays on its own timeline ``mode_<k>`` (one period in ``frames`` steps, looping).
+
+A recorded run is ``states.parquet`` in the run folder: a ``time_s`` column and one column per
+DOF, named by the model's DOF labels (``sun:x``, ``s1_planet1:spin``, ...), in m and rad.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import scipy.linalg
+
+from .build import CompiledDriveTrain
+from .channels import output_channel
+from .linear import analytic_matrices, tie_basis
+from .modes import ModalResult
+from .parts import part_mesh
+
+STATES_FILE = "states.parquet"
+
+
+def write_states(path: str | os.PathLike, times: np.ndarray, qpos: np.ndarray, labels) -> Path:
+    """Write a recorded run (``time_s`` plus one column per DOF label), atomically."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = Path(path)
+    cols = {"time_s": np.asarray(times, float)}
+    for i, lab in enumerate(labels):
+        cols[lab] = np.asarray(qpos[:, i], float)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        pq.write_table(pa.table(cols), tmp)
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+    return path
+
+
+def read_states(run_dir: str | os.PathLike, cdt: CompiledDriveTrain) -> tuple[np.ndarray, np.ndarray]:
+    """(times, qpos (n, nq)) of a recorded run for this model; ValueError names what does not fit."""
+    import pyarrow.parquet as pq
+
+    p = Path(run_dir) / STATES_FILE
+    if not p.exists():
+        raise ValueError(f"--run: {p} does not exist (a run folder holds {STATES_FILE})")
+    table = pq.read_table(p)
+    names = set(table.column_names)
+    missing = [lab for lab in cdt.dof_labels if lab not in names]
+    if "time_s" not in names or missing:
+        raise ValueError(f"--run: {p} does not match model '{cdt.name}' (missing "
+                         f"{', '.join((['time_s'] if 'time_s' not in names else []) + missing[:5])})")
+    t = table.column("time_s").to_numpy()
+    q = np.column_stack([table.column(lab).to_numpy() for lab in cdt.dof_labels])
+    return t, q
+
+
+def rigid_projector(cdt: CompiledDriveTrain, M: np.ndarray) -> np.ndarray:
+    """P (nv, nv): the mass-orthogonal projection on the zero-strain (rigid-body) motions."""
+    K, _ = analytic_matrices(cdt)
+    T = tie_basis(cdt)
+    Kr = T.T @ K @ T
+    w, v = scipy.linalg.eigh(Kr, T.T @ M @ T)
+    Z = T @ v[:, w <= 1e-11 * max(w.max(), 1e-300)]
+    if Z.shape[1] == 0:
+        return np.zeros((cdt.nv, cdt.nv))
+    return Z @ np.linalg.solve(Z.T @ M @ Z, Z.T @ M)
+
+
+def _poses(cdt: CompiledDriveTrain, d: mujoco.MjData, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    d.qpos[:] = q
+    cdt.refresh(d)
+    mujoco.mj_kinematics(cdt.model, d)
+    ids = [c.body_id for c in cdt.components.values()]
+    return d.xpos[ids].copy(), d.xquat[ids].copy()
+
+
+def _quat_xyzw(q_wxyz: np.ndarray) -> np.ndarray:
+    return np.asarray(q_wxyz)[..., [1, 2, 3, 0]]
+
+
+def _relative(p0, q0, p1, q1):
+    """Transform from pose 0 to pose 1, expressed in frame 0: translation and quaternion (wxyz)."""
+    R0 = np.zeros(9)
+    mujoco.mju_quat2Mat(R0, q0)
+    t = R0.reshape(3, 3).T @ (p1 - p0)
+    inv = np.zeros(4)
+    mujoco.mju_negQuat(inv, q0)
+    rel = np.zeros(4)
+    mujoco.mju_mulQuat(rel, inv, q1)
+    return t, rel
+
+
+@dataclass(frozen=True)
+class SceneSummary:
+    path: Path
+    frames: int
+    exaggeration: float
+    modes: list[int]
+    bodies: list[str]
+
+
+def exaggeration_for(cdt: CompiledDriveTrain, qpos: np.ndarray, P: np.ndarray, target: float = 0.05) -> float:
+    """Factor making the largest elastic displacement ~``target`` of its part's size."""
+    d = mujoco.MjData(cdt.model)
+    worst = 0.0
+    sizes = np.array([cdt.parts[n].size if n in cdt.parts else 0.1 for n in cdt.components])
+    for q in qpos[:: max(1, len(qpos) // 200)]:
+        rigid = q - (np.eye(cdt.nv) - P) @ q
+        p0, q0 = _poses(cdt, d, rigid)
+        p1, q1 = _poses(cdt, d, q)
+        for b in range(len(sizes)):
+            t, rel = _relative(p0[b], q0[b], p1[b], q1[b])
+            ang = 2 * np.arccos(np.clip(abs(rel[0]), -1.0, 1.0))
+            worst = max(worst, (np.linalg.norm(t) + ang * sizes[b]) / sizes[b])
+    return float(target / worst) if worst > 0 else 1.0
+
+
+def write_scene(
+    cdt: CompiledDriveTrain,
+    rrd: str | os.PathLike,
+    *,
+    run: tuple[np.ndarray, np.ndarray] | None = None,
+    modes: ModalResult | None = None,
+    n_modes: int = 0,
+    channels: list[str] | None = None,
+    exaggeration: float | None = None,
+    frames_per_mode: int = 24,
+    spawn: bool = False,
+) -> SceneSummary:
+    """Write an .rrd (atomically) with the scene, an optional run and the first ``n_modes`` elastic modes."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
+    rrd = Path(rrd)
+    rec = rr.RecordingStream("mjdrive", recording_id=f"{cdt.name}")
+    rrd.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=rrd.parent, prefix=f".{rrd.name}.", suffix=".tmp")
+    os.close(fd)
+    rec.save(tmp)
+    if spawn:
+        rec.spawn(connect=False)
+    names = list(cdt.components)
+    m = cdt.model
+    d = mujoco.MjData(m)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_forward(m, d)
+    mujoco.mj_fullM(m, d, M)
+    P = rigid_projector(cdt, M)
+
+    for n in names:
+        shape = cdt.parts.get(n)
+        if shape is None:
+            continue
+        mesh = part_mesh(shape)
+        color = [150, 160, 180, 90] if shape.translucent else [200, 190, 150, 255]
+        rec.log(f"scene/{n}/shape", rr.Mesh3D(vertex_positions=mesh.vertices, triangle_indices=mesh.faces,
+                                              vertex_normals=mesh.vertex_normals, albedo_factor=color), static=True)
+    p_ref, q_ref = _poses(cdt, d, np.zeros(m.nq))
+    for b, n in enumerate(names):
+        rec.log(f"scene/{n}", rr.Transform3D(translation=p_ref[b], quaternion=_quat_xyzw(q_ref[b])), static=True)
+
+    info = [f"# {cdt.name}", f"level: {cdt.level}, {m.nv} DOF, {len(names)} bodies"]
+    frames = 0
+    s_run = 1.0
+    if run is not None:
+        times, qpos = run
+        s = s_run = exaggeration if exaggeration is not None else exaggeration_for(cdt, qpos, P)
+        info.append(f"elastic motion exaggerated x{s:.4g} (scene/<body>/shape; scene/<body> is exact)")
+        outs = [output_channel(cdt, ch) for ch in (channels or [])]
+        prev = None
+        for t, q in zip(times, qpos):
+            rec.set_time("sim_time", duration=float(t))
+            p1, q1 = _poses(cdt, d, q)
+            disp = q + (s - 1.0) * ((np.eye(m.nv) - P) @ q)
+            p2, q2 = _poses(cdt, d, disp)
+            for b, n in enumerate(names):
+                rec.log(f"scene/{n}", rr.Transform3D(translation=p1[b], quaternion=_quat_xyzw(q1[b])))
+                tr, rel = _relative(p1[b], q1[b], p2[b], q2[b])
+                rec.log(f"scene/{n}/shape", rr.Transform3D(translation=tr, quaternion=_quat_xyzw(rel)))
+            qvel = np.zeros(m.nv) if prev is None else (q - prev[1]) / max(t - prev[0], 1e-300)
+            for o in outs:
+                if not o.rate:
+                    rec.log(f"plots/{o.name.replace(':', '/')}", rr.Scalars(float(o.stiffness @ q + o.damping @ qvel)))
+            prev = (t, q)
+            frames += 1
+    shown: list[int] = []
+    if modes is not None and n_modes > 0:
+        elastic = [mo for mo in modes.modes if mo.family != "rigid_body"][:n_modes]
+        for mo in elastic:
+            rec.reset_time()  # a mode lives on its own timeline only
+            phi = mo.shapes[:, 0]
+            # scale: largest body displacement = 5 % of that part's size
+            s = exaggeration_for(cdt, np.array([phi]), np.zeros((m.nv, m.nv)))
+            text = (f"# mode {mo.index}: {mo.frequency_hz:.2f} Hz\n\nfamily: {mo.family}, multiplicity "
+                    f"{mo.multiplicity}, dominant: {mo.dominant}; shown x{s:.4g}")
+            rec.log(f"info/mode_{mo.index}", rr.TextDocument(text, media_type="text/markdown"), static=True)
+            for k in range(frames_per_mode):
+                rec.set_time(f"mode_{mo.index}", sequence=k)
+                q = s * phi * np.sin(2 * np.pi * k / frames_per_mode)
+                p1, q1 = _poses(cdt, d, q)
+                for b, n in enumerate(names):
+                    rec.log(f"scene/{n}", rr.Transform3D(translation=p1[b], quaternion=_quat_xyzw(q1[b])))
+            shown.append(mo.index)
+    rec.reset_time()
+    rec.log("info/model", rr.TextDocument("\n\n".join(info), media_type="text/markdown"), static=True)
+    right = [rrb.TextDocumentView(origin="/info", name="info")]
+    if run is not None and channels:
+        right.insert(0, rrb.TimeSeriesView(origin="/plots", name="channels"))
+    rec.send_blueprint(rrb.Blueprint(rrb.Horizontal(rrb.Spatial3DView(origin="/scene", name="drive train"),
+                                                    rrb.Vertical(*right), column_shares=[3, 2])))
+    rec.flush()
+    rec.disconnect()
+    os.replace(tmp, rrd)
+    return SceneSummary(rrd, frames, s_run, shown, names)
