@@ -27,7 +27,7 @@ from .bearing import rank_one_terms
 from .frames import DOF_AXIS, LEVEL_DOFS, is_translation, quat_from_matrix, rotation_z_to
 from .gears import GearPair, contact_geometry
 from .model import DriveTrain
-from .outputs import atomic_write_text
+from .outputs import atomic_write_bytes, atomic_write_text
 from .parts import PartShape, part_shapes
 from .resolve import parallel_pair, planetary_geometry
 
@@ -220,10 +220,7 @@ class CompiledDriveTrain:
                 continue
             if shape not in done:
                 fname = f"{name}.stl"
-                data = part_mesh(shape).export(file_type="stl")
-                tmp = assets_dir / f".{fname}.tmp"
-                tmp.write_bytes(data)
-                os.replace(tmp, assets_dir / fname)
+                atomic_write_bytes(assets_dir / fname, part_mesh(shape).export(file_type="stl"))
                 ET.SubElement(asset, "mesh", name=f"{name}_mesh", file=f"{assets_dir.name}/{fname}")
                 done[shape] = f"{name}_mesh"
             rgba = "0.55 0.6 0.7 0.35" if shape.translucent else "0.75 0.72 0.6 1"

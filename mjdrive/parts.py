@@ -3,7 +3,9 @@
 The builder stores one ``PartShape`` per body in the compiled model (so visual tools never need
 the description); ``part_mesh`` turns a record into a watertight trimesh in the body frame.
 Gears with teeth counts are involute solids; lumped gears without teeth are discs of their
-operating pitch radius; carriers are plates behind the planets; other parts are cylinders sized
+operating pitch radius (in a lumped planetary stage scaled so that sun and planets touch at the
+planet-centre radius: lumped data need not be geometrically consistent); carriers are plates behind
+the planets; other parts are cylinders sized
 from their inertia (solid cylinder: J = m r^2 / 2, I = m (3 r^2 + L^2) / 12).
 """
 
@@ -125,12 +127,17 @@ def part_shapes(dt: DriveTrain) -> dict[str, PartShape]:
             }
         else:
             fw = 0.3 * rc
+            # lumped data need not be geometrically consistent (Lin & Parker: r_c cos(alpha) differs from
+            # r_b,sun + r_b,planet); draw pitch circles scaled so that sun and planet touch at r_c
+            rp_s, rp_p = sp.base_radius_a / np.cos(sp.pressure_angle), sp.base_radius_b / np.cos(sp.pressure_angle)
+            f = rc / (rp_s + rp_p)
+            vis = lambda rb, k: rb * k  # noqa: E731
             shapes = {
-                s.sun: _lumped_or_teeth(s.sun_gear, sp.base_radius_a, sp.pressure_angle, -sp.beta_b, fw,
+                s.sun: _lumped_or_teeth(s.sun_gear, vis(sp.base_radius_a, f), sp.pressure_angle, -sp.beta_b, fw,
                                         offset=s.sun_gear.offset),
-                s.ring: _lumped_or_teeth(s.ring_gear, rp.base_radius_a, rp.pressure_angle, rp.beta_b, fw, True,
-                                         offset=s.ring_gear.offset, translucent=True),
-                "planet": _lumped_or_teeth(s.planets.gear, sp.base_radius_b, sp.pressure_angle, sp.beta_b, fw,
+                s.ring: _lumped_or_teeth(s.ring_gear, (rc + f * rp_p) * np.cos(rp.pressure_angle), rp.pressure_angle,
+                                         rp.beta_b, fw, True, offset=s.ring_gear.offset, translucent=True),
+                "planet": _lumped_or_teeth(s.planets.gear, vis(sp.base_radius_b, f), sp.pressure_angle, sp.beta_b, fw,
                                            offset=s.planets.gear.offset),
             }
         for name in (s.sun, s.ring):

@@ -15,7 +15,6 @@ DOF, named by the model's DOF labels (``sun:x``, ``s1_planet1:spin``, ...), in m
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,6 +26,7 @@ from .build import CompiledDriveTrain
 from .channels import output_channel
 from .linear import analytic_matrices, tie_basis
 from .modes import ModalResult
+from .outputs import publish, temporary_beside
 from .parts import part_mesh
 
 STATES_FILE = "states.parquet"
@@ -41,14 +41,12 @@ def write_states(path: str | os.PathLike, times: np.ndarray, qpos: np.ndarray, l
     cols = {"time_s": np.asarray(times, float)}
     for i, lab in enumerate(labels):
         cols[lab] = np.asarray(qpos[:, i], float)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
+    tmp = temporary_beside(path)
     try:
         pq.write_table(pa.table(cols), tmp)
-        os.replace(tmp, path)
+        publish(tmp, path)
     finally:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
     return path
 
 
@@ -149,10 +147,8 @@ def write_scene(
 
     rrd = Path(rrd)
     rec = rr.RecordingStream("mjdrive", recording_id=f"{cdt.name}")
-    rrd.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=rrd.parent, prefix=f".{rrd.name}.", suffix=".tmp")
-    os.close(fd)
-    rec.save(tmp)
+    tmp = temporary_beside(rrd)
+    rec.save(str(tmp))
     if spawn:
         rec.spawn(connect=False)
     names = list(cdt.components)
@@ -226,5 +222,5 @@ def write_scene(
                                                     rrb.Vertical(*right), column_shares=[3, 2])))
     rec.flush()
     rec.disconnect()
-    os.replace(tmp, rrd)
+    publish(tmp, rrd)
     return SceneSummary(rrd, frames, s_run, shown, names)
