@@ -397,6 +397,73 @@ def view(
 
 
 @app.command()
+def simulate(
+    model: Path = typer.Argument(..., help="drive-train model file (YAML)"),
+    case: Path = typer.Option(..., "--case", help="load-case file (YAML)"),
+    out_dir: Path = typer.Option(..., "--out", help="output folder"),
+    csv_out: bool = typer.Option(False, "--csv", help="also write timeseries.csv"),
+    level: Optional[str] = typer.Option(None, help="override the modelling level"),
+    time_step: Optional[float] = typer.Option(None, help="time step [s] (default: from the bandwidth, probed)"),
+    bandwidth: Optional[float] = typer.Option(None, help="bandwidth [Hz] that must be integrated accurately"),
+    integrator: Optional[str] = typer.Option(None, help="euler or rk4 (default: the cheaper that passes the probe)"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
+    unchecked_step: bool = typer.Option(False, "--unchecked-step", help="use --time-step without the stability check and probe"),
+):
+    """Transient run of a load case; writes timeseries.parquet, states.parquet, summary.json, run.json."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from .cases import load_case
+    from .transient import RunError, run
+
+    if integrator is not None and integrator not in ("euler", "rk4"):
+        _fail(f"--integrator: '{integrator}' is not euler or rk4")
+    if level is not None and level not in LEVELS:
+        _fail(f"--level: '{level}' is not one of {', '.join(LEVELS)}")
+    try:
+        load_model(model)
+        load_case(case)
+    except ModelError as exc:
+        _fail(str(exc))
+    if level is not None:
+        import tempfile
+
+        from .loader import read_yaml
+
+        data = read_yaml(case.read_text())
+        data["level"] = level
+        tmp = Path(tempfile.mkdtemp()) / case.name
+        tmp.write_text(__import__("yaml").safe_dump(data))
+        case_file = tmp
+    else:
+        case_file = case
+    with Progress(TextColumn("[bold]simulating[/] {task.fields[t]:.4f} / {task.total:.4f} s"), BarColumn(),
+                  TimeRemainingColumn(), console=err, disable=quiet, transient=True) as bar:
+        task = None
+
+        def progress(t, total):
+            nonlocal task
+            if task is None:
+                task = bar.add_task("run", total=total, t=0.0)
+            bar.update(task, completed=t, t=t)
+
+        try:
+            res = run(model, case_file, out_dir, csv=csv_out, time_step=time_step, bandwidth_hz=bandwidth,
+                      integrator=integrator, progress=progress, unchecked=unchecked_step)
+        except (ValueError, RunError, ModelError, BuildError) as exc:
+            _fail(str(exc))
+    out.print(f"{res.status}: {res.time_reached:.6g} s simulated with {res.step.integrator} at dt = {res.step.dt:.4g} s "
+              f"({res.step.how}); {len(res.channels)} channels in {res.out_dir}", highlight=False)
+    out.print(f"wall {res.wall_s:.2f} s, CPU {res.cpu_s:.2f} s, {res.cpu_s_per_dof_per_sim_s:.4g} CPU-s per DOF per "
+              "simulated second", highlight=False)
+    if res.status == "interrupted":
+        err.print(f"[yellow]{res.message}[/]; the files hold the time reached", highlight=False)
+        raise typer.Exit(code=130)
+    if res.status != "completed":
+        err.print(f"[bold red]error:[/] {res.message}; the files hold the data up to that time", highlight=False)
+        raise typer.Exit(code=3)
+
+
+@app.command()
 def check(model: Path = typer.Argument(..., help="drive-train model file (YAML)")):
     """Validate a model file and print its warnings."""
     dt, cdt = _load(model, None)

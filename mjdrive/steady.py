@@ -88,3 +88,39 @@ def steady_spin_state(
         # zero-strain directions carry no load; solve in the complement (minimum-norm solution)
         q = T @ scipy.linalg.lstsq(Kr, rhs, cond=1e-11)[0]
     return SteadyState(qpos=q, qvel=qvel, qfrc_applied=f)
+
+
+def quasi_static_state(cdt: CompiledDriveTrain, f: np.ndarray, *, qvel: np.ndarray | None = None,
+                       M: np.ndarray | None = None, K: np.ndarray | None = None) -> np.ndarray:
+    """Elastic deflection under the generalised force ``f`` (nv,) with inertia relief.
+
+    The part of ``f`` that accelerates the free rigid-body motions is balanced by their d'Alembert
+    inertia (f_eff = f - M Z (Z^T M Z)^-1 Z^T f), and the deflection is the minimum-norm solution
+    of K u = f_eff - qfrc_bias (centrifugal loads at ``qvel``): the state a slow load would leave.
+    """
+    m = cdt.model
+    d = mujoco.MjData(m)
+    if M is None:
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+    if K is None:
+        K, _ = analytic_matrices(cdt)
+    T = tie_basis(cdt)
+    Kr, Mr = T.T @ K @ T, T.T @ M @ T
+    w, v = scipy.linalg.eigh(Kr, Mr)
+    Z = v[:, w <= 1e-11 * max(w.max(), 1e-300)]
+    q = np.zeros(m.nv)
+    for _ in range(3 if qvel is not None else 1):
+        bias = np.zeros(m.nv)
+        if qvel is not None:
+            d.qpos[:] = q
+            d.qvel[:] = qvel
+            cdt.refresh(d)
+            mujoco.mj_forward(m, d)
+            bias = d.qfrc_bias.copy()
+        fr = T.T @ (f - bias)
+        if Z.shape[1]:
+            fr = fr - Mr @ Z @ np.linalg.solve(Z.T @ Mr @ Z, Z.T @ fr)
+        q = T @ scipy.linalg.lstsq(Kr, fr, cond=1e-11)[0]
+    return q

@@ -1,0 +1,632 @@
+"""Transient runs: a load case on a model, integrated by MuJoCo, recorded channels written atomically.
+
+A run is a pure function of (model file, case file, options) -> files in the output folder:
+``timeseries.parquet`` (``time_s`` and one column per channel ``<kind>/<element>/<quantity>_<unit>``),
+``states.parquet`` (every DOF, for ``mjdrive view --run``), ``summary.json`` and ``run.json``.
+
+Time step and integrator: MuJoCo's semi-implicit Euler is symplectic (no amplitude error for the
+undamped springs, frequency error (omega dt)^2 / 24, stable to omega dt = 2) and costs a quarter
+of RK4 per step; RK4 is stable to omega dt = 2.78 with much smaller phase error. Candidates:
+Euler at omega*dt = 1.9 for the stiffest mode (and <= 0.3 inside the bandwidth), RK4 at 2.5 for
+the stiffest (and <= 0.25 inside the bandwidth). The cheaper candidate that passes the probe is
+used: a short undamped free vibration of every mode, whose modal coordinates give each mode's
+numerical frequency and amplitude change per step (a two-term linear-prediction fit, exact for a
+sampled damped sinusoid). Inside the bandwidth: frequency error < 0.5 %, amplitude change < 1 %
+per 100 periods; every mode: growth below 1e-6 per step.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import platform
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from . import __version__
+from .build import CompiledDriveTrain, build
+from .cases import LoadCase, load_case, signal_function
+from .damping import add_stiffness_proportional_damping, beta_for_ratio, modal_damping_ratios
+from .linear import linearise
+from .loader import load_model, parse_model
+from .modes import normal_modes
+from .outputs import publish, temporary_beside, write_json
+from .steady import quasi_static_state, rigid_rotation
+
+SEED_MESH_DAMPING = 2721.0 / 5.0e8  # N s/m per N/m (Al-Shyyab & Kahraman, seed section 4.4)
+
+
+class RunError(RuntimeError):
+    """The run stopped (instability, bad step); the data up to ``time`` were written."""
+
+
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Channel:
+    name: str
+    kind: str  # mesh, bearing, coupling, held, body, generator
+    element: str
+
+
+@dataclass
+class _Recorder:
+    """Evaluates every channel from MjData: linear maps of (q, v) plus a few direct reads."""
+
+    names: list[str]
+    S: np.ndarray  # (n, nv) on qpos
+    D: np.ndarray  # (n, nv) on qvel
+    A: np.ndarray  # (n, nv) on qacc
+    tendon_rows: list[tuple[int, int, float, float]]  # (channel, tendon, k, c): from ten_length/velocity
+    tendon_defl: list[tuple[int, int]]  # (channel, tendon)
+    tie_rows: list[tuple[int, int]]  # (channel, dof): qfrc_constraint
+    gen_row: int | None = None
+    static_S: dict[int, np.ndarray] = field(default_factory=dict)  # force channels as maps of q (quasi-static)
+
+    def read(self, d: mujoco.MjData, gen_torque: float) -> np.ndarray:
+        y = self.S @ d.qpos + self.D @ d.qvel + self.A @ d.qacc
+        for i, t, k, c in self.tendon_rows:
+            y[i] = k * d.ten_length[t] + c * d.ten_velocity[t]
+        for i, t in self.tendon_defl:
+            y[i] = d.ten_length[t]
+        for i, dof in self.tie_rows:
+            y[i] = d.qfrc_constraint[dof]
+        if self.gen_row is not None:
+            y[self.gen_row] = gen_torque
+        return y
+
+
+def make_recorder(cdt: CompiledDriveTrain, generator: str | None) -> _Recorder:
+    m = cdt.model
+    nv = m.nv
+    names: list[str] = []
+    S, D, A = [], [], []
+    tendon_rows, tendon_defl, tie_rows = [], [], []
+    static_S: dict[int, np.ndarray] = {}
+    coef = cdt.tendon_coefficients()
+
+    def add(name, s=None, dv=None, a=None):
+        names.append(name)
+        S.append(np.zeros(nv) if s is None else s)
+        D.append(np.zeros(nv) if dv is None else dv)
+        A.append(np.zeros(nv) if a is None else a)
+        return len(names) - 1
+
+    for e in cdt.elements.values():
+        if e.kind == "mesh":
+            t = e.tendons[0]
+            i = add(f"mesh/{e.name}/force_N")
+            tendon_rows.append((i, t, m.tendon_stiffness[t], m.tendon_damping[t]))
+            static_S[i] = m.tendon_stiffness[t] * coef[t]
+            j = add(f"mesh/{e.name}/deflection_m")
+            tendon_defl.append((j, t))
+        elif e.kind in ("bearing", "planet_bearing") and e.rows is not None:
+            R, K6 = e.rows, e.stiffness6
+            C6 = _damping6(cdt, e)
+            for k, (q_name, f_name) in enumerate(zip(("dx_m", "dy_m", "dz_m", "rx_rad", "ry_rad", "rz_rad"),
+                                                     ("Fx_N", "Fy_N", "Fz_N", "Mx_Nm", "My_Nm", "Mz_Nm"))):
+                if not np.any(R[k]) and not np.any(K6[k]):
+                    continue
+                i = add(f"bearing/{e.name}/{f_name}", K6[k] @ R, C6[k] @ R)
+                static_S[i] = K6[k] @ R
+                add(f"bearing/{e.name}/{q_name}", R[k])
+        elif e.kind == "coupling" and e.tendons:
+            spin = [t for t in e.tendons if m.tendon_stiffness[t] > 0 or m.tendon_damping[t] > 0]
+            if len(spin) == 1 and e.stiffness6 is not None and np.count_nonzero(np.diag(e.stiffness6)[:5]) == 0:
+                t = spin[0]
+                i = add(f"coupling/{e.name}/torque_Nm")
+                tendon_rows.append((i, t, m.tendon_stiffness[t], m.tendon_damping[t]))
+                static_S[i] = m.tendon_stiffness[t] * coef[t]
+            elif e.rows is not None:
+                for k, f_name in enumerate(("Fx_N", "Fy_N", "Fz_N", "Mx_Nm", "My_Nm", "torque_Nm")):
+                    if e.stiffness6[k, k]:
+                        i = add(f"coupling/{e.name}/{f_name}", e.stiffness6[k] @ e.rows)
+                        static_S[i] = e.stiffness6[k] @ e.rows
+        elif e.kind == "held":
+            dof, k, c = e.joint_springs[0]
+            s = np.zeros(nv)
+            s[dof] = k
+            dv = np.zeros(nv)
+            dv[dof] = c
+            i = add(f"held/{e.name}/torque_Nm", s, dv)
+            static_S[i] = s
+    for tie in cdt.ties:
+        i = add(f"coupling/{tie.name}/torque_Nm")
+        tie_rows.append((i, tie.dof_b))
+    for name, comp in cdt.components.items():
+        for dof, a in comp.dofs.items():
+            e = np.zeros(nv)
+            e[a] = 1.0
+            if dof == "spin":
+                add(f"body/{name}/angle_rad", e)
+                add(f"body/{name}/speed_rad_s", None, e)
+                add(f"body/{name}/alpha_rad_s2", None, None, e)
+            elif dof in ("x", "y", "z"):
+                add(f"body/{name}/{dof}_m", e)
+    gen_row = add(f"generator/{generator}/torque_Nm") if generator else None
+    return _Recorder(names, np.array(S), np.array(D), np.array(A), tendon_rows, tendon_defl, tie_rows, gen_row,
+                     static_S)
+
+
+def _damping6(cdt, e) -> np.ndarray:
+    """(6, 6) damping of a bearing element, from its joint dampers (diagonal bearings)."""
+    C6 = np.zeros((6, 6))
+    if e.joint_springs:
+        for k in range(6):
+            cols = np.flatnonzero(e.rows[k])
+            for dof, _, c in e.joint_springs:
+                if dof in cols:
+                    C6[k, k] = c
+    return C6
+
+
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StepChoice:
+    dt: float
+    integrator: str
+    how: str
+    bandwidth_hz: float
+    probe: list[dict]  # per mode: frequency_hz, omega_dt, frequency_error, amplitude_loss_per_100_periods
+
+
+def stiffen_ties(m: mujoco.MjModel, dt: float) -> None:
+    """Make the rigid ties (joint equalities) as stiff as MuJoCo's soft constraints allow at step ``dt``:
+    time constant 2 dt (the stability limit), critical damping, impedance 0.9999. A tie then behaves
+    like a spring far above any band of interest (omega ~ 1 / (2 dt))."""
+    if m.neq:
+        m.eq_solref[:] = [2.0 * dt, 1.0]
+        m.eq_solimp[:] = [0.9999, 0.9999, 0.001, 0.5, 2.0]
+
+
+INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+COST_PER_STEP = {"euler": 1.0, "rk4": 4.0}  # model evaluations per step
+
+
+def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", steps: int = 600) -> list[dict]:
+    """Measure the frequency error and amplitude change of every elastic mode at step ``dt``."""
+    m = cdt.model
+    saved = (m.tendon_damping.copy(), m.dof_damping.copy(), m.opt.timestep, m.opt.integrator)
+    m.tendon_damping[:] = 0.0
+    m.dof_damping[:] = 0.0
+    m.opt.timestep = dt
+    m.opt.integrator = INTEGRATORS[integrator]
+    saved_eq = (m.eq_solref.copy(), m.eq_solimp.copy())
+    stiffen_ties(m, dt)
+    try:
+        res = normal_modes(cdt)
+        lin = res.linear
+        elastic = [i for i, f in enumerate(res.frequencies_hz) if f > 0]
+        Phi = res.shapes[:, elastic]
+        amp = 1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300)
+        d = mujoco.MjData(m)
+        d.qpos[:] = lin.qpos + Phi @ amp
+        hist = np.empty((steps + 1, len(elastic)))
+        proj = Phi.T @ lin.M
+        hist[0] = proj @ (d.qpos - lin.qpos)
+        for n in range(steps):
+            mujoco.mj_step(m, d)
+            hist[n + 1] = proj @ (d.qpos - lin.qpos)
+    finally:
+        m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator = saved
+        m.eq_solref[:], m.eq_solimp[:] = saved_eq
+    out = []
+    for j, i in enumerate(elastic):
+        x = hist[:, j] / amp[j]
+        X = np.column_stack([x[1:-1], x[:-2]])
+        a1, a2 = np.linalg.lstsq(X, x[2:], rcond=None)[0]
+        rho = np.sqrt(max(-a2, 0.0))
+        c = np.clip(a1 / (2 * rho), -1.0, 1.0) if rho > 0 else 1.0
+        theta = float(np.arccos(c))
+        w = 2 * np.pi * res.frequencies_hz[i]
+        per100 = 100 * 2 * np.pi / theta if theta > 0 else np.inf
+        out.append({
+            "frequency_hz": float(res.frequencies_hz[i]),
+            "omega_dt": float(w * dt),
+            "frequency_error": float(theta / (w * dt) - 1.0),
+            "amplitude_growth_per_step": float(rho),
+            "amplitude_loss_per_100_periods": float(1.0 - rho**per100) if np.isfinite(per100) else 0.0,
+        })
+    return out
+
+
+def _probe_ok(probe, bandwidth_hz):
+    bad = [p for p in probe if p["frequency_hz"] <= bandwidth_hz and
+           (abs(p["frequency_error"]) >= 5e-3 or abs(p["amplitude_loss_per_100_periods"]) >= 1e-2)]
+    unstable = [p for p in probe if p["amplitude_growth_per_step"] > 1 + 1e-6]
+    return bad + unstable
+
+
+def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval: float,
+                time_step: float | None = None, integrator: str | None = None, unchecked: bool = False) -> StepChoice:
+    res = normal_modes(cdt)
+    f = res.frequencies_hz
+    fmax = float(f.max())
+    wmax = 2 * np.pi * fmax
+    stiff = res.modes[-1]
+    inside = f[(f > 0) & (f <= bandwidth_hz)]
+    w_b = 2 * np.pi * (inside.max() if len(inside) else bandwidth_hz)
+    limits = {"euler": (0.3, 1.9), "rk4": (0.25, 2.5)}
+    names = [integrator] if integrator else ["euler", "rk4"]
+    if unchecked:
+        if time_step is None:
+            raise ValueError("an unchecked run needs an explicit time step")
+        n = max(1, int(np.ceil(output_interval / time_step - 1e-9)))
+        return StepChoice(output_interval / n, names[0], "given, unchecked (no stability check, no probe)",
+                          bandwidth_hz, [])
+    if time_step is not None:
+        for name in names:
+            if wmax * time_step > limits[name][1] * 1.1:
+                raise RunError(
+                    f"time step {time_step:g} s is too large for the stiffest mode ({fmax:.1f} Hz, dominated by "
+                    f"'{stiff.dominant}') with {name}: use at most {limits[name][1] / wmax:.3g} s")
+    candidates = []
+    for name in names:
+        acc, stab = limits[name]
+        dt = time_step if time_step is not None else min(acc / w_b, stab / wmax)
+        n = max(1, int(np.ceil(output_interval / dt - 1e-9)))  # a whole number of steps per output sample
+        how = ("given" if time_step is not None else
+               f"omega*dt = {acc} at {w_b / 2 / np.pi:.1f} Hz (highest mode inside {bandwidth_hz:g} Hz)"
+               if acc / w_b <= stab / wmax else f"stability: omega*dt = {stab} at the stiffest mode {fmax:.1f} Hz")
+        candidates.append((COST_PER_STEP[name] * n, name, n, how))
+    candidates.sort()
+    failures = []
+    for _, name, n, how in candidates:
+        for attempt in range(6):
+            dt = output_interval / n
+            probe = probe_step(cdt, dt, integrator=name)
+            bad = _probe_ok(probe, bandwidth_hz)
+            if not bad:
+                return StepChoice(dt, name, how + ("; halved after the probe" * attempt), bandwidth_hz, probe)
+            failures.append((name, dt, bad[0]))
+            if time_step is not None:
+                break
+            n *= 2
+    name, dt, worst = failures[-1]
+    raise RunError(f"no time step passed the accuracy probe ({name}, {dt:g} s fails at {worst['frequency_hz']:.1f} Hz: "
+                   f"frequency error {100 * worst['frequency_error']:.3f} %, amplitude loss "
+                   f"{100 * worst['amplitude_loss_per_100_periods']:.3f} % per 100 periods); try {dt / 2:.3g} s")
+
+
+# ------------------------------------------------------------------------------------------------
+def _resolve(name: str, dt_model, field: str) -> str:
+    if name in ("@input", "@output"):
+        if dt_model.drive is None:
+            raise ValueError(f"{field}: '{name}' needs a 'drive' in the model file")
+        return dt_model.drive.input if name == "@input" else dt_model.drive.output
+    return name
+
+
+@dataclass
+class Prepared:
+    cdt: CompiledDriveTrain
+    case: LoadCase
+    step: StepChoice
+    inputs: list[tuple[int, object]]  # (dof, signal function)
+    generator: str | None
+    gen_dof: int | None
+    gen_kind: str | None
+    gen_fn: object | None
+    gen_params: dict
+    damping_report: list[dict]
+    flywheel: dict | None
+
+
+def prepare(model_data: dict, case: LoadCase, case_dir: Path, *, time_step: float | None = None,
+            bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False) -> Prepared:
+    """Build the model for the case (generator lock, flywheel, mesh damping) and choose the step."""
+    dt_model = parse_model(model_data)
+    data = dt_model.model_dump(mode="json")
+    gen = case.generator
+    gen_name = _resolve(gen.component, dt_model, "generator.component") if gen else None
+    rot = case.rotor
+    rot_name = _resolve(rot.component, dt_model, "rotor.component") if rot else None
+    names = {c["name"] for c in data["components"]}
+    for n, fld in ((gen_name, "generator.component"), (rot_name, "rotor.component")):
+        if n is not None and n not in names:
+            raise ValueError(f"{fld}: '{n}' is not a component of model '{dt_model.name}'")
+    if gen is not None and gen.model == "fixed":
+        comp = next(c for c in data["components"] if c["name"] == gen_name)
+        comp["boundary"] = {**(comp.get("boundary") or {}), "spin": "fixed"}
+    if case.damping.mesh_seed_ratio:
+        for s in data["parallel_stages"]:
+            s["mesh"]["damping"] = SEED_MESH_DAMPING * s["mesh"]["stiffness"]
+        for s in data["planetary_stages"]:
+            for k in ("sun_planet", "ring_planet"):
+                s[k]["damping"] = SEED_MESH_DAMPING * s[k]["stiffness"]
+    if case.level:
+        data["level"] = case.level
+    cdt = build(parse_model(data), level=case.level)
+    flywheel = None
+    if rot is not None and rot.speed_rpm is not None:
+        # a prescribed speed: a flywheel much heavier than everything the rotor drives
+        mode = rigid_rotation(cdt, rot_name)
+        m = cdt.model
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        J_reflected = float(mode @ M @ mode)
+        comp = next(c for c in data["components"] if c["name"] == rot_name)
+        J_add = rot.flywheel_factor * J_reflected
+        inertia = comp["inertia"]
+        if inertia.get("tensor") is not None:
+            inertia["tensor"][2][2] += J_add
+        else:
+            inertia["transverse"] = inertia.get("transverse") or inertia["polar"] / 2
+            inertia["polar"] += J_add
+            inertia["transverse"] = max(inertia["transverse"], inertia["polar"] / 2)
+        cdt = build(parse_model(data), level=case.level)
+        flywheel = {"component": rot_name, "added_inertia_kgm2": J_add, "reflected_inertia_kgm2": J_reflected,
+                    "speed_error_bound": f"a torque T for t s changes the speed by T t / {J_add:.3g} rad/s"}
+    m = cdt.model
+    if case.damping.beta is not None or case.damping.modal_ratio is not None:
+        beta = case.damping.beta if case.damping.beta is not None else beta_for_ratio(case.damping.modal_ratio,
+                                                                                      case.damping.at_hz)
+        add_stiffness_proportional_damping(cdt, beta)
+    gen_dof = gen_fn = None
+    gen_params: dict = {}
+    if gen is not None and gen.model != "fixed":
+        comp = cdt.components[gen_name]
+        if "spin" not in comp.dofs:
+            raise ValueError(f"generator.component: '{gen_name}' has no spin DOF")
+        gen_dof = comp.dofs["spin"]
+        if gen.torque_signal is not None:
+            gen_fn = signal_function(gen.torque_signal, case_dir)
+        if gen.model == "slip_damper":
+            m.dof_damping[gen_dof] += gen.damping_Nms_per_rad  # exact and implicit in MuJoCo's damper
+            gen_params = {"D": gen.damping_Nms_per_rad, "sync": gen.sync_speed_rad_s}
+        elif gen.model == "induction":
+            w_sync = 2 * np.pi * gen.grid_frequency_hz / gen.pole_pairs
+            s_b = gen.breakdown_slip or gen.rated_slip * 5.0
+            gen_params = {"w_sync": w_sync, "T_b": gen.breakdown_torque_Nm, "s_b": s_b}
+    inputs = []
+    for k, inp in enumerate(case.inputs):
+        name = _resolve(inp.component, dt_model, f"inputs[{k}].component")
+        if name not in cdt.components or "spin" not in cdt.components[name].dofs:
+            raise ValueError(f"inputs[{k}].component: '{name}' is not a component with a spin DOF")
+        inputs.append((cdt.components[name].dofs["spin"], signal_function(inp.torque, case_dir)))
+    if rot is not None and rot.torque is not None:
+        if "spin" not in cdt.components[rot_name].dofs:
+            raise ValueError(f"rotor.component: '{rot_name}' has no spin DOF")
+        inputs.append((cdt.components[rot_name].dofs["spin"], signal_function(rot.torque, case_dir)))
+    step = choose_step(cdt, bandwidth_hz=bandwidth_hz or case.bandwidth_hz,
+                       output_interval=1.0 / case.output_rate_hz, time_step=time_step or case.time_step,
+                       integrator=integrator or case.integrator, unchecked=unchecked)
+    lin = linearise(cdt)
+    f, z = modal_damping_ratios(lin)
+    damping_report = [{"frequency_hz": float(a), "damping_ratio": (None if np.isnan(b) else float(b))}
+                      for a, b in zip(f, z)]
+    return Prepared(cdt, case, step, inputs, gen_name, gen_dof, gen.model if gen else None, gen_fn, gen_params,
+                    damping_report, flywheel)
+
+
+def _machine_torque(p: Prepared, speed: float) -> float:
+    """The generator model's own torque at ``speed`` (not the prescribed signal). The slip damper's
+    -D w sits in MuJoCo's joint damper (exact); only its D w_sync is applied here."""
+    if p.gen_kind == "slip_damper":
+        return p.gen_params["D"] * p.gen_params["sync"]
+    if p.gen_kind == "induction":
+        ws, sb = p.gen_params["w_sync"], p.gen_params["s_b"]
+        s = (speed - ws) / ws
+        return -2 * p.gen_params["T_b"] / (s / sb + sb / s) if s != 0 else 0.0
+    return 0.0
+
+
+def _damper_torque(p: Prepared, speed: float) -> float:
+    return -p.gen_params["D"] * speed if p.gen_kind == "slip_damper" else 0.0
+
+
+@dataclass
+class RunResult:
+    status: str  # completed, interrupted, unstable
+    message: str
+    time_reached: float
+    out_dir: Path
+    channels: list[str]
+    wall_s: float
+    cpu_s: float
+    cpu_s_per_dof_per_sim_s: float
+    step: StepChoice
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, csv: bool = False,
+        time_step: float | None = None, bandwidth_hz: float | None = None, integrator: str | None = None,
+        progress=None, stop_after_s: float | None = None, refresh_every: int = 10,
+        unchecked: bool = False) -> RunResult:
+    """Run a load case and write the outputs. ``progress(t, duration)`` is called at every output sample;
+    ``stop_after_s`` simulates an interruption (tests of the partial-file guarantee)."""
+    model_path, case_path, out_dir = Path(model_path), Path(case_path), Path(out_dir)
+    dt_model = load_model(model_path)
+    case, case_dir = load_case(case_path)
+    p = prepare(dt_model.model_dump(mode="json"), case, case_dir, time_step=time_step, bandwidth_hz=bandwidth_hz,
+                integrator=integrator, unchecked=unchecked)
+    cdt, m = p.cdt, p.cdt.model
+    m.opt.integrator = INTEGRATORS[p.step.integrator]
+    m.opt.timestep = p.step.dt
+    stiffen_ties(m, p.step.dt)
+    n_out = int(round(case.duration * case.output_rate_hz))
+    sub = int(round((1.0 / case.output_rate_hz) / p.step.dt))
+    n_steps = n_out * sub
+    t_fine = np.arange(n_steps) * p.step.dt
+    u = np.zeros((n_steps, m.nv))
+    for dof, fn in p.inputs:
+        u[:, dof] += fn(t_fine)
+
+    # initial state: rigid spin at the operating speed, deflected by the loads at t = 0 (inertia relief)
+    d = mujoco.MjData(m)
+    init_comp = _resolve(case.initial.component, dt_model, "initial.component")
+    qvel0 = np.zeros(m.nv)
+    if case.initial.speed_rpm:
+        qvel0 = rigid_rotation(cdt, init_comp) * case.initial.speed_rpm * 2 * np.pi / 60
+    f0 = u[0].copy()
+    gen_sig = p.gen_fn(t_fine) if p.gen_fn is not None else np.zeros(n_steps)
+    if p.gen_dof is not None:
+        f0[p.gen_dof] += gen_sig[0] + _machine_torque(p, qvel0[p.gen_dof]) + _damper_torque(p, qvel0[p.gen_dof])
+    d.qpos[:] = quasi_static_state(cdt, f0, qvel=qvel0 if np.any(qvel0) else None)
+    d.qvel[:] = qvel0
+    rec = make_recorder(cdt, p.generator)
+    Y = np.full((n_out + 1, len(rec.names)), np.nan)
+    Q = np.full((n_out + 1, m.nq), np.nan)
+    F = np.zeros((n_out + 1, m.nv))  # external generalised force at each sample (quasi-static references)
+    times = np.arange(n_out + 1) / case.output_rate_hz
+    rotating = cdt.has_rotating_coefficients()
+    gen_dof = p.gen_dof
+
+    def sample(k, gen_tq):
+        mujoco.mj_forward(m, d)
+        Y[k] = rec.read(d, gen_tq)
+        Q[k] = d.qpos
+        F[k] = d.qfrc_applied
+        if gen_dof is not None:
+            F[k, gen_dof] += _damper_torque(p, d.qvel[gen_dof])
+
+    def gen_now(i):
+        return float(gen_sig[i]) + _machine_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0
+
+    d.qfrc_applied[:] = u[0]
+    g0 = gen_now(0)
+    if gen_dof is not None:
+        d.qfrc_applied[gen_dof] += g0
+    cdt.refresh(d)
+    sample(0, g0 + (_damper_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0))
+    energy_ref = None
+    status, message = "completed", ""
+    k_done = 0
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    try:
+        for k in range(1, n_out + 1):
+            g = 0.0
+            for j in range((k - 1) * sub, k * sub):
+                if rotating and j % refresh_every == 0:
+                    cdt.refresh(d)
+                d.qfrc_applied[:] = u[j]
+                if gen_dof is not None:
+                    g = gen_now(j)
+                    d.qfrc_applied[gen_dof] += g
+                mujoco.mj_step(m, d)
+            if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+                status = "unstable"
+                bad = int(np.flatnonzero(~np.isfinite(d.qvel))[0]) if not np.all(np.isfinite(d.qvel)) else 0
+                message = (f"NaN/Inf at t = {times[k]:.6g} s in DOF '{cdt.dof_labels[bad]}'; "
+                           f"try a time step of {p.step.dt / 2:.3g} s")
+                break
+            sample(k, g + (_damper_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0))
+            e = _elastic_energy(m, d)
+            if k <= max(1, n_out // 10):
+                energy_ref = max(energy_ref or 0.0, e, 1e-300)
+            elif e > case.stop_on_energy_factor * energy_ref and e > 1e-6:
+                status = "unstable"
+                comp = _most_strained(cdt, d)
+                message = (f"energy blow-up at t = {times[k]:.6g} s (elastic energy {e:.3g} J, "
+                           f"{e / energy_ref:.3g} x the start), largest in '{comp}'; try a time step of "
+                           f"{p.step.dt / 2:.3g} s")
+                k_done = k
+                break
+            k_done = k
+            if progress is not None:
+                progress(times[k], case.duration)
+            if stop_after_s is not None and times[k] >= stop_after_s:
+                raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        status, message = "interrupted", f"interrupted at t = {times[k_done]:.6g} s"
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    n_keep = k_done + 1
+    sim_time = times[k_done]
+    cpu_per = cpu / (m.nv * sim_time) if sim_time > 0 else float("nan")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    _write_table(out_dir / "timeseries.parquet", times[:n_keep], rec.names, Y[:n_keep])
+    if csv:
+        from .outputs import write_csv
+
+        write_csv(out_dir / "timeseries.csv", ["time_s"] + rec.names,
+                  [[t, *row] for t, row in zip(times[:n_keep], Y[:n_keep])])
+    from .view import write_states
+
+    write_states(out_dir / "states.parquet", times[:n_keep], Q[:n_keep], cdt.dof_labels)
+    write_json(out_dir / "summary.json", _summary(cdt, rec, times[:n_keep], Y[:n_keep], F[:n_keep], status))
+    write_json(out_dir / "run.json", {
+        "status": status, "message": message, "time_reached_s": float(sim_time),
+        "model": str(model_path), "model_sha256": _sha(model_path),
+        "case": str(case_path), "case_sha256": _sha(case_path),
+        "mjdrive_version": __version__, "mujoco_version": mujoco.__version__, "python": platform.python_version(),
+        "integrator": p.step.integrator, "time_step_s": p.step.dt, "time_step_choice": p.step.how,
+        "bandwidth_hz": p.step.bandwidth_hz, "probe": p.step.probe,
+        "output_rate_hz": case.output_rate_hz, "n_dof": m.nv,
+        "wall_s": wall, "cpu_s": cpu, "cpu_s_per_dof_per_sim_s": cpu_per,
+        "damping_ratios": p.damping_report, "flywheel": p.flywheel,
+    })
+    result = RunResult(status, message, float(sim_time), out_dir, rec.names, wall, cpu, cpu_per, p.step)
+    return result
+
+
+def _elastic_energy(m, d) -> float:
+    e = 0.5 * float(np.sum(m.tendon_stiffness * d.ten_length**2))
+    e += 0.5 * float(np.sum(m.jnt_stiffness * d.qpos**2 * (m.jnt_stiffness > 0)))
+    return e
+
+
+def _most_strained(cdt: CompiledDriveTrain, d) -> str:
+    m = cdt.model
+    best, name = -1.0, "?"
+    for e in cdt.elements.values():
+        en = sum(0.5 * m.tendon_stiffness[t] * d.ten_length[t] ** 2 for t in e.tendons)
+        en += sum(0.5 * k * d.qpos[dof] ** 2 for dof, k, _ in e.joint_springs)
+        if en > best:
+            best, name = en, f"{e.name} ({'/'.join(c for c in e.components if c)})"
+    return name
+
+
+def _write_table(path: Path, times: np.ndarray, names: list[str], Y: np.ndarray) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    cols = {"time_s": times}
+    for i, n in enumerate(names):
+        cols[n] = Y[:, i]
+    tmp = temporary_beside(path)
+    try:
+        pq.write_table(pa.table(cols), tmp)
+        publish(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _summary(cdt, rec: _Recorder, times, Y, F, status) -> dict:
+    """Per channel min, max, mean, RMS, time of max |x|; loads also their dynamic amplification: the
+    peak over the quasi-static value of the same channel under the loads of that instant."""
+    out = {"status": status, "channels": {}}
+    if len(times) == 0:
+        return out
+    qs_cache: dict[int, np.ndarray] = {}
+    for i, name in enumerate(rec.names):
+        y = Y[:, i]
+        k = int(np.nanargmax(np.abs(y))) if np.any(np.isfinite(y)) else 0
+        entry = {"min": float(np.nanmin(y)), "max": float(np.nanmax(y)), "mean": float(np.nanmean(y)),
+                 "rms": float(np.sqrt(np.nanmean(y * y))), "time_of_max_abs_s": float(times[k]),
+                 "max_abs": float(abs(y[k]))}
+        if i in rec.static_S:
+            if k not in qs_cache:
+                qs_cache[k] = quasi_static_state(cdt, F[k])
+            ref = float(rec.static_S[i] @ qs_cache[k])
+            entry["static_at_time_of_max"] = ref
+            entry["dynamic_amplification"] = float(abs(y[k]) / abs(ref)) if abs(ref) > 1e-12 * max(abs(y[k]), 1e-300) else None
+        out["channels"][name] = entry
+    return out
+
+
+def load_run(out_dir: str | Path):
+    """(times, {channel: values}) of a finished or partial run."""
+    import pyarrow.parquet as pq
+
+    t = pq.read_table(Path(out_dir) / "timeseries.parquet")
+    return t.column("time_s").to_numpy(), {n: t.column(n).to_numpy() for n in t.column_names if n != "time_s"}
+
+
+__all__ = ["RunError", "RunResult", "StepChoice", "choose_step", "load_run", "prepare", "probe_step", "run"]
