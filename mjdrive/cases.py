@@ -244,7 +244,7 @@ class LoadCase(_Strict):
     generator: Generator | None = None
     rotor: Rotor | None = None
     damping: Damping = Damping()
-    stop_on_energy_factor: PosFloat = 1.0e3  # stop when the elastic energy exceeds this x the largest seen in the first 10 %
+    stop_on_energy_factor: PosFloat = 2.0  # stop when the energy held exceeds this x (initial energy + work of the loads)
 
 
 def load_case(path: str | Path) -> tuple[LoadCase, Path]:

@@ -171,5 +171,6 @@ def part_shapes(dt: DriveTrain) -> dict[str, PartShape]:
         J, It = I[2, 2], 0.5 * (I[0, 0] + I[1, 1])
         r = float(np.sqrt(2 * J / m))
         L2 = 12 * It / m - 3 * r * r
-        out[c.name] = PartShape("cylinder", r, float(np.sqrt(L2)) if L2 > 0 else 0.5 * r)
+        # a thin disc (I = J / 2) has no length of its own: draw it half a radius thick
+        out[c.name] = PartShape("cylinder", r, float(np.sqrt(L2)) if L2 > (0.2 * r) ** 2 else 0.5 * r)
     return out

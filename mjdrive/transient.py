@@ -172,6 +172,18 @@ class StepChoice:
     probe: list[dict]  # per mode: frequency_hz, omega_dt, frequency_error, amplitude_loss_per_100_periods
 
 
+class _quiet_mujoco:
+    """Silence MuJoCo's warning printer while a probe tries steps that may blow up (it says so itself)."""
+
+    def __enter__(self):
+        self._old = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(lambda msg: None)
+
+    def __exit__(self, *exc):
+        mujoco.set_mju_user_warning(self._old)
+        return False
+
+
 def stiffen_ties(m: mujoco.MjModel, dt: float) -> None:
     """Make the rigid ties (joint equalities) as stiff as MuJoCo's soft constraints allow at step ``dt``:
     time constant 2 dt (the stability limit), critical damping, impedance 0.9999. A tie then behaves
@@ -185,16 +197,25 @@ INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtInteg
 COST_PER_STEP = {"euler": 1.0, "rk4": 4.0}  # model evaluations per step
 
 
-def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", steps: int = 600) -> list[dict]:
-    """Measure the frequency error and amplitude change of every elastic mode at step ``dt``."""
+def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", steps: int = 600,
+               qvel0: np.ndarray | None = None, damped: bool = False) -> list[dict]:
+    """Measure the frequency error and amplitude change of every elastic mode at step ``dt``.
+
+    ``damped``: keep the run's dampers (explicit tendon damping narrows a step's stability region);
+    the frequency error is then relative to the undamped frequency. ``qvel0``: probe while spinning rigidly at this velocity (gyroscopic and centrifugal terms act;
+    semi-implicit Euler treats them explicitly). Modes with omega*dt < 2e-3 turn too little in the
+    probe to resolve their (tiny) error; for them the integrator's leading error term is reported,
+    marked ``measured: false``."""
     m = cdt.model
     saved = (m.tendon_damping.copy(), m.dof_damping.copy(), m.opt.timestep, m.opt.integrator)
-    m.tendon_damping[:] = 0.0
-    m.dof_damping[:] = 0.0
+    if not damped:
+        m.tendon_damping[:] = 0.0
+        m.dof_damping[:] = 0.0
     m.opt.timestep = dt
     m.opt.integrator = INTEGRATORS[integrator]
-    saved_eq = (m.eq_solref.copy(), m.eq_solimp.copy())
+    saved_eq = (m.eq_solref.copy(), m.eq_solimp.copy(), m.opt.disableflags)
     stiffen_ties(m, dt)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     try:
         res = normal_modes(cdt)
         lin = res.linear
@@ -202,25 +223,41 @@ def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", s
         Phi = res.shapes[:, elastic]
         amp = 1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300)
         d = mujoco.MjData(m)
+        v0 = np.zeros(m.nv) if qvel0 is None else np.asarray(qvel0, float)
         d.qpos[:] = lin.qpos + Phi @ amp
+        d.qvel[:] = v0
         hist = np.empty((steps + 1, len(elastic)))
         proj = Phi.T @ lin.M
         hist[0] = proj @ (d.qpos - lin.qpos)
-        for n in range(steps):
-            mujoco.mj_step(m, d)
-            hist[n + 1] = proj @ (d.qpos - lin.qpos)
+        with _quiet_mujoco():
+            for n in range(steps):
+                if qvel0 is not None:
+                    cdt.refresh(d)
+                mujoco.mj_step(m, d)
+                hist[n + 1] = proj @ (d.qpos - lin.qpos - v0 * d.time)
     finally:
         m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator = saved
-        m.eq_solref[:], m.eq_solimp[:] = saved_eq
+        m.eq_solref[:], m.eq_solimp[:], m.opt.disableflags = saved_eq
     out = []
+    if not np.all(np.isfinite(hist)):
+        return [{"frequency_hz": float(res.frequencies_hz[i]), "omega_dt": float(2 * np.pi * res.frequencies_hz[i] * dt),
+                 "frequency_error": float("nan"), "amplitude_growth_per_step": float("inf"),
+                 "amplitude_loss_per_100_periods": float("-inf"), "measured": True} for i in elastic]
     for j, i in enumerate(elastic):
+        w = 2 * np.pi * res.frequencies_hz[i]
+        if w * dt < 2e-3:
+            # a few hundred steps resolve no error this small: report the integrator's leading term
+            err = -(w * dt) ** 2 / 24 if integrator == "euler" else -(w * dt) ** 4 / 120
+            out.append({"frequency_hz": float(res.frequencies_hz[i]), "omega_dt": float(w * dt),
+                        "frequency_error": float(err), "amplitude_growth_per_step": 1.0,
+                        "amplitude_loss_per_100_periods": 0.0, "measured": False})
+            continue
         x = hist[:, j] / amp[j]
         X = np.column_stack([x[1:-1], x[:-2]])
         a1, a2 = np.linalg.lstsq(X, x[2:], rcond=None)[0]
         rho = np.sqrt(max(-a2, 0.0))
         c = np.clip(a1 / (2 * rho), -1.0, 1.0) if rho > 0 else 1.0
         theta = float(np.arccos(c))
-        w = 2 * np.pi * res.frequencies_hz[i]
         per100 = 100 * 2 * np.pi / theta if theta > 0 else np.inf
         out.append({
             "frequency_hz": float(res.frequencies_hz[i]),
@@ -228,19 +265,71 @@ def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", s
             "frequency_error": float(theta / (w * dt) - 1.0),
             "amplitude_growth_per_step": float(rho),
             "amplitude_loss_per_100_periods": float(1.0 - rho**per100) if np.isfinite(per100) else 0.0,
+            "measured": True,
         })
     return out
 
 
 def _probe_ok(probe, bandwidth_hz):
     bad = [p for p in probe if p["frequency_hz"] <= bandwidth_hz and
-           (abs(p["frequency_error"]) >= 5e-3 or abs(p["amplitude_loss_per_100_periods"]) >= 1e-2)]
-    unstable = [p for p in probe if p["amplitude_growth_per_step"] > 1 + 1e-6]
+           not (abs(p["frequency_error"]) < 5e-3 and abs(p["amplitude_loss_per_100_periods"]) < 1e-2)]
+    unstable = [p for p in probe if not p["amplitude_growth_per_step"] <= 1 + 1e-6]
     return bad + unstable
 
 
+def spin_stability(cdt: CompiledDriveTrain, dt: float, *, integrator: str, qvel0: np.ndarray, duration: float,
+                   probe_s: float = 0.5, max_steps: int = 30000) -> float:
+    """Energy growth of a small perturbation of the rigid spin, extrapolated over ``duration``.
+
+    At speed the Coriolis and gyroscopic terms act; semi-implicit Euler treats them explicitly and
+    can slowly pump energy into stiff tilting modes. The undamped perturbation energy (spring energy
+    plus kinetic energy of the deviation from the rigid spin) is compared between the first and the
+    last fifth of the probe, and the rate extrapolated over ``duration``."""
+    steps = int(min(max_steps, max(2000, probe_s / dt)))
+    m = cdt.model
+    saved = (m.tendon_damping.copy(), m.dof_damping.copy(), m.opt.timestep, m.opt.integrator)
+    m.tendon_damping[:] = 0.0
+    m.dof_damping[:] = 0.0
+    m.opt.timestep = dt
+    m.opt.integrator = INTEGRATORS[integrator]
+    flags = m.opt.disableflags
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    try:
+        res = normal_modes(cdt)
+        Phi = res.shapes[:, res.frequencies_hz > 0]
+        d = mujoco.MjData(m)
+        d.qpos[:] = Phi @ (1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300))
+        d.qvel[:] = qvel0
+        M = np.zeros((m.nv, m.nv))
+        ts, es = [], []
+        with _quiet_mujoco():
+            for n in range(steps):
+                cdt.refresh(d)
+                mujoco.mj_step(m, d)
+                if n % 25 == 0:
+                    mujoco.mj_forward(m, d)
+                    mujoco.mj_fullM(m, d, M)
+                    dv = d.qvel - qvel0
+                    ts.append(d.time)
+                    es.append(_elastic_energy(m, d) + 0.5 * dv @ M @ dv)
+                    if not np.isfinite(es[-1]):
+                        break
+    finally:
+        m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator = saved
+        m.opt.disableflags = flags
+    ts, es = np.array(ts), np.array(es)
+    if not np.all(np.isfinite(es)) or es[0] <= 0:
+        return float("inf")
+    w = max(1, len(es) // 5)
+    ratio = es[-w:].mean() / es[:w].mean()
+    span = ts[-w:].mean() - ts[:w].mean()
+    slope = np.log(ratio) / span if ratio > 0 and span > 0 else 0.0
+    return float(np.expm1(min(max(slope, 0.0) * duration, 700.0)))
+
+
 def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval: float,
-                time_step: float | None = None, integrator: str | None = None, unchecked: bool = False) -> StepChoice:
+                time_step: float | None = None, integrator: str | None = None, unchecked: bool = False,
+                qvel0: np.ndarray | None = None, duration: float = 1.0) -> StepChoice:
     res = normal_modes(cdt)
     f = res.frequencies_hz
     fmax = float(f.max())
@@ -274,10 +363,25 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     candidates.sort()
     failures = []
     for _, name, n, how in candidates:
+        spin_growth = False
         for attempt in range(6):
+            if spin_growth:
+                break  # explicit gyroscopic terms grow at any step (rate ~ dt): try the next integrator
             dt = output_interval / n
             probe = probe_step(cdt, dt, integrator=name)
             bad = _probe_ok(probe, bandwidth_hz)
+            if not bad:  # the run's dampers: stability only (physical decay is no numerical error)
+                damped = probe_step(cdt, dt, integrator=name, damped=True)
+                bad = [q for q in damped if not q["amplitude_growth_per_step"] <= 1 + 1e-6]
+            if not bad and qvel0 is not None:
+                growth = spin_stability(cdt, dt, integrator=name, qvel0=qvel0, duration=duration)
+                if growth > 0.1:
+                    spin_growth = True
+                    bad = [{"frequency_hz": float("nan"), "frequency_error": 0.0,
+                            "amplitude_loss_per_100_periods": -growth}]
+                    how += f"; {name} at {dt:.3g} s grows {100 * growth:.3g} % over the run while spinning"
+                else:
+                    probe.append({"spinning_energy_growth_over_run": growth})
             if not bad:
                 return StepChoice(dt, name, how + ("; halved after the probe" * attempt), bandwidth_hz, probe)
             failures.append((name, dt, bad[0]))
@@ -349,16 +453,9 @@ def prepare(model_data: dict, case: LoadCase, case_dir: Path, *, time_step: floa
         M = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, M)
         J_reflected = float(mode @ M @ mode)
-        comp = next(c for c in data["components"] if c["name"] == rot_name)
         J_add = rot.flywheel_factor * J_reflected
-        inertia = comp["inertia"]
-        if inertia.get("tensor") is not None:
-            inertia["tensor"][2][2] += J_add
-        else:
-            inertia["transverse"] = inertia.get("transverse") or inertia["polar"] / 2
-            inertia["polar"] += J_add
-            inertia["transverse"] = max(inertia["transverse"], inertia["polar"] / 2)
-        cdt = build(parse_model(data), level=case.level)
+        # a flywheel on the spin axis is joint armature: polar inertia only, no tilt inertia
+        cdt.model.dof_armature[cdt.components[rot_name].dofs["spin"]] += J_add
         flywheel = {"component": rot_name, "added_inertia_kgm2": J_add, "reflected_inertia_kgm2": J_reflected,
                     "speed_error_bound": f"a torque T for t s changes the speed by T t / {J_add:.3g} rad/s"}
     m = cdt.model
@@ -392,7 +489,13 @@ def prepare(model_data: dict, case: LoadCase, case_dir: Path, *, time_step: floa
         if "spin" not in cdt.components[rot_name].dofs:
             raise ValueError(f"rotor.component: '{rot_name}' has no spin DOF")
         inputs.append((cdt.components[rot_name].dofs["spin"], signal_function(rot.torque, case_dir)))
-    step = choose_step(cdt, bandwidth_hz=bandwidth_hz or case.bandwidth_hz,
+    qvel0 = None
+    if case.initial.speed_rpm:
+        init = _resolve(case.initial.component, dt_model, "initial.component")
+        if init not in cdt.components:
+            raise ValueError(f"initial.component: '{init}' is not a component of model '{dt_model.name}'")
+        qvel0 = rigid_rotation(cdt, init) * case.initial.speed_rpm * 2 * np.pi / 60
+    step = choose_step(cdt, bandwidth_hz=bandwidth_hz or case.bandwidth_hz, qvel0=qvel0, duration=case.duration,
                        output_interval=1.0 / case.output_rate_hz, time_step=time_step or case.time_step,
                        integrator=integrator or case.integrator, unchecked=unchecked)
     lin = linearise(cdt)
@@ -451,6 +554,7 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     m.opt.integrator = INTEGRATORS[p.step.integrator]
     m.opt.timestep = p.step.dt
     stiffen_ties(m, p.step.dt)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET  # let a blow-up show instead of restarting
     n_out = int(round(case.duration * case.output_rate_hz))
     sub = int(round((1.0 / case.output_rate_hz) / p.step.dt))
     n_steps = n_out * sub
@@ -496,7 +600,8 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
         d.qfrc_applied[gen_dof] += g0
     cdt.refresh(d)
     sample(0, g0 + (_damper_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0))
-    energy_ref = None
+    e0 = _total_energy(m, d)
+    work, power_prev = 0.0, float(d.qfrc_applied @ d.qvel)
     status, message = "completed", ""
     k_done = 0
     wall0, cpu0 = time.perf_counter(), time.process_time()
@@ -511,22 +616,25 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
                     g = gen_now(j)
                     d.qfrc_applied[gen_dof] += g
                 mujoco.mj_step(m, d)
-            if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            if (not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
+                    or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0):
                 status = "unstable"
-                bad = int(np.flatnonzero(~np.isfinite(d.qvel))[0]) if not np.all(np.isfinite(d.qvel)) else 0
+                finite = np.isfinite(d.qvel) & (np.abs(d.qvel) < 1e10)
+                bad = int(np.flatnonzero(~finite)[0]) if not finite.all() else int(np.argmax(np.abs(d.qacc)))
                 message = (f"NaN/Inf at t = {times[k]:.6g} s in DOF '{cdt.dof_labels[bad]}'; "
                            f"try a time step of {p.step.dt / 2:.3g} s")
                 break
             sample(k, g + (_damper_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0))
-            e = _elastic_energy(m, d)
-            if k <= max(1, n_out // 10):
-                energy_ref = max(energy_ref or 0.0, e, 1e-300)
-            elif e > case.stop_on_energy_factor * energy_ref and e > 1e-6:
+            # energy balance: what the loads put in bounds what the drive train can hold
+            power = float(d.qfrc_applied @ d.qvel)
+            work += 0.5 * (power + power_prev) / case.output_rate_hz
+            power_prev = power
+            e = _total_energy(m, d)
+            if e > case.stop_on_energy_factor * (e0 + abs(work)) + 1e-9 and k > 1:
                 status = "unstable"
                 comp = _most_strained(cdt, d)
-                message = (f"energy blow-up at t = {times[k]:.6g} s (elastic energy {e:.3g} J, "
-                           f"{e / energy_ref:.3g} x the start), largest in '{comp}'; try a time step of "
-                           f"{p.step.dt / 2:.3g} s")
+                message = (f"energy blow-up at t = {times[k]:.6g} s: {e:.3g} J held, {e0 + work:.3g} J put in; "
+                           f"largest strain in '{comp}'; try a time step of {p.step.dt / 2:.3g} s")
                 k_done = k
                 break
             k_done = k
@@ -564,6 +672,13 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     })
     result = RunResult(status, message, float(sim_time), out_dir, rec.names, wall, cpu, cpu_per, p.step)
     return result
+
+
+def _total_energy(m, d) -> float:
+    """Kinetic plus spring energy (d must hold mj_forward's results)."""
+    M_v = np.zeros(m.nv)
+    mujoco.mj_mulM(m, d, M_v, d.qvel)
+    return 0.5 * float(d.qvel @ M_v) + _elastic_energy(m, d)
 
 
 def _elastic_energy(m, d) -> float:

@@ -12,4 +12,7 @@ generator:
     sum:
       - {ramp: {slope: -1000.0, start: 0.0, end: 1.0}}
       - {grid_fault: {start: 0.5, frequency_hz: 20.0, periods: 2, peak: -9100.0, decay_s: 0.05}}
+# The rotor is far heavier than the drive train (seed: 4.38e6 kg m^2): a flywheel holds its speed, so
+# the generator torque loads the drive train instead of spinning a light test gearbox away.
+rotor: {component: "@input", speed_rpm: 0.0}
 damping: {mesh_seed_ratio: true, modal_ratio: 0.02, at_hz: 1500}
