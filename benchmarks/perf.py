@@ -27,7 +27,7 @@ def synthetic_gear_train(n_dof: int) -> dict:
     """A row of rigid shafts, each meshing with the next (helical, lumped), each in its own bearings."""
     n = max(2, round(n_dof / 6))
     rb, alpha = 0.05, np.radians(20.0)
-    a = 2 * rb / np.cos(alpha)
+    a = float(2 * rb / np.cos(alpha))
     comps, stages, bearings = [], [], []
     for i in range(n):
         comps.append({"name": f"shaft{i}", "mass": 2.0 + 0.01 * i, "inertia": {"polar": 2.9e-3, "transverse": 1.45e-3},

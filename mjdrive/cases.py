@@ -237,14 +237,14 @@ class LoadCase(_Strict):
     output_rate_hz: PosFloat = 2000.0
     bandwidth_hz: PosFloat = 1500.0
     time_step: PosFloat | None = None  # s; None: chosen from the bandwidth and proved by a probe
-    integrator: Literal["euler", "rk4"] | None = None  # None: the cheaper one that passes the probe
+    integrator: Literal["implicitfast", "euler", "rk4"] | None = None  # None: the cheapest that passes the probe
     level: Literal["torsional", "planar", "rigid"] | None = None
     initial: Initial = Initial()
     inputs: list[Input] = Field(default_factory=list)
     generator: Generator | None = None
     rotor: Rotor | None = None
     damping: Damping = Damping()
-    stop_on_energy_factor: PosFloat = 2.0  # stop when the energy held exceeds this x (initial energy + work of the loads)
+    stop_on_energy_factor: PosFloat = 2.0  # stop when the energy held exceeds this x (initial energy + energy the loads put in)
 
 
 def load_case(path: str | Path) -> tuple[LoadCase, Path]:

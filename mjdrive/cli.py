@@ -405,7 +405,7 @@ def simulate(
     level: Optional[str] = typer.Option(None, help="override the modelling level"),
     time_step: Optional[float] = typer.Option(None, help="time step [s] (default: from the bandwidth, probed)"),
     bandwidth: Optional[float] = typer.Option(None, help="bandwidth [Hz] that must be integrated accurately"),
-    integrator: Optional[str] = typer.Option(None, help="euler or rk4 (default: the cheaper that passes the probe)"),
+    integrator: Optional[str] = typer.Option(None, help="implicitfast, euler or rk4 (default: the cheapest that passes the probe)"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
     unchecked_step: bool = typer.Option(False, "--unchecked-step", help="use --time-step without the stability check and probe"),
 ):
@@ -415,8 +415,8 @@ def simulate(
     from .cases import load_case
     from .transient import RunError, run
 
-    if integrator is not None and integrator not in ("euler", "rk4"):
-        _fail(f"--integrator: '{integrator}' is not euler or rk4")
+    if integrator is not None and integrator not in ("implicitfast", "euler", "rk4"):
+        _fail(f"--integrator: '{integrator}' is not implicitfast, euler or rk4")
     if level is not None and level not in LEVELS:
         _fail(f"--level: '{level}' is not one of {', '.join(LEVELS)}")
     try:

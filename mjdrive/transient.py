@@ -6,9 +6,12 @@ A run is a pure function of (model file, case file, options) -> files in the out
 
 Time step and integrator: MuJoCo's semi-implicit Euler is symplectic (no amplitude error for the
 undamped springs, frequency error (omega dt)^2 / 24, stable to omega dt = 2) and costs a quarter
-of RK4 per step; RK4 is stable to omega dt = 2.78 with much smaller phase error. Candidates:
-Euler at omega*dt = 1.9 for the stiffest mode (and <= 0.3 inside the bandwidth), RK4 at 2.5 for
-the stiffest (and <= 0.25 inside the bandwidth). The cheaper candidate that passes the probe is
+of RK4 per step; ``implicitfast`` is the same for the springs but takes joint and tendon damping
+implicitly, so dampers do not shrink its stable step (explicit tendon dampers do for Euler); RK4 is
+stable to omega dt = 2.78 with much smaller phase error and handles gyroscopic terms, which the
+other two treat explicitly (a slow growth while spinning). Candidates: implicitfast or Euler at
+omega*dt = 1.9 for the stiffest mode (and <= 0.3 inside the bandwidth), RK4 at 2.5 for the
+stiffest (and <= 0.25 inside the bandwidth). The cheaper candidate that passes the probe is
 used: a short undamped free vibration of every mode, whose modal coordinates give each mode's
 numerical frequency and amplitude change per step (a two-term linear-prediction fit, exact for a
 sampled damped sinusoid). Inside the bandwidth: frequency error < 0.5 %, amplitude change < 1 %
@@ -193,8 +196,9 @@ def stiffen_ties(m: mujoco.MjModel, dt: float) -> None:
         m.eq_solimp[:] = [0.9999, 0.9999, 0.001, 0.5, 2.0]
 
 
-INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
-COST_PER_STEP = {"euler": 1.0, "rk4": 4.0}  # model evaluations per step
+INTEGRATORS = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "euler": mujoco.mjtIntegrator.mjINT_EULER,
+               "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+COST_PER_STEP = {"implicitfast": 1.0, "euler": 1.05, "rk4": 4.0}  # model evaluations per step (ties: the order here)
 
 
 def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", steps: int = 600,
@@ -337,8 +341,8 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     stiff = res.modes[-1]
     inside = f[(f > 0) & (f <= bandwidth_hz)]
     w_b = 2 * np.pi * (inside.max() if len(inside) else bandwidth_hz)
-    limits = {"euler": (0.3, 1.9), "rk4": (0.25, 2.5)}
-    names = [integrator] if integrator else ["euler", "rk4"]
+    limits = {"implicitfast": (0.3, 1.9), "euler": (0.3, 1.9), "rk4": (0.25, 2.5)}
+    names = [integrator] if integrator else ["implicitfast", "euler", "rk4"]
     if unchecked:
         if time_step is None:
             raise ValueError("an unchecked run needs an explicit time step")
@@ -594,28 +598,41 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     def gen_now(i):
         return float(gen_sig[i]) + _machine_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0
 
+    # generator torques that do not depend on the state go into the input table; only an induction
+    # machine (torque from the current speed) is evaluated every step
+    speed_dependent = p.gen_kind == "induction"
+    if gen_dof is not None and not speed_dependent:
+        u[:, gen_dof] += gen_sig + _machine_torque(p, 0.0)
     d.qfrc_applied[:] = u[0]
-    g0 = gen_now(0)
-    if gen_dof is not None:
-        d.qfrc_applied[gen_dof] += g0
+    if gen_dof is not None and speed_dependent:
+        d.qfrc_applied[gen_dof] += gen_now(0)
     cdt.refresh(d)
+
+    g0 = gen_now(0)
     sample(0, g0 + (_damper_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0))
     e0 = _total_energy(m, d)
-    work, power_prev = 0.0, float(d.qfrc_applied @ d.qvel)
+    work = 0.0
     status, message = "completed", ""
     k_done = 0
     wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
         for k in range(1, n_out + 1):
+            q_start, f_start = d.qpos.copy(), d.qfrc_applied.copy()
             g = 0.0
             for j in range((k - 1) * sub, k * sub):
                 if rotating and j % refresh_every == 0:
                     cdt.refresh(d)
                 d.qfrc_applied[:] = u[j]
-                if gen_dof is not None:
+                if speed_dependent:
                     g = gen_now(j)
                     d.qfrc_applied[gen_dof] += g
                 mujoco.mj_step(m, d)
+            if gen_dof is not None and not speed_dependent:
+                j = k * sub - 1
+                g = float(gen_sig[j] + _machine_torque(p, 0.0))
+            # work of the loads over the sample interval (f . dq; the loads vary slowly). Energy can flow
+            # in and back out (a grid fault), so the bound is the gross energy put in, not the net work
+            work += max(0.5 * float((f_start + d.qfrc_applied) @ (d.qpos - q_start)), 0.0)
             if (not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
                     or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0):
                 status = "unstable"
@@ -626,14 +643,11 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
                 break
             sample(k, g + (_damper_torque(p, d.qvel[gen_dof]) if gen_dof is not None else 0.0))
             # energy balance: what the loads put in bounds what the drive train can hold
-            power = float(d.qfrc_applied @ d.qvel)
-            work += 0.5 * (power + power_prev) / case.output_rate_hz
-            power_prev = power
             e = _total_energy(m, d)
-            if e > case.stop_on_energy_factor * (e0 + abs(work)) + 1e-9 and k > 1:
+            if e > case.stop_on_energy_factor * (e0 + work) + 1e-9 and k > 1:
                 status = "unstable"
                 comp = _most_strained(cdt, d)
-                message = (f"energy blow-up at t = {times[k]:.6g} s: {e:.3g} J held, {e0 + work:.3g} J put in; "
+                message = (f"energy blow-up at t = {times[k]:.6g} s: {e:.3g} J held, at most {e0 + work:.3g} J put in; "
                            f"largest strain in '{comp}'; try a time step of {p.step.dt / 2:.3g} s")
                 k_done = k
                 break

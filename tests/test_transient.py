@@ -129,7 +129,9 @@ def test_undamped_free_vibration_energy_drift(tmp_path):
     K, _ = md.linear.analytic_matrices(c)
     E_pot = np.einsum("ni,ij,nj->n", Q, K, Q) / 2
     assert E_pot[0] > 0
-    m.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER if r.step.integrator == "euler" else mujoco.mjtIntegrator.mjINT_RK4
+    from mjdrive.transient import INTEGRATORS
+
+    m.opt.integrator = INTEGRATORS[r.step.integrator]
     m.opt.timestep = r.step.dt
     d.qpos[:] = Q[0]
     M = np.zeros((m.nv, m.nv))
@@ -150,7 +152,7 @@ def test_undamped_free_vibration_energy_drift(tmp_path):
 
 def test_two_mass_mode_moves_to_free_fixed_with_slip_damping():
     """Seed appendix A: 10.7 Hz free, -> sqrt(K / I_rotor) / 2 pi = 5.38 Hz as the slip damping D grows."""
-    c = md.build(md.load_model(model_path("seed_two_mass_drive_train")))
+    c = md.build(md.load_model(model_path("seed_appendix_a_two_mass")))
     f_free = md.normal_modes(c).frequencies_hz[1]
     assert f_free == pytest.approx(10.7, abs=0.05)
     gen = c.components["generator"].dofs["spin"]
@@ -175,7 +177,7 @@ def test_slip_damper_generator_settles_at_sync_speed(tmp_path):
     """A slip damper pulls a free drive train to its synchronous speed with the two-mass time constant."""
     case = write_case(tmp_path, name="sync", duration=2.0, output_rate_hz=500, bandwidth_hz=50,
                       generator={"model": "slip_damper", "damping_Nms_per_rad": 1e4, "sync_speed_rad_s": 10.0})
-    r = run(model_path("seed_two_mass_drive_train"), case, tmp_path / "out")
+    r = run(model_path("seed_appendix_a_two_mass"), case, tmp_path / "out")
     t, ch = load_run(tmp_path / "out")
     w = ch["body/generator/speed_rad_s"]
     J = 4.38e6 / 100**2 + 147.0 + 1e-2 / 100**2  # referred to the generator

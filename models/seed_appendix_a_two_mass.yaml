@@ -4,7 +4,7 @@
 # (ratio 100) between a light low-speed shaft and the generator; a slip-damper generator model
 # in a load case (or the sweep in the tests) moves the drive-train mode from the free value
 # (10.7 Hz, eq. A.2) to the free-fixed one, sqrt(K / I_rotor) / 2 pi = 5.38 Hz.
-name: seed_two_mass_drive_train
+name: seed_appendix_a_two_mass
 description: two-mass drive train of the seed's appendix A (rotor, 5 GN m/rad, ratio 100, generator)
 level: torsional
 components:
