@@ -4,7 +4,8 @@
 
 Runs the seed's grid-fault case (generator torque ramp and fault, rotor held by a flywheel, seed
 mesh damping) at the automatically chosen integrator and step, recording every channel, on
-lin_parker_1999_n4 at rigid level, seed_two_stage_gearbox and a synthetic 72-DOF helical gear train.
+lin_parker_1999_n4 at rigid level, seed_two_stage_gearbox, mw_three_stage_drivetrain (74 DOF) and a
+synthetic 72-DOF helical gear train.
 The issue's target is <= 0.01 CPU-s per DOF per simulated second.
 """
 
@@ -41,6 +42,7 @@ def main(argv=None) -> int:
     (tmp / "synthetic.yaml").write_text(yaml.safe_dump(synth))
     rows = [("lin_parker_1999_n4 (rigid)", ROOT / "models" / "lin_parker_1999_n4.yaml", tmp / "case_rigid.yaml"),
             ("seed_two_stage_gearbox", ROOT / "models" / "seed_two_stage_gearbox.yaml", tmp / "case.yaml"),
+            ("mw_three_stage_drivetrain", ROOT / "models" / "mw_three_stage_drivetrain.yaml", tmp / "case.yaml"),
             (f"synthetic {synth['name']}", tmp / "synthetic.yaml", tmp / "case.yaml")]
     print(f"{'model':34s} {'DOF':>4s} {'integrator':>10s} {'dt [s]':>10s} {'CPU-s/DOF/sim-s':>16s} {'vs DADS':>8s}  status")
     worst = 0.0

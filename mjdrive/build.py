@@ -300,8 +300,9 @@ def _plan(dt: DriveTrain) -> dict[str, _Body]:
             rot = np.array([[np.cos(ang), -np.sin(ang), 0.0], [np.sin(ang), np.cos(ang), 0.0], [0.0, 0.0, 1.0]])
             pos = np.array([g.planet_centre_radius * np.cos(ang), g.planet_centre_radius * np.sin(ang), s.planets.offset])
             pb = s.planets.bearing
-            body = _Body(name, s.carrier, pos, rot, s.planets.mass, s.planets.inertia.matrix(),
-                         list(LEVEL_DOFS[level]), s.name, "planet", ang)
+            pm, pI, pcom = s.planets.mass_properties()
+            body = _Body(name, s.carrier, pos, rot, pm, pI, list(LEVEL_DOFS[level]), s.name, "planet", ang,
+                         com=pcom)
             for d, k, c in (("x", pb.radial, pb.radial_damping), ("y", pb.radial, pb.radial_damping),
                             ("z", pb.axial, pb.axial_damping), ("tilt_x", pb.tilt, pb.tilt_damping),
                             ("tilt_y", pb.tilt, pb.tilt_damping)):

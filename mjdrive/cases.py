@@ -195,7 +195,7 @@ class Rotor(_Strict):
     component: str = "@input"
     torque: Signal | None = None
     speed_rpm: float | None = None  # prescribed: a flywheel of ``flywheel_factor`` x the drive train inertia
-    flywheel_factor: PosFloat = 1.0e7
+    flywheel_factor: PosFloat = 1.0e4
 
     @model_validator(mode="after")
     def _check(self):

@@ -137,25 +137,33 @@ class Component(_Strict):
 
     @model_validator(mode="after")
     def _mass_source(self):
-        if self.inertia == "from_geometry":
-            if self.shape is None or self.density is None:
-                raise ValueError("inertia: from_geometry needs a 'shape' and a 'density'")
-            if self.mass is not None:
-                raise ValueError("mass: omit it with inertia: from_geometry (it follows from shape and density)")
-            self.mass_properties()  # fails here, naming the component, if the solid is impossible
-        elif self.mass is None:
-            raise ValueError("mass is required (or use inertia: from_geometry with a shape and a density)")
+        _check_mass_source(self)
         return self
 
     def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]:
         """(mass, inertia about the CoM in the component frame, CoM in the component frame)."""
-        if self.inertia != "from_geometry":
-            return float(self.mass), self.inertia.matrix(), np.zeros(3)
-        from .geometry import mass_properties
-        from .parts import solid_of_shape
+        return _mass_properties(self)
 
-        mp = mass_properties(solid_of_shape(self.shape), self.density)
-        return mp.mass, mp.inertia, mp.com
+
+def _check_mass_source(part) -> None:
+    if part.inertia == "from_geometry":
+        if part.shape is None or part.density is None:
+            raise ValueError("inertia: from_geometry needs a 'shape' and a 'density'")
+        if part.mass is not None:
+            raise ValueError("mass: omit it with inertia: from_geometry (it follows from shape and density)")
+        _mass_properties(part)  # fails here, naming the part, if the solid is impossible
+    elif part.mass is None:
+        raise ValueError("mass is required (or use inertia: from_geometry with a shape and a density)")
+
+
+def _mass_properties(part) -> tuple[float, np.ndarray, np.ndarray]:
+    if part.inertia != "from_geometry":
+        return float(part.mass), part.inertia.matrix(), np.zeros(3)
+    from .geometry import mass_properties
+    from .parts import solid_of_shape
+
+    mp = mass_properties(solid_of_shape(part.shape), part.density)
+    return mp.mass, mp.inertia, mp.com
 
 
 class Gear(_Strict):
@@ -222,10 +230,15 @@ class PlanetBearing(_Strict):
 
 
 class Planets(_Strict):
+    """The planets of a stage: mass properties given, or ``inertia: from_geometry`` with ``density``
+    and ``shape`` (as for a component)."""
+
     count: Annotated[int, Field(ge=1, le=24)]
     angles_deg: list[float] | None = None  # default: equally spaced from 0
-    mass: PosFloat
-    inertia: Inertia
+    mass: PosFloat | None = None
+    inertia: Inertia | Literal["from_geometry"]
+    density: PosFloat | None = None
+    shape: Shape | None = None
     gear: Gear
     bearing: PlanetBearing = PlanetBearing()
     offset: float = 0.0  # axial position of the planet centres relative to the carrier CoM, m
@@ -235,7 +248,11 @@ class Planets(_Strict):
         if self.angles_deg is not None:
             if len(self.angles_deg) != self.count:
                 raise ValueError(f"angles_deg has {len(self.angles_deg)} entries for {self.count} planets")
+        _check_mass_source(self)
         return self
+
+    def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]:
+        return _mass_properties(self)
 
     def angles(self) -> list[float]:
         if self.angles_deg is None:

@@ -142,6 +142,8 @@ def part_shapes(dt: DriveTrain) -> dict[str, PartShape]:
             }
         for name in (s.sun, s.ring):
             out.setdefault(name, shapes[name])
+        if s.planets.shape is not None:
+            shapes["planet"] = shape_of(s.planets.shape)
         for pn in s.planet_names():
             out[pn] = shapes["planet"]
         planet_r = shapes["planet"].outer_radius

@@ -262,3 +262,32 @@ def test_bad_case_file_is_rejected_naming_the_field(tmp_path):
     res = CliRunner().invoke(app, ["simulate", str(model_path("lin_parker_1999_n4")), "--case", str(case),
                                    "--out", str(tmp_path / "o")])
     assert res.exit_code == 2 and "inputs[0].component" in res.output
+
+
+@pytest.mark.parametrize("model,pinion,pinion_torque", [
+    ("seed_two_stage_gearbox", "pinion", "coupling/sun_pinion_link/torque_Nm"),
+    ("mw_three_stage_drivetrain", "pinion3", "coupling/flexible_coupling/torque_Nm"),
+])
+def test_seed_startup_and_grid_fault_cases(tmp_path, model, pinion, pinion_torque):
+    """Seed fig. 6.18 channels: pinion torque, angular acceleration and axial displacement; the grid
+    fault raises every peak above the normal start-up's."""
+    peaks = {}
+    for case in ("seed_startup", "seed_grid_fault"):
+        r = run(model_path(model), CASES / f"{case}.yaml", tmp_path / case)
+        assert r.status == "completed", r.message
+        t, ch = load_run(tmp_path / case)
+        assert t[-1] == pytest.approx(1.0)
+        peaks[case] = {k: np.abs(ch[k]).max() for k in (pinion_torque, f"body/{pinion}/alpha_rad_s2",
+                                                          f"body/{pinion}/z_m")}
+    for k in peaks["seed_startup"]:
+        assert peaks["seed_grid_fault"][k] > 1.5 * peaks["seed_startup"][k], k
+    if model == "mw_three_stage_drivetrain":
+        # the start-up ramp reaches 1 kN m at the generator; the pinion carries it through the coupling
+        assert peaks["seed_startup"][pinion_torque] == pytest.approx(1000.0, rel=0.1)
+
+
+def test_mw_drive_train_ratio_is_the_nrel_gearbox():
+    c = md.build(md.load_model(model_path("mw_three_stage_drivetrain")))
+    mode = md.steady.rigid_rotation(c, "rotor")
+    assert abs(mode[c.components["generator"].dofs["spin"]]) == pytest.approx(96.354, rel=1e-4)
+    assert c.nv >= 70
