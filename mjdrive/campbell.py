@@ -185,7 +185,6 @@ def campbell(cdt: CompiledDriveTrain, *, speed_range: tuple[float, float], unit:
     rad = speeds * UNITS[unit]
     base = normal_modes(cdt)
     fam0 = [mo.family for mo in base.modes for _ in range(mo.multiplicity)]
-    shapes0 = base.shapes
     n = base.n_dof
     if gyroscopic:
         F = np.zeros((n, points))

@@ -451,6 +451,9 @@ def simulate(
                       integrator=integrator, progress=progress, unchecked=unchecked_step)
         except (ValueError, RunError, ModelError, BuildError) as exc:
             _fail(str(exc))
+        except KeyboardInterrupt:  # before the time loop (preparation, probe): nothing was written
+            err.print("[yellow]interrupted before the run started; nothing written[/]", highlight=False)
+            raise typer.Exit(code=130)
     out.print(f"{res.status}: {res.time_reached:.6g} s simulated with {res.step.integrator} at dt = {res.step.dt:.4g} s "
               f"({res.step.how}); {len(res.channels)} channels in {res.out_dir}", highlight=False)
     out.print(f"wall {res.wall_s:.2f} s, CPU {res.cpu_s:.2f} s, {res.cpu_s_per_dof_per_sim_s:.4g} CPU-s per DOF per "

@@ -11,7 +11,7 @@ import scipy.linalg
 import scipy.signal
 
 from .build import CompiledDriveTrain
-from .channels import Output, input_vector, output_channel
+from .channels import input_vector, output_channel
 from .linear import LinearModel
 
 

@@ -52,3 +52,22 @@ def write_csv(path, header: list[str], rows: list[list]) -> Path:
     w.writerow(header)
     w.writerows(rows)
     return atomic_write_text(path, buf.getvalue())
+
+
+def write_table(path, times, names, values) -> Path:
+    """Atomic Parquet file: a ``time_s`` column and one column per name (``values`` is (n, len(names)))."""
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = Path(path)
+    values = np.asarray(values, float)
+    cols = {"time_s": np.asarray(times, float)}
+    for i, n in enumerate(names):
+        cols[n] = values[:, i]
+    tmp = temporary_beside(path)
+    try:
+        pq.write_table(pa.table(cols), tmp)
+        return publish(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -36,7 +36,7 @@ from .damping import add_stiffness_proportional_damping, beta_for_ratio, modal_d
 from .linear import linearise
 from .loader import load_model, parse_model
 from .modes import normal_modes
-from .outputs import publish, temporary_beside, write_json
+from .outputs import write_json, write_table
 from .steady import quasi_static_state, rigid_rotation
 
 SEED_MESH_DAMPING = 2721.0 / 5.0e8  # N s/m per N/m (Al-Shyyab & Kahraman, seed section 4.4)
@@ -567,18 +567,12 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     for dof, fn in p.inputs:
         u[:, dof] += fn(t_fine)
 
-    # initial state: rigid spin at the operating speed, deflected by the loads at t = 0 (inertia relief)
     d = mujoco.MjData(m)
     init_comp = _resolve(case.initial.component, dt_model, "initial.component")
     qvel0 = np.zeros(m.nv)
     if case.initial.speed_rpm:
         qvel0 = rigid_rotation(cdt, init_comp) * case.initial.speed_rpm * 2 * np.pi / 60
-    f0 = u[0].copy()
     gen_sig = p.gen_fn(t_fine) if p.gen_fn is not None else np.zeros(n_steps)
-    if p.gen_dof is not None:
-        f0[p.gen_dof] += gen_sig[0] + _machine_torque(p, qvel0[p.gen_dof]) + _damper_torque(p, qvel0[p.gen_dof])
-    d.qpos[:] = quasi_static_state(cdt, f0, qvel=qvel0 if np.any(qvel0) else None)
-    d.qvel[:] = qvel0
     rec = make_recorder(cdt, p.generator)
     Y = np.full((n_out + 1, len(rec.names)), np.nan)
     Q = np.full((n_out + 1, m.nq), np.nan)
@@ -603,6 +597,21 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     speed_dependent = p.gen_kind == "induction"
     if gen_dof is not None and not speed_dependent:
         u[:, gen_dof] += gen_sig + _machine_torque(p, 0.0)
+    if p.flywheel is not None:
+        # an ideal speed-held rotor: it supplies the torque that keeps the rigid-body rotation from
+        # accelerating under the other loads (the flywheel only takes the elastic fluctuations)
+        mode = rigid_rotation(cdt, p.flywheel["component"])
+        rdof = cdt.components[p.flywheel["component"]].dofs["spin"]
+        steady = np.zeros(m.nv)
+        if gen_dof is not None:
+            steady[gen_dof] = _damper_torque(p, qvel0[gen_dof])
+        u[:, rdof] -= ((u + steady) @ mode) / mode[rdof]
+    # initial state: the rigid spin deflected by the loads at t = 0 (inertia relief, centrifugal loads)
+    f0 = u[0].copy()
+    if gen_dof is not None:
+        f0[gen_dof] += (_machine_torque(p, qvel0[gen_dof]) if speed_dependent else 0.0) + _damper_torque(p, qvel0[gen_dof])
+    d.qpos[:] = quasi_static_state(cdt, f0, qvel=qvel0 if np.any(qvel0) else None)
+    d.qvel[:] = qvel0
     d.qfrc_applied[:] = u[0]
     if gen_dof is not None and speed_dependent:
         d.qfrc_applied[gen_dof] += gen_now(0)
@@ -663,7 +672,7 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     sim_time = times[k_done]
     cpu_per = cpu / (m.nv * sim_time) if sim_time > 0 else float("nan")
     out_dir.mkdir(parents=True, exist_ok=True)
-    _write_table(out_dir / "timeseries.parquet", times[:n_keep], rec.names, Y[:n_keep])
+    write_table(out_dir / "timeseries.parquet", times[:n_keep], rec.names, Y[:n_keep])
     if csv:
         from .outputs import write_csv
 
@@ -710,21 +719,6 @@ def _most_strained(cdt: CompiledDriveTrain, d) -> str:
         if en > best:
             best, name = en, f"{e.name} ({'/'.join(c for c in e.components if c)})"
     return name
-
-
-def _write_table(path: Path, times: np.ndarray, names: list[str], Y: np.ndarray) -> None:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    cols = {"time_s": times}
-    for i, n in enumerate(names):
-        cols[n] = Y[:, i]
-    tmp = temporary_beside(path)
-    try:
-        pq.write_table(pa.table(cols), tmp)
-        publish(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def _summary(cdt, rec: _Recorder, times, Y, F, status) -> dict:

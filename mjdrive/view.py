@@ -26,7 +26,7 @@ from .build import CompiledDriveTrain
 from .channels import output_channel
 from .linear import analytic_matrices, tie_basis
 from .modes import ModalResult
-from .outputs import publish, temporary_beside
+from .outputs import publish, temporary_beside, write_table
 from .parts import part_mesh
 
 STATES_FILE = "states.parquet"
@@ -34,20 +34,7 @@ STATES_FILE = "states.parquet"
 
 def write_states(path: str | os.PathLike, times: np.ndarray, qpos: np.ndarray, labels) -> Path:
     """Write a recorded run (``time_s`` plus one column per DOF label), atomically."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    path = Path(path)
-    cols = {"time_s": np.asarray(times, float)}
-    for i, lab in enumerate(labels):
-        cols[lab] = np.asarray(qpos[:, i], float)
-    tmp = temporary_beside(path)
-    try:
-        pq.write_table(pa.table(cols), tmp)
-        publish(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return write_table(path, times, list(labels), qpos)
 
 
 def read_states(run_dir: str | os.PathLike, cdt: CompiledDriveTrain) -> tuple[np.ndarray, np.ndarray]:

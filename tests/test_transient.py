@@ -178,6 +178,7 @@ def test_slip_damper_generator_settles_at_sync_speed(tmp_path):
     case = write_case(tmp_path, name="sync", duration=2.0, output_rate_hz=500, bandwidth_hz=50,
                       generator={"model": "slip_damper", "damping_Nms_per_rad": 1e4, "sync_speed_rad_s": 10.0})
     r = run(model_path("seed_appendix_a_two_mass"), case, tmp_path / "out")
+    assert r.status == "completed"
     t, ch = load_run(tmp_path / "out")
     w = ch["body/generator/speed_rad_s"]
     J = 4.38e6 / 100**2 + 147.0 + 1e-2 / 100**2  # referred to the generator
@@ -291,3 +292,29 @@ def test_mw_drive_train_ratio_is_the_nrel_gearbox():
     mode = md.steady.rigid_rotation(c, "rotor")
     assert abs(mode[c.components["generator"].dofs["spin"]]) == pytest.approx(96.354, rel=1e-4)
     assert c.nv >= 70
+
+
+def test_ctrl_c_on_the_cli_leaves_valid_files(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    data = yaml.safe_load((CASES / "carrier_spin_60rpm.yaml").read_text())
+    data["duration"] = 120.0  # long enough that Ctrl-C arrives inside the time loop
+    case = write_case(tmp_path, **data)
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "mjdrive.cli", "simulate", str(model_path("lin_parker_1999_n4")),
+                             "--case", str(case), "--out", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(15.0)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 130, stdout + stderr
+    assert "Traceback" not in stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "interrupted" and 0 < info["time_reached_s"] < 120
+    t, ch = load_run(out)
+    assert t[-1] == pytest.approx(info["time_reached_s"])
+    assert all(np.all(np.isfinite(v)) for v in ch.values())
+    assert not list(out.glob(".*tmp"))

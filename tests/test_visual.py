@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import mjdrive as md
-from mjdrive.geometry import annulus, extrude, involute_section, mass_properties
+from mjdrive.geometry import annulus, extrude, involute_section
 from mjdrive.parts import part_mesh
 from mjdrive.view import write_scene, write_states
 from conftest import ROOT, load_yaml, model_path
