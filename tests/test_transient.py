@@ -307,7 +307,7 @@ def test_ctrl_c_on_the_cli_leaves_valid_files(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "mjdrive.cli", "simulate", str(model_path("lin_parker_1999_n4")),
                              "--case", str(case), "--out", str(out), "--quiet"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(15.0)
+    time.sleep(20.0)  # well past the preparation (probes), well before the end of the 120 s run
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=300)
     assert proc.returncode == 130, stdout + stderr
