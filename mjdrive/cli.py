@@ -424,18 +424,6 @@ def simulate(
         load_case(case)
     except ModelError as exc:
         _fail(str(exc))
-    if level is not None:
-        import tempfile
-
-        from .loader import read_yaml
-
-        data = read_yaml(case.read_text())
-        data["level"] = level
-        tmp = Path(tempfile.mkdtemp()) / case.name
-        tmp.write_text(__import__("yaml").safe_dump(data))
-        case_file = tmp
-    else:
-        case_file = case
     with Progress(TextColumn("[bold]simulating[/] {task.fields[t]:.4f} / {task.total:.4f} s"), BarColumn(),
                   TimeRemainingColumn(), console=err, disable=quiet, transient=True) as bar:
         task = None
@@ -447,8 +435,8 @@ def simulate(
             bar.update(task, completed=t, t=t)
 
         try:
-            res = run(model, case_file, out_dir, csv=csv_out, time_step=time_step, bandwidth_hz=bandwidth,
-                      integrator=integrator, progress=progress, unchecked=unchecked_step)
+            res = run(model, case, out_dir, csv=csv_out, time_step=time_step, bandwidth_hz=bandwidth,
+                      integrator=integrator, progress=progress, unchecked=unchecked_step, level=level)
         except (ValueError, RunError, ModelError, BuildError) as exc:
             _fail(str(exc))
         except KeyboardInterrupt:  # before the time loop (preparation, probe): nothing was written

@@ -13,7 +13,6 @@ import numpy as np
 DOF_NAMES: tuple[str, ...] = ("x", "y", "z", "tilt_x", "tilt_y", "spin")
 TRANSLATIONS = ("x", "y", "z")
 IN_PLANE = ("x", "y", "spin")
-OUT_OF_PLANE = ("z", "tilt_x", "tilt_y")
 
 LEVEL_DOFS: dict[str, tuple[str, ...]] = {
     "torsional": ("spin",),

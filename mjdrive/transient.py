@@ -47,13 +47,6 @@ class RunError(RuntimeError):
 
 
 # ------------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Channel:
-    name: str
-    kind: str  # mesh, bearing, coupling, held, body, generator
-    element: str
-
-
 @dataclass
 class _Recorder:
     """Evaluates every channel from MjData: linear maps of (q, v) plus a few direct reads."""
@@ -202,12 +195,12 @@ COST_PER_STEP = {"implicitfast": 1.0, "euler": 1.05, "rk4": 4.0}  # model evalua
 
 
 def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", steps: int = 600,
-               qvel0: np.ndarray | None = None, damped: bool = False) -> list[dict]:
+               damped: bool = False) -> list[dict]:
     """Measure the frequency error and amplitude change of every elastic mode at step ``dt``.
 
     ``damped``: keep the run's dampers (explicit tendon damping narrows a step's stability region);
-    the frequency error is then relative to the undamped frequency. ``qvel0``: probe while spinning rigidly at this velocity (gyroscopic and centrifugal terms act;
-    semi-implicit Euler treats them explicitly). Modes with omega*dt < 2e-3 turn too little in the
+    the frequency error is then relative to the undamped frequency (spinning: ``spin_stability``).
+    Modes with omega*dt < 2e-3 turn too little in the
     probe to resolve their (tiny) error; for them the integrator's leading error term is reported,
     marked ``measured: false``."""
     m = cdt.model
@@ -227,18 +220,14 @@ def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", s
         Phi = res.shapes[:, elastic]
         amp = 1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300)
         d = mujoco.MjData(m)
-        v0 = np.zeros(m.nv) if qvel0 is None else np.asarray(qvel0, float)
         d.qpos[:] = lin.qpos + Phi @ amp
-        d.qvel[:] = v0
         hist = np.empty((steps + 1, len(elastic)))
         proj = Phi.T @ lin.M
         hist[0] = proj @ (d.qpos - lin.qpos)
         with _quiet_mujoco():
             for n in range(steps):
-                if qvel0 is not None:
-                    cdt.refresh(d)
                 mujoco.mj_step(m, d)
-                hist[n + 1] = proj @ (d.qpos - lin.qpos - v0 * d.time)
+                hist[n + 1] = proj @ (d.qpos - lin.qpos)
     finally:
         m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator = saved
         m.eq_solref[:], m.eq_solimp[:], m.opt.disableflags = saved_eq
@@ -546,12 +535,14 @@ def _sha(path: Path) -> str:
 def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, csv: bool = False,
         time_step: float | None = None, bandwidth_hz: float | None = None, integrator: str | None = None,
         progress=None, stop_after_s: float | None = None, refresh_every: int = 10,
-        unchecked: bool = False) -> RunResult:
+        unchecked: bool = False, level: str | None = None) -> RunResult:
     """Run a load case and write the outputs. ``progress(t, duration)`` is called at every output sample;
     ``stop_after_s`` simulates an interruption (tests of the partial-file guarantee)."""
     model_path, case_path, out_dir = Path(model_path), Path(case_path), Path(out_dir)
     dt_model = load_model(model_path)
     case, case_dir = load_case(case_path)
+    if level is not None:
+        case = case.model_copy(update={"level": level})
     p = prepare(dt_model.model_dump(mode="json"), case, case_dir, time_step=time_step, bandwidth_hz=bandwidth_hz,
                 integrator=integrator, unchecked=unchecked)
     cdt, m = p.cdt, p.cdt.model
