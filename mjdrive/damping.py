@@ -11,7 +11,7 @@ import numpy as np
 import scipy.linalg
 
 from .build import CompiledDriveTrain
-from .linear import LinearModel
+from .linear import ZERO_EIGEN_RTOL, LinearModel
 
 
 def add_stiffness_proportional_damping(cdt: CompiledDriveTrain, beta: float) -> None:
@@ -52,7 +52,7 @@ def modal_damping_ratios(lin: LinearModel, C: np.ndarray | None = None) -> tuple
     Mr, Kr, Cr = T.T @ lin.M @ T, T.T @ lin.K @ T, T.T @ C @ T
     w2, phi = scipy.linalg.eigh(Kr, Mr)
     w = np.sqrt(np.clip(w2, 0.0, None))
-    zero = w2 < 1e-11 * max(w2.max(), 1e-300)
+    zero = w2 < ZERO_EIGEN_RTOL * max(w2.max(), 1e-300)
     c = np.einsum("ir,ij,jr->r", phi, Cr, phi)
     zeta = np.where(zero, np.nan, c / (2 * np.where(zero, 1.0, w)))
     return np.where(zero, 0.0, w / (2 * np.pi)), zeta

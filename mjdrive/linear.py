@@ -58,6 +58,32 @@ def analytic_matrices(cdt: CompiledDriveTrain) -> tuple[np.ndarray, np.ndarray]:
     return K, C
 
 
+ZERO_EIGEN_RTOL = 1e-11  # an eigenvalue below this x the largest is a rigid-body (zero-strain) motion
+
+
+def mass_matrix(cdt: CompiledDriveTrain, qpos: np.ndarray | None = None) -> np.ndarray:
+    """Dense (nv, nv) mass matrix from ``mj_fullM`` at ``qpos`` (default: the reference pose)."""
+    m = cdt.model
+    d = mujoco.MjData(m)
+    if qpos is not None:
+        d.qpos[:] = qpos
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    return M
+
+
+def rigid_body_modes(cdt: CompiledDriveTrain, M: np.ndarray | None = None,
+                     K: np.ndarray | None = None) -> np.ndarray:
+    """(nv, k) basis of the zero-strain motions the rigid ties allow (the drive train turning freely);
+    mass-orthonormal when ``M`` is given, orthonormal otherwise."""
+    K = analytic_matrices(cdt)[0] if K is None else K
+    T = tie_basis(cdt)
+    Kr = T.T @ K @ T
+    w, v = scipy.linalg.eigh(Kr) if M is None else scipy.linalg.eigh(Kr, T.T @ M @ T)
+    return T @ v[:, w <= ZERO_EIGEN_RTOL * max(w.max(), 1e-300)]
+
+
 def tie_basis(cdt: CompiledDriveTrain) -> np.ndarray:
     nv = cdt.model.nv
     if not cdt.ties:
@@ -125,11 +151,7 @@ def linearise(
         raise ValueError("only scalar joints are supported")
     qpos = operating_point(cdt, carrier_angles)
     d = mujoco.MjData(m)
-    d.qpos[:] = qpos
-    d.qvel[:] = 0.0
-    mujoco.mj_forward(m, d)
-    M = np.zeros((m.nv, m.nv))
-    mujoco.mj_fullM(m, d, M)
+    M = mass_matrix(cdt, qpos)
     nv = m.nv
     K = np.zeros((nv, nv))
     C = np.zeros((nv, nv))

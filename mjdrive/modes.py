@@ -17,7 +17,7 @@ import scipy.linalg
 
 from .build import CompiledDriveTrain
 from .frames import IN_PLANE
-from .linear import LinearModel, linearise
+from .linear import ZERO_EIGEN_RTOL, LinearModel, linearise
 
 FAMILIES = ("rigid_body", "rotational", "translational", "planet", "out_of_plane", "other")
 
@@ -201,7 +201,7 @@ def normal_modes(
     Mr = T.T @ lin.M @ T
     lam, vec = scipy.linalg.eigh(Kr, Mr)
     lam_max = max(lam.max(), 1e-300)
-    zero = lam < 1e-11 * lam_max
+    zero = lam < ZERO_EIGEN_RTOL * lam_max
     freqs = np.where(zero, 0.0, np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi))
     shapes = T @ vec
     kin = _body_energies(cdt, lin.qpos, shapes)

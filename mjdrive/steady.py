@@ -14,7 +14,7 @@ import numpy as np
 import scipy.linalg
 
 from .build import CompiledDriveTrain
-from .linear import analytic_matrices, tie_basis
+from .linear import ZERO_EIGEN_RTOL, analytic_matrices, mass_matrix, rigid_body_modes, tie_basis
 
 
 @dataclass(frozen=True)
@@ -33,21 +33,17 @@ class SteadyState:
 
 def rigid_rotation(cdt: CompiledDriveTrain, component: str) -> np.ndarray:
     """The zero-strain motion with unit spin of ``component`` (nv,), or ValueError if it has none."""
-    K, _ = analytic_matrices(cdt)
-    T = tie_basis(cdt)
-    Kr = T.T @ K @ T
-    w, v = scipy.linalg.eigh(Kr)
-    zero = v[:, w <= 1e-11 * max(w.max(), 1e-300)]
+    zero = rigid_body_modes(cdt)
     if zero.shape[1] == 0:
         raise ValueError("the drive train has no rigid-body rotation (every member is held)")
     dof = cdt.components[component].dofs.get("spin")
     if dof is None:
         raise ValueError(f"'{component}' has no spin DOF")
-    row = (T @ zero)[dof]
+    row = zero[dof]
     if np.abs(row).max() < 1e-12:
         raise ValueError(f"'{component}' does not turn in any rigid-body motion of the drive train")
     coef = np.linalg.lstsq(row[None, :], [1.0], rcond=None)[0]
-    return T @ (zero @ coef)
+    return zero @ coef
 
 
 def steady_spin_state(
@@ -86,7 +82,7 @@ def steady_spin_state(
         mujoco.mj_forward(m, d)
         rhs = T.T @ (f - d.qfrc_bias)
         # zero-strain directions carry no load; solve in the complement (minimum-norm solution)
-        q = T @ scipy.linalg.lstsq(Kr, rhs, cond=1e-11)[0]
+        q = T @ scipy.linalg.lstsq(Kr, rhs, cond=ZERO_EIGEN_RTOL)[0]
     return SteadyState(qpos=q, qvel=qvel, qfrc_applied=f)
 
 
@@ -100,16 +96,11 @@ def quasi_static_state(cdt: CompiledDriveTrain, f: np.ndarray, *, qvel: np.ndarr
     """
     m = cdt.model
     d = mujoco.MjData(m)
-    if M is None:
-        mujoco.mj_forward(m, d)
-        M = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, M)
-    if K is None:
-        K, _ = analytic_matrices(cdt)
+    M = mass_matrix(cdt) if M is None else M
+    K = analytic_matrices(cdt)[0] if K is None else K
     T = tie_basis(cdt)
     Kr, Mr = T.T @ K @ T, T.T @ M @ T
-    w, v = scipy.linalg.eigh(Kr, Mr)
-    Z = v[:, w <= 1e-11 * max(w.max(), 1e-300)]
+    Z = T.T @ rigid_body_modes(cdt, M, K)  # in the tie coordinates (T has orthonormal columns)
     q = np.zeros(m.nv)
     for _ in range(3 if qvel is not None else 1):
         bias = np.zeros(m.nv)
@@ -122,5 +113,5 @@ def quasi_static_state(cdt: CompiledDriveTrain, f: np.ndarray, *, qvel: np.ndarr
         fr = T.T @ (f - bias)
         if Z.shape[1]:
             fr = fr - Mr @ Z @ np.linalg.solve(Z.T @ Mr @ Z, Z.T @ fr)
-        q = T @ scipy.linalg.lstsq(Kr, fr, cond=1e-11)[0]
+        q = T @ scipy.linalg.lstsq(Kr, fr, cond=ZERO_EIGEN_RTOL)[0]
     return q

@@ -33,7 +33,7 @@ from . import __version__
 from .build import CompiledDriveTrain, build
 from .cases import LoadCase, load_case, signal_function
 from .damping import add_stiffness_proportional_damping, beta_for_ratio, modal_damping_ratios
-from .linear import linearise
+from .linear import linearise, mass_matrix
 from .loader import load_model, parse_model
 from .modes import normal_modes
 from .outputs import write_json, write_table
@@ -168,15 +168,35 @@ class StepChoice:
     probe: list[dict]  # per mode: frequency_hz, omega_dt, frequency_error, amplitude_loss_per_100_periods
 
 
-class _quiet_mujoco:
-    """Silence MuJoCo's warning printer while a probe tries steps that may blow up (it says so itself)."""
+class _probe_settings:
+    """The model as a probe needs it, restored afterwards: step ``dt`` with ``integrator``, ties as in a
+    run, no automatic reset, dampers kept only when ``damped``, and MuJoCo's warning printer silent
+    (a probe tries steps that may blow up and says so itself). The tendon coefficients a spinning
+    probe refreshes are restored too."""
+
+    def __init__(self, m: mujoco.MjModel, dt: float, integrator: str, damped: bool):
+        self.m, self.dt, self.integrator, self.damped = m, dt, integrator, damped
 
     def __enter__(self):
-        self._old = mujoco.get_mju_user_warning()
+        m = self.m
+        self._saved = (m.tendon_damping.copy(), m.dof_damping.copy(), m.opt.timestep, m.opt.integrator,
+                       m.eq_solref.copy(), m.eq_solimp.copy(), m.opt.disableflags, m.wrap_prm.copy())
+        if not self.damped:
+            m.tendon_damping[:] = 0.0
+            m.dof_damping[:] = 0.0
+        m.opt.timestep = self.dt
+        m.opt.integrator = INTEGRATORS[self.integrator]
+        stiffen_ties(m, self.dt)
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+        self._warning = mujoco.get_mju_user_warning()
         mujoco.set_mju_user_warning(lambda msg: None)
+        return self
 
     def __exit__(self, *exc):
-        mujoco.set_mju_user_warning(self._old)
+        m = self.m
+        (m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator,
+         m.eq_solref[:], m.eq_solimp[:], m.opt.disableflags, m.wrap_prm[:]) = self._saved
+        mujoco.set_mju_user_warning(self._warning)
         return False
 
 
@@ -195,7 +215,7 @@ COST_PER_STEP = {"implicitfast": 1.0, "euler": 1.05, "rk4": 4.0}  # model evalua
 
 
 def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", steps: int = 600,
-               damped: bool = False) -> list[dict]:
+               damped: bool = False, modes=None) -> list[dict]:
     """Measure the frequency error and amplitude change of every elastic mode at step ``dt``.
 
     ``damped``: keep the run's dampers (explicit tendon damping narrows a step's stability region);
@@ -204,33 +224,20 @@ def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", s
     probe to resolve their (tiny) error; for them the integrator's leading error term is reported,
     marked ``measured: false``."""
     m = cdt.model
-    saved = (m.tendon_damping.copy(), m.dof_damping.copy(), m.opt.timestep, m.opt.integrator)
-    if not damped:
-        m.tendon_damping[:] = 0.0
-        m.dof_damping[:] = 0.0
-    m.opt.timestep = dt
-    m.opt.integrator = INTEGRATORS[integrator]
-    saved_eq = (m.eq_solref.copy(), m.eq_solimp.copy(), m.opt.disableflags)
-    stiffen_ties(m, dt)
-    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-    try:
-        res = normal_modes(cdt)
-        lin = res.linear
-        elastic = [i for i, f in enumerate(res.frequencies_hz) if f > 0]
-        Phi = res.shapes[:, elastic]
-        amp = 1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300)
+    res = modes if modes is not None else normal_modes(cdt)
+    lin = res.linear
+    elastic = [i for i, f in enumerate(res.frequencies_hz) if f > 0]
+    Phi = res.shapes[:, elastic]
+    amp = 1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300)
+    hist = np.empty((steps + 1, len(elastic)))
+    proj = Phi.T @ lin.M
+    with _probe_settings(m, dt, integrator, damped):
         d = mujoco.MjData(m)
         d.qpos[:] = lin.qpos + Phi @ amp
-        hist = np.empty((steps + 1, len(elastic)))
-        proj = Phi.T @ lin.M
         hist[0] = proj @ (d.qpos - lin.qpos)
-        with _quiet_mujoco():
-            for n in range(steps):
-                mujoco.mj_step(m, d)
-                hist[n + 1] = proj @ (d.qpos - lin.qpos)
-    finally:
-        m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator = saved
-        m.eq_solref[:], m.eq_solimp[:], m.opt.disableflags = saved_eq
+        for n in range(steps):
+            mujoco.mj_step(m, d)
+            hist[n + 1] = proj @ (d.qpos - lin.qpos)
     out = []
     if not np.all(np.isfinite(hist)):
         return [{"frequency_hz": float(res.frequencies_hz[i]), "omega_dt": float(2 * np.pi * res.frequencies_hz[i] * dt),
@@ -271,7 +278,7 @@ def _probe_ok(probe, bandwidth_hz):
 
 
 def spin_stability(cdt: CompiledDriveTrain, dt: float, *, integrator: str, qvel0: np.ndarray, duration: float,
-                   probe_s: float = 0.5, max_steps: int = 30000) -> float:
+                   probe_s: float = 0.5, max_steps: int = 30000, modes=None) -> float:
     """Energy growth of a small perturbation of the rigid spin, extrapolated over ``duration``.
 
     At speed the Coriolis and gyroscopic terms act; semi-implicit Euler treats them explicitly and
@@ -280,36 +287,25 @@ def spin_stability(cdt: CompiledDriveTrain, dt: float, *, integrator: str, qvel0
     last fifth of the probe, and the rate extrapolated over ``duration``."""
     steps = int(min(max_steps, max(2000, probe_s / dt)))
     m = cdt.model
-    saved = (m.tendon_damping.copy(), m.dof_damping.copy(), m.opt.timestep, m.opt.integrator)
-    m.tendon_damping[:] = 0.0
-    m.dof_damping[:] = 0.0
-    m.opt.timestep = dt
-    m.opt.integrator = INTEGRATORS[integrator]
-    flags = m.opt.disableflags
-    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-    try:
-        res = normal_modes(cdt)
-        Phi = res.shapes[:, res.frequencies_hz > 0]
+    res = modes if modes is not None else normal_modes(cdt)
+    Phi = res.shapes[:, res.frequencies_hz > 0]
+    Mdv = np.zeros(m.nv)
+    ts, es = [], []
+    with _probe_settings(m, dt, integrator, damped=False):
         d = mujoco.MjData(m)
         d.qpos[:] = Phi @ (1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300))
         d.qvel[:] = qvel0
-        M = np.zeros((m.nv, m.nv))
-        ts, es = [], []
-        with _quiet_mujoco():
-            for n in range(steps):
-                cdt.refresh(d)
-                mujoco.mj_step(m, d)
-                if n % 25 == 0:
-                    mujoco.mj_forward(m, d)
-                    mujoco.mj_fullM(m, d, M)
-                    dv = d.qvel - qvel0
-                    ts.append(d.time)
-                    es.append(_elastic_energy(m, d) + 0.5 * dv @ M @ dv)
-                    if not np.isfinite(es[-1]):
-                        break
-    finally:
-        m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator = saved
-        m.opt.disableflags = flags
+        for n in range(steps):
+            cdt.refresh(d)
+            mujoco.mj_step(m, d)
+            if n % 25 == 0:
+                mujoco.mj_forward(m, d)
+                dv = d.qvel - qvel0
+                mujoco.mj_mulM(m, d, Mdv, dv)
+                ts.append(d.time)
+                es.append(_elastic_energy(m, d) + 0.5 * dv @ Mdv)
+                if not np.isfinite(es[-1]):
+                    break
     ts, es = np.array(ts), np.array(es)
     if not np.all(np.isfinite(es)) or es[0] <= 0:
         return float("inf")
@@ -361,13 +357,13 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
             if spin_growth:
                 break  # explicit gyroscopic terms grow at any step (rate ~ dt): try the next integrator
             dt = output_interval / n
-            probe = probe_step(cdt, dt, integrator=name)
+            probe = probe_step(cdt, dt, integrator=name, modes=res)
             bad = _probe_ok(probe, bandwidth_hz)
             if not bad:  # the run's dampers: stability only (physical decay is no numerical error)
-                damped = probe_step(cdt, dt, integrator=name, damped=True)
+                damped = probe_step(cdt, dt, integrator=name, damped=True, modes=res)
                 bad = [q for q in damped if not q["amplitude_growth_per_step"] <= 1 + 1e-6]
             if not bad and qvel0 is not None:
-                growth = spin_stability(cdt, dt, integrator=name, qvel0=qvel0, duration=duration)
+                growth = spin_stability(cdt, dt, integrator=name, qvel0=qvel0, duration=duration, modes=res)
                 if growth > 0.1:
                     spin_growth = True
                     bad = [{"frequency_hz": float("nan"), "frequency_error": 0.0,
@@ -440,12 +436,7 @@ def prepare(model_data: dict, case: LoadCase, case_dir: Path, *, time_step: floa
     if rot is not None and rot.speed_rpm is not None:
         # a prescribed speed: a flywheel much heavier than everything the rotor drives
         mode = rigid_rotation(cdt, rot_name)
-        m = cdt.model
-        d = mujoco.MjData(m)
-        mujoco.mj_forward(m, d)
-        M = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, M)
-        J_reflected = float(mode @ M @ mode)
+        J_reflected = float(mode @ mass_matrix(cdt) @ mode)
         J_add = rot.flywheel_factor * J_reflected
         # a flywheel on the spin axis is joint armature: polar inertia only, no tilt inertia
         cdt.model.dof_armature[cdt.components[rot_name].dofs["spin"]] += J_add

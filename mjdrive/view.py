@@ -20,11 +20,10 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-import scipy.linalg
 
 from .build import CompiledDriveTrain
 from .channels import output_channel
-from .linear import analytic_matrices, tie_basis
+from .linear import mass_matrix, rigid_body_modes
 from .modes import ModalResult
 from .outputs import publish, temporary_beside, write_table
 from .parts import part_mesh
@@ -57,11 +56,7 @@ def read_states(run_dir: str | os.PathLike, cdt: CompiledDriveTrain) -> tuple[np
 
 def rigid_projector(cdt: CompiledDriveTrain, M: np.ndarray) -> np.ndarray:
     """P (nv, nv): the mass-orthogonal projection on the zero-strain (rigid-body) motions."""
-    K, _ = analytic_matrices(cdt)
-    T = tie_basis(cdt)
-    Kr = T.T @ K @ T
-    w, v = scipy.linalg.eigh(Kr, T.T @ M @ T)
-    Z = T @ v[:, w <= 1e-11 * max(w.max(), 1e-300)]
+    Z = rigid_body_modes(cdt, M)
     if Z.shape[1] == 0:
         return np.zeros((cdt.nv, cdt.nv))
     return Z @ np.linalg.solve(Z.T @ M @ Z, Z.T @ M)
@@ -141,10 +136,7 @@ def write_scene(
     names = list(cdt.components)
     m = cdt.model
     d = mujoco.MjData(m)
-    M = np.zeros((m.nv, m.nv))
-    mujoco.mj_forward(m, d)
-    mujoco.mj_fullM(m, d, M)
-    P = rigid_projector(cdt, M)
+    P = rigid_projector(cdt, mass_matrix(cdt))
 
     for n in names:
         shape = cdt.parts.get(n)
