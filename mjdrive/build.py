@@ -23,6 +23,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from .beam import chain as beam_chain
 from .bearing import rank_one_terms
 from .frames import DOF_AXIS, LEVEL_DOFS, is_translation, quat_from_matrix, rotation_z_to
 from .gears import GearPair, contact_geometry
@@ -45,6 +46,7 @@ class ComponentInfo:
     member: str | None = None  # sun, ring, carrier, planet, pinion, wheel
     planet_angle: float | None = None
     mass: float = 0.0
+    modal_dofs: tuple[int, ...] = ()  # a flexible body's elastic coordinates (unit modal mass)
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,7 @@ class CompiledDriveTrain:
     _rotating: _Rotating | None = None
     _inertials: dict[str, tuple[float, np.ndarray, np.ndarray]] = field(default_factory=dict)
     parts: dict[str, "PartShape"] = field(default_factory=dict)  # what each body looks like (visuals)
+    flexible: dict[str, object] = field(default_factory=dict)  # name -> mjdrive.flex.ModalBody
 
     @property
     def nv(self) -> int:
@@ -249,6 +252,12 @@ class _Body:
     k: dict[str, float] = field(default_factory=dict)
     c: dict[str, float] = field(default_factory=dict)
     com: np.ndarray = field(default_factory=lambda: np.zeros(3))  # in the body frame
+    welded: bool = False  # a part mounted on a beam shaft: no joints, moves with its parent element
+    modes: list[tuple[int, float, float]] = field(default_factory=list)  # elastic (index, stiffness, damping)
+
+    def reference(self, bodies: dict[str, "_Body"]) -> str | None:
+        """The frame its DOFs are relative to (ground, or a planet's carrier)."""
+        return bodies[self.parent].parent if self.welded else self.parent
 
 
 @dataclass
@@ -265,7 +274,31 @@ def _level_of(dt: DriveTrain, comp_level, stage_level) -> str:
     return comp_level or stage_level or dt.level
 
 
-def _plan(dt: DriveTrain) -> dict[str, _Body]:
+def _placed(bodies: dict[str, _Body], name: str) -> tuple[np.ndarray, np.ndarray]:
+    """World position and rotation of a ground-referenced body (a mounted part through its host)."""
+    b = bodies[name]
+    if b.welded:
+        h = bodies[b.parent]
+        return h.pos + h.rot @ b.pos, h.rot @ b.rot
+    return b.pos, b.rot
+
+
+def _centre_distance(bodies: dict[str, _Body], a: str, b: str) -> float:
+    (pa, ra), (pb, _) = _placed(bodies, a), _placed(bodies, b)
+    z = ra[:, 2]
+    dv = pb - pa
+    return float(np.linalg.norm(dv - z * (z @ dv)))
+
+
+def shaft_station(shaft, at: float) -> tuple[str, float]:
+    """(rigid element that carries the point ``at`` of a beam shaft, axial position in its frame)."""
+    ch = beam_chain(shaft)
+    i = ch.element_at(at)
+    return shaft.element_names(ch.divisions)[i], at - ch.elements[i].com
+
+
+def _plan(dt: DriveTrain, flexible: dict | None = None) -> dict[str, _Body]:
+    flexible = flexible or {}
     stage_level: dict[str, str] = {}
     member_of: dict[str, tuple[str, str]] = {}
     for s in dt.parallel_stages:
@@ -281,7 +314,39 @@ def _plan(dt: DriveTrain) -> dict[str, _Body]:
             member_of[m] = (s.name, role)
 
     bodies: dict[str, _Body] = {}
+    for sh in dt.shafts:
+        ch = beam_chain(sh)
+        R = rotation_z_to(sh.axis)
+        level = _level_of(dt, sh.level, None)
+        for i, (en, el) in enumerate(zip(sh.element_names(ch.divisions), ch.elements)):
+            ends = (["start"] if i == 0 else []) + (["end"] if i == ch.divisions else [])
+            clamped = any(sh.boundary.get(e) == "clamped" for e in ends)
+            dofs = [] if clamped else list(LEVEL_DOFS[level])
+            bodies[en] = _Body(en, None, np.asarray(sh.position, float) + R[:, 2] * el.com, R, el.mass,
+                               el.inertia, dofs, member="shaft")
+    for fb, body in flexible.values():
+        level = _level_of(dt, fb.level, stage_level.get(fb.name))
+        dofs = [d for d in LEVEL_DOFS[level] if fb.boundary.get(d, "free") == "free"]
+        st, role = member_of.get(fb.name, (None, None))
+        bodies[fb.name] = _Body(fb.name, None, np.asarray(fb.position, float), rotation_z_to(fb.axis), body.mass,
+                                body.inertia, dofs, st, role, com=body.com)
+        z = 2 * fb.damping_ratio * np.sqrt(np.clip(body.omega2, 0.0, None))
+        modes = list(enumerate(zip(body.omega2.tolist(), z.tolist())))
+        parent, pos = fb.name, body.com.copy()
+        for j in range(0, len(modes), 6):  # MuJoCo allows 6 DOFs per body: a chain of modal bodies
+            name = f"{fb.name}{MODES_SUFFIX}{j // 6}"
+            bodies[name] = _Body(name, parent, pos, np.eye(3), MODAL_MASS, MODAL_MASS * np.eye(3), [],
+                                 modes=[(k, st, dm) for k, (st, dm) in modes[j:j + 6]])
+            parent, pos = name, np.zeros(3)
+    shaft_of = {sh.name: sh for sh in dt.shafts}
     for c in dt.components:
+        if c.mounted_on is not None:
+            sh = shaft_of[c.mounted_on]
+            host, local = shaft_station(sh, c.at)
+            mass, inertia, com = c.mass_properties()
+            bodies[c.name] = _Body(c.name, host, np.array([0.0, 0.0, local]), np.eye(3), mass, inertia, [],
+                                   com=com, welded=True)
+            continue
         level = _level_of(dt, c.level, stage_level.get(c.name))
         dofs = [d for d in LEVEL_DOFS[level] if c.boundary.get(d, "free") == "free"]
         st, role = member_of.get(c.name, (None, None))
@@ -331,11 +396,22 @@ def _add_bodies(spec: mujoco.MjSpec, bodies: dict[str, _Body]) -> None:
             j = body.add_joint(name=f"{name}:{d}", type=jtype, axis=list(DOF_AXIS[d]))
             j.stiffness = [b.k.get(d, 0.0), 0.0, 0.0]
             j.damping = [b.c.get(d, 0.0), 0.0, 0.0]
+        owner = name.rsplit(MODES_SUFFIX, 1)[0]
+        for k, stiff, damp in b.modes:
+            # an elastic coordinate: unit modal mass as armature (no inertial coupling), exact k = omega^2
+            j = body.add_joint(name=f"{owner}:mode{k}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0])
+            j.armature = 1.0
+            j.stiffness = [stiff, 0.0, 0.0]
+            j.damping = [damp, 0.0, 0.0]
         made[name] = body
         return body
 
     for name in bodies:
         add(name)
+
+
+MODES_SUFFIX = "_modes"  # child body of a flexible body that carries its elastic coordinates
+MODAL_MASS = 1e-12  # kg (and kg m^2): MuJoCo needs a mass on a body with joints; coupling 1e-12 of the unit modal mass
 
 
 def _jac(m, d, body_id: int, point) -> tuple[np.ndarray, np.ndarray]:
@@ -346,28 +422,56 @@ def _jac(m, d, body_id: int, point) -> tuple[np.ndarray, np.ndarray]:
     return jp, jr
 
 
-def _relative_rows(body_a: int, body_b: int, point_of, frame_of):
+def _flex_jac(flex: dict[int, tuple]):
+    """mj_jac plus, on a flexible body, the elastic coordinates' columns at the interface node
+    nearest to the point: u_P = R (Phi_t + Phi_r x r) per mode (r = P - node, ground frame)."""
+
+    def jac(m, d, body_id: int, point):
+        jp, jr = _jac(m, d, body_id, point)
+        if body_id in flex:
+            body, adr = flex[body_id]
+            R = d.xmat[body_id].reshape(3, 3)
+            local = R.T @ (np.asarray(point, float) - d.xpos[body_id])
+            k = int(np.argmin(np.linalg.norm(body.node_positions - local, axis=1)))
+            r = np.asarray(point, float) - (d.xpos[body_id] + R @ body.node_positions[k])
+            t = R @ body.phi_t[k]
+            w = R @ body.phi_r[k]
+            jp[:, adr] += t + np.cross(w.T, r).T
+            jr[:, adr] += w
+        return jp, jr
+
+    return jac
+
+
+def _relative_rows(body_a: int, body_b: int, point_of, frame_of, jac=_jac):
     """6 x nv rows: relative translation at the point and relative rotation of A w.r.t. B, in A's frame."""
 
     def rows(mm, dd):
         p = point_of(mm, dd)
         R = frame_of(mm, dd)
-        jpa, jra = _jac(mm, dd, body_a, p)
-        jpb, jrb = _jac(mm, dd, body_b, p)
+        jpa, jra = jac(mm, dd, body_a, p)
+        jpb, jrb = jac(mm, dd, body_b, p)
         return np.vstack([R.T @ (jpa - jpb), R.T @ (jra - jrb)])
 
     return rows
 
 
-def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[str, int]):
+def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[str, int],
+                     flex: dict[int, tuple] | None = None):
     springs: list[_Spring] = []
     ties: list[tuple[str, str, str, float, str]] = []
     joint_elems: list[tuple[str, str, str, float, float]] = []  # element, body, dof, k, c
     elem_kind: dict[str, tuple[str, tuple[str, ...]]] = {}
     elem_rows: dict[str, tuple[object, np.ndarray]] = {}  # element -> (rows(m, d) or dof list, K6)
 
+    flex = flex or {}
+    jac = _flex_jac(flex)
+
     def frame(name):
         bid = body_ids[name]
+        if bid in flex:  # supports of a spinning flexible body stay in its rest frame (not turned by the spin)
+            rest = bodies[name].rot.copy()
+            return lambda m, d: rest
         return lambda m, d: d.xmat[bid].reshape(3, 3).copy()
 
     def mesh(name: str, a: str, b: str, pair: GearPair, off_a: float, off_b: float, flank: int, k: float, c: float):
@@ -377,18 +481,15 @@ def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[st
             z = d.xmat[ia].reshape(3, 3)[:, 2]
             g = contact_geometry(pair, centre_a=d.xpos[ia], centre_b=d.xpos[ib], axis=z, flank=flank,
                                  offset_a=off_a, offset_b=off_b)
-            jpa, _ = _jac(m, d, ia, g.point_a)
-            jpb, _ = _jac(m, d, ib, g.point_b)
+            jpa, _ = jac(m, d, ia, g.point_a)
+            jpb, _ = jac(m, d, ib, g.point_b)
             return g.normal @ (jpa - jpb)
 
         springs.append(_Spring(name, k, c, coef))
         elem_kind[name] = ("mesh", (a, b))
 
     for i, s in enumerate(dt.parallel_stages):
-        a, b = bodies[s.pinion], bodies[s.wheel]
-        z = a.rot[:, 2]
-        dvec = b.pos - a.pos
-        dist = float(np.linalg.norm(dvec - z * (z @ dvec)))
+        dist = _centre_distance(bodies, s.pinion, s.wheel)
         pair, _ = parallel_pair(s, s.name, dist)
         mesh(s.name, s.pinion, s.wheel, pair, s.pinion_gear.offset, s.wheel_gear.offset, s.flank,
              s.mesh.stiffness, s.mesh.damping)
@@ -411,42 +512,73 @@ def _collect_springs(dt: DriveTrain, bodies: dict[str, _Body], body_ids: dict[st
             joint_elems.append((name, member, "spin", s.held.torsional_stiffness, s.held.torsional_damping))
             elem_kind[name] = ("held", (member,))
 
+    shafts = {sh.name: sh for sh in dt.shafts}
+
+    def station(name: str, at: float | None, offset: float = 0.0) -> tuple[str, float]:
+        """(body, axial offset from its origin) of a point given on a shaft or a body."""
+        if name in shafts:
+            return shaft_station(shafts[name], at)
+        return name, (at if at is not None else offset)
+
+    for sh in dt.shafts:
+        ch = beam_chain(sh)
+        names = sh.element_names(ch.divisions)
+        for j, jt in enumerate(ch.joints):
+            a, b = names[j], names[j + 1]
+            ia, ib = body_ids[a], body_ids[b]
+            off = jt.z - ch.elements[j].com
+
+            def point(m, d, ia=ia, off=off):
+                return d.xpos[ia] + d.xmat[ia].reshape(3, 3)[:, 2] * off
+
+            rows = _relative_rows(ia, ib, point, frame(a), jac)
+            K6 = np.diag(jt.stiffness)
+            name = f"{sh.name}_j{j}"
+            elem_kind[name] = ("shaft", (a, b))
+            elem_rows[name] = (rows, K6)
+            _rank_one_springs(springs, name, K6, np.zeros((6, 6)), rows)
+
     for i, brg in enumerate(dt.bearings):
-        body = bodies[brg.component]
+        host, off = station(brg.component, brg.at, brg.offset)
+        body = bodies[host]
         K6, C6 = brg.stiffness_matrix(), brg.damping_matrix_6()
-        parent = body.parent
+        parent = body.reference(bodies)
         relative_to = brg.to if brg.to is not None else parent
         diagonal = brg.matrix is None and brg.damping_matrix is None
-        elem_kind[brg.name] = ("bearing", (brg.component,) + ((relative_to,) if relative_to else ()))
-        if diagonal and brg.offset == 0.0 and relative_to == parent:
-            elem_rows[brg.name] = (brg.component, K6)
+        elem_kind[brg.name] = ("bearing", (host,) + ((relative_to,) if relative_to else ()))
+        if diagonal and off == 0.0 and relative_to == body.parent and not body.welded and body_ids[host] not in flex:
+            elem_rows[brg.name] = (host, K6)
             for j, dof in enumerate(("x", "y", "z", "tilt_x", "tilt_y", "spin")):
                 if K6[j, j] or C6[j, j]:
-                    joint_elems.append((brg.name, brg.component, dof, K6[j, j], C6[j, j]))
+                    joint_elems.append((brg.name, host, dof, K6[j, j], C6[j, j]))
             continue
-        ia = body_ids[brg.component]
+        ia = body_ids[host]
         ib = body_ids[relative_to] if relative_to else 0
-        off = brg.offset
 
         def point(m, d, ia=ia, off=off):
             return d.xpos[ia] + d.xmat[ia].reshape(3, 3)[:, 2] * off
 
-        rows = _relative_rows(ia, ib, point, frame(brg.component))
+        rows = _relative_rows(ia, ib, point, frame(host), jac)
         elem_rows[brg.name] = (rows, K6)
         _rank_one_springs(springs, brg.name, K6, C6, rows)
 
     for i, cp in enumerate(dt.couplings):
-        a, b = cp.between
+        at = cp.at or (None, None)
+        (a, off_a), (b, off_b) = station(cp.between[0], at[0]), station(cp.between[1], at[1])
         elem_kind[cp.name] = ("coupling", (a, b))
         if cp.kind == "rigid":
             ties.append((cp.name, a, b, cp.ratio, f"couplings[{i}]"))
             continue
         ia, ib = body_ids[a], body_ids[b]
+        given = 0 if at[0] is not None else 1 if at[1] is not None else None
 
-        def mid(m, d, ia=ia, ib=ib):
-            return 0.5 * (d.xpos[ia] + d.xpos[ib])
+        def mid(m, d, ia=ia, ib=ib, given=given, off=(off_a, off_b)):
+            if given is None:
+                return 0.5 * (d.xpos[ia] + d.xpos[ib])
+            i = (ia, ib)[given]
+            return d.xpos[i] + d.xmat[i].reshape(3, 3)[:, 2] * off[given]
 
-        rows = _relative_rows(ia, ib, mid, frame(a))
+        rows = _relative_rows(ia, ib, mid, frame(a), jac)
         if cp.kind == "torsional":
             K6 = np.diag([0, 0, 0, 0, 0, cp.torsional]).astype(float)
             C6 = np.diag([0, 0, 0, 0, 0, cp.torsional_damping]).astype(float)
@@ -479,13 +611,12 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     """Build and compile a drive train. ``level`` overrides the modelling level of every body."""
     if level is not None:
         dt = _with_level(dt, level)
-    bodies = _plan(dt)
+    flexible = {fb.name: (fb, reduced_body(fb, dt._base_dir, f"flexible_bodies[{i}]"))
+                for i, fb in enumerate(dt.flexible_bodies)}
+    bodies = _plan(dt, flexible)
     warnings: list[str] = []
     for s in dt.parallel_stages:
-        a, b = bodies[s.pinion], bodies[s.wheel]
-        z = a.rot[:, 2]
-        dv = b.pos - a.pos
-        warnings += parallel_pair(s, s.name, float(np.linalg.norm(dv - z * (z @ dv))))[1]
+        warnings += parallel_pair(s, s.name, _centre_distance(bodies, s.pinion, s.wheel))[1]
     for s in dt.planetary_stages:
         warnings += list(planetary_geometry(s, s.name).warnings)
 
@@ -502,7 +633,11 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     m0 = spec.compile()
     d0 = mujoco.MjData(m0)
     body_ids = {n: mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_BODY, n) for n in bodies}
-    springs, ties, joint_elems, elem_kind, elem_rows = _collect_springs(dt, bodies, body_ids)
+    modal_adr = {n: np.array([int(m0.jnt_dofadr[mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, f"{n}:mode{k}")])
+                              for k in range(len(body.omega2))], dtype=int)
+                 for n, (_, body) in flexible.items()}
+    flex_map = {body_ids[n]: (body, modal_adr[n]) for n, (_, body) in flexible.items()}
+    springs, ties, joint_elems, elem_kind, elem_rows = _collect_springs(dt, bodies, body_ids, flex_map)
 
     # joint springs (relative to the body's reference frame)
     joint_springs: dict[str, list[tuple[str, float, float]]] = {}
@@ -525,6 +660,12 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
         jid = mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, f"{s.carrier}:spin")
         if jid >= 0:
             carriers[s.name] = int(m0.jnt_qposadr[jid])
+    # a flexible body's interface rows turn with its own spin: the same harmonic refresh
+    angles = dict(carriers)
+    for n in flexible:
+        jid = mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, f"{n}:spin")
+        if jid >= 0:
+            angles[n] = int(m0.jnt_qposadr[jid])
 
     def evaluate(spring: _Spring, angles: dict[int, float]) -> np.ndarray:
         d0.qpos[:] = 0.0
@@ -539,7 +680,7 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
         base = evaluate(sp, {})
         scale = max(np.abs(base).max(), 1e-300)
         rot = None
-        for stage, adr in carriers.items():
+        for stage, adr in angles.items():
             c90, c180 = evaluate(sp, {adr: np.pi / 2}), evaluate(sp, {adr: np.pi})
             c0 = 0.5 * (base + c180)
             cc = 0.5 * (base - c180)
@@ -547,12 +688,13 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
             if max(np.abs(cc).max(), np.abs(cs).max()) <= 1e-13 * scale:
                 continue
             if rot is not None:
-                raise BuildError(f"element '{sp.element}' depends on the angles of two carriers; not supported")
+                raise BuildError(f"element '{sp.element}' depends on two rotating frames (carriers or flexible "
+                                 "bodies' spins); not supported")
             probe = 1.1
             pred = c0 + cc * np.cos(probe) + cs * np.sin(probe)
             err = np.abs(evaluate(sp, {adr: probe}) - pred).max()
             if err > 1e-10 * scale:
-                raise BuildError(f"element '{sp.element}': coefficients are not harmonic in the carrier angle ({err:.3g})")
+                raise BuildError(f"element '{sp.element}': coefficients are not harmonic in the angle of '{stage}' ({err:.3g})")
             rot = (adr, c0, cc, cs)
         plans.append((sp, base, rot))
 
@@ -582,9 +724,12 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
             rot_entries.append((ntendon, adr, c0, cc, cs))
         ntendon += 1
 
+    def owner(n: str) -> str:
+        return bodies[n].parent if bodies[n].welded else n
+
     tie_list = []
     for name, a, b, ratio, field_path in ties:
-        ja, jb = f"{a}:spin", f"{b}:spin"
+        ja, jb = f"{owner(a)}:spin", f"{owner(b)}:spin"
         for side, jn in ((0, ja), (1, jb)):
             if mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, jn) < 0:
                 raise BuildError(f"{field_path}.between[{side}]: '{jn.split(':')[0]}' has no spin DOF to tie (held or fixed)")
@@ -614,10 +759,14 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
 
     components = {}
     for n, b in bodies.items():
+        if b.modes or (MODES_SUFFIX in n and n.rsplit(MODES_SUFFIX, 1)[0] in flexible):
+            continue  # the elastic coordinates belong to the flexible body (ComponentInfo.modal_dofs)
+        host = owner(n)  # a mounted part moves with (and reports the DOFs of) its shaft element
         components[n] = ComponentInfo(
             name=n, body_id=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n),
-            dofs={d: dof_adr[f"{n}:{d}"] for d in b.dofs}, stage=b.stage, member=b.member,
+            dofs={d: dof_adr[f"{host}:{d}"] for d in bodies[host].dofs}, stage=b.stage, member=b.member,
             planet_angle=b.planet_angle, mass=b.mass,
+            modal_dofs=tuple(int(a) for a in modal_adr.get(n, ())),
         )
     d0.qpos[:] = 0.0
     mujoco.mj_kinematics(m0, d0)
@@ -636,6 +785,9 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
             else:
                 rows = np.asarray(how(m0, d0), float)
         elements[name] = ElementInfo(name, kind, tuple(members), tuple(tendon_of.get(name, [])), js, rows, K6)
+    for n, (_, body) in flexible.items():  # the body's own strain energy: its elastic coordinates' springs
+        js = tuple((int(a), float(k), float(m0.dof_damping[a])) for a, k in zip(modal_adr[n], body.omega2))
+        elements[f"{n}_elastic"] = ElementInfo(f"{n}_elastic", "flexible", (n,), (), js)
     stages = {}
     for s in dt.planetary_stages:
         stages[s.name] = StageInfo(s.name, "planetary", {"sun": s.sun, "ring": s.ring, "carrier": s.carrier},
@@ -661,8 +813,24 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
         warnings=warnings,
         _rotating=rotating,
         _inertials={n: (b.mass, b.inertia, b.com) for n, b in bodies.items()},
+        flexible={n: body for n, (_, body) in flexible.items()},
         parts=part_shapes(dt),
     )
+
+
+_REDUCED: dict[tuple, object] = {}
+
+
+def reduced_body(fb, base_dir: str | None, field_prefix: str):
+    """The Craig-Bampton reduction of a flexible body, cached on its description (sweeps rebuild often)."""
+    from .flex import reduce_body
+
+    key = (fb.model_dump_json(), base_dir)
+    if key not in _REDUCED:
+        if len(_REDUCED) > 32:
+            _REDUCED.clear()
+        _REDUCED[key] = reduce_body(fb, Path(base_dir) if base_dir else None, field_prefix)
+    return _REDUCED[key]
 
 
 def _with_level(dt: DriveTrain, level: str) -> DriveTrain:
@@ -673,4 +841,6 @@ def _with_level(dt: DriveTrain, level: str) -> DriveTrain:
     for key in ("parallel_stages", "planetary_stages"):
         for s in data[key]:
             s["level"] = None
-    return DriveTrain.model_validate(data)
+    out = DriveTrain.model_validate(data)
+    out._base_dir = dt._base_dir
+    return out

@@ -19,6 +19,27 @@ def _axis(c) -> np.ndarray:
     return a / np.linalg.norm(a)
 
 
+def place_mounted(dt: "DriveTrain") -> None:
+    """Give each part mounted on a beam shaft the position and axis of its station (in place)."""
+    shafts = {s.name: s for s in dt.shafts}
+    for i, c in enumerate(dt.components):
+        if c.mounted_on is None:
+            continue
+        p = f"components[{i}]"
+        if c.mounted_on not in shafts:
+            _fail(f"{p}.mounted_on", f"unknown shaft '{c.mounted_on}' (known: {', '.join(sorted(shafts)) or 'none'})")
+        s = shafts[c.mounted_on]
+        if not 0.0 <= c.at <= s.length():
+            _fail(f"{p}.at", f"{c.at} m is outside shaft '{s.name}' (0 to {s.length():.6g} m)")
+        z = np.asarray(s.axis, float) / np.linalg.norm(s.axis)
+        pos = tuple(float(v) for v in np.asarray(s.position, float) + c.at * z)
+        if np.linalg.norm(np.subtract(c.position, pos)) > 1e-9 and np.linalg.norm(c.position) > 0:
+            _fail(f"{p}.position", f"conflicts with mounted_on '{s.name}' at {c.at} m (omit position)")
+        if abs(_axis(c) @ z - 1.0) > 1e-9 and np.linalg.norm(np.subtract(c.axis, (0.0, 0.0, 1.0))) > 0:
+            _fail(f"{p}.axis", f"conflicts with the axis of shaft '{s.name}' (omit axis)")
+        dt.components[i] = c.model_copy(update={"position": pos, "axis": tuple(float(v) for v in z)})
+
+
 def check_drive_train(dt: "DriveTrain") -> None:
     from .resolve import GeometryError, parallel_pair, planetary_geometry
 
@@ -28,9 +49,28 @@ def check_drive_train(dt: "DriveTrain") -> None:
         if c.name in first:
             _fail(f"components[{i}].name", f"duplicate component name '{c.name}' (also components[{first[c.name]}])")
         first[c.name] = i
+    for i, f in enumerate(dt.flexible_bodies):  # placed and referenced like components
+        if f.name in comps:
+            _fail(f"flexible_bodies[{i}].name", f"name '{f.name}' is already used")
+        comps[f.name] = f
     planets = {p: s for s in dt.planetary_stages for p in s.planet_names()}
+    shafts = {s.name: s for s in dt.shafts}
+    for i, s in enumerate(dt.shafts):
+        if s.name in comps or s.name in planets or list(shafts).index(s.name) != i:
+            _fail(f"shafts[{i}].name", f"name '{s.name}' is already used")
     bodies = set(comps) | set(planets)
     seen: dict[str, str] = {n: "component" for n in comps}
+    seen.update({n: "shaft" for n in shafts})
+
+    def on_shaft(name: str, at, field: str, what: str):
+        """A reference to a shaft needs a position along it, and only a shaft takes one."""
+        if name in shafts:
+            if at is None:
+                _fail(field, f"'{name}' is a beam shaft: give {what} (position along it from its start, m)")
+            if not 0.0 <= at <= shafts[name].length():
+                _fail(field, f"{at} m is outside shaft '{name}' (0 to {shafts[name].length():.6g} m)")
+        elif at is not None and what == "at":
+            _fail(field, f"'{name}' is not a beam shaft; 'at' is for shafts (use offset)")
 
     def unique(name: str, field: str):
         if name in seen:
@@ -103,8 +143,16 @@ def check_drive_train(dt: "DriveTrain") -> None:
     for i, b in enumerate(dt.bearings):
         p = f"bearings[{i}]"
         unique(b.name, f"{p}.name")
-        ref(b.component, f"{p}.component", allow_planets=True)
+        if b.component in shafts:
+            on_shaft(b.component, b.at, f"{p}.at", "at")
+            if b.offset:
+                _fail(f"{p}.offset", f"'{b.component}' is a beam shaft: use 'at', not offset")
+        else:
+            ref(b.component, f"{p}.component", allow_planets=True)
+            on_shaft(b.component, b.at, f"{p}.at", "at")
         if b.to is not None:
+            if b.to in shafts:
+                _fail(f"{p}.to", f"'{b.to}' is a beam shaft: put the bearing on the shaft (component) instead")
             ref(b.to, f"{p}.to", allow_planets=True)
             if b.to == b.component:
                 _fail(f"{p}.to", "a bearing connects two different bodies")
@@ -113,7 +161,12 @@ def check_drive_train(dt: "DriveTrain") -> None:
         p = f"couplings[{i}]"
         unique(c.name, f"{p}.name")
         for k, n in enumerate(c.between):
-            ref(n, f"{p}.between[{k}]", allow_planets=True)
+            if n in shafts:
+                on_shaft(n, c.at[k] if c.at else None, f"{p}.at[{k}]", "at")
+                if c.kind == "rigid":
+                    _fail(f"{p}.kind", f"'{n}' is a beam shaft: a rigid tie of spins needs one spin DOF (use a stiff torsional coupling)")
+            else:
+                ref(n, f"{p}.between[{k}]", allow_planets=True)
 
     if dt.drive is not None:
         ref(dt.drive.input, "drive.input", allow_planets=True)

@@ -82,4 +82,6 @@ def load_model(path: str | Path) -> DriveTrain:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise ModelError(f"{path}: not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
-    return parse_model(data, source=str(path))
+    dt = parse_model(data, source=str(path))
+    dt._base_dir = str(path.resolve().parent)
+    return dt

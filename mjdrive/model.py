@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
 from .frames import DOF_NAMES
 
@@ -23,6 +23,13 @@ NonNeg = Annotated[float, Field(ge=0)]
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+def _exactly_one(obj, a: str, b: str, what_a: str | None = None, what_b: str | None = None):
+    """Alternative fields: exactly one of ``a`` and ``b`` is given."""
+    if (getattr(obj, a) is None) == (getattr(obj, b) is None):
+        raise ValueError(f"give exactly one of {what_a or a} or {what_b or b}")
+    return obj
 
 
 class Inertia(_Strict):
@@ -104,9 +111,7 @@ class Shape(_Strict):
 
     @model_validator(mode="after")
     def _one(self):
-        if (self.cylinder is None) == (self.gear is None):
-            raise ValueError("give exactly one of cylinder or gear")
-        return self
+        return _exactly_one(self, "cylinder", "gear")
 
 
 class Component(_Strict):
@@ -127,6 +132,10 @@ class Component(_Strict):
     level: Level | None = None
     boundary: dict[Dof, Literal["free", "fixed"]] = Field(default_factory=dict)
     role: Literal["rotor", "generator", "shaft", "gear", "carrier", "ring", "housing"] | None = None
+    # a part fixed on a beam shaft: it moves with the shaft's rigid element at ``at`` (m from the
+    # shaft's start) and takes the shaft's axis; ``position`` is then not given
+    mounted_on: str | None = None
+    at: float | None = None
 
     @field_validator("axis")
     @classmethod
@@ -138,6 +147,8 @@ class Component(_Strict):
     @model_validator(mode="after")
     def _mass_source(self):
         _check_mass_source(self)
+        if (self.mounted_on is None) != (self.at is None):
+            raise ValueError("mounted_on and at go together (the shaft and the position along it)")
         return self
 
     def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]:
@@ -323,6 +334,7 @@ class Bearing(_Strict):
     matrix: list[list[float]] | None = None
     damping_matrix: list[list[float]] | None = None
     offset: float = 0.0
+    at: float | None = None  # on a beam shaft: position along it from its start, m (instead of offset)
 
     @field_validator("matrix", "damping_matrix")
     @classmethod
@@ -384,6 +396,9 @@ class Coupling(_Strict):
     axial_damping: NonNeg = 0.0
     tilt_damping: NonNeg = 0.0
     ratio: float = 1.0
+    # where the spring acts, per member: on a beam shaft the position along it (m from its start),
+    # on a rigid or flexible body the axial offset from its origin; default: midpoint of the centres
+    at: tuple[float | None, float | None] | None = None
 
     @model_validator(mode="after")
     def _check(self):
@@ -395,6 +410,173 @@ class Coupling(_Strict):
             raise ValueError("six_dof coupling needs at least one stiffness")
         if self.kind == "rigid" and self.ratio == 0:
             raise ValueError("ratio must be non-zero")
+        return self
+
+
+class Material(_Strict):
+    """Linear-elastic isotropic material: Young's modulus with shear modulus or Poisson's ratio."""
+
+    youngs_modulus: PosFloat  # Pa
+    shear_modulus: PosFloat | None = None  # Pa
+    poisson_ratio: Annotated[float, Field(gt=-1, lt=0.5)] | None = None
+    density: PosFloat  # kg/m^3
+
+    @model_validator(mode="after")
+    def _one(self):
+        return _exactly_one(self, "shear_modulus", "poisson_ratio")
+
+
+STEEL = {"youngs_modulus": 2.1e11, "poisson_ratio": 0.3, "density": 7850.0}
+
+
+class ShaftSection(_Strict):
+    """A cylindrical piece of a stepped shaft (m)."""
+
+    length: PosFloat
+    outer_diameter: PosFloat
+    inner_diameter: NonNeg = 0.0
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.inner_diameter >= self.outer_diameter:
+            raise ValueError("inner_diameter must be smaller than outer_diameter")
+        return self
+
+
+class Shaft(_Strict):
+    """A flexible (beam) shaft: a chain of rigid elements joined by Timoshenko 6-DOF joints
+    (`mjdrive.beam`). ``position`` is its start on the axis; sections follow along ``axis``.
+    ``segments`` (number of divisions) or the rule from ``max_frequency_hz``. Its rigid elements are
+    named ``<name>_e<i>`` (i from 0); parts may be ``mounted_on`` it, and bearings and couplings
+    attach ``at`` a position along it."""
+
+    name: str = Field(min_length=1)
+    sections: list[ShaftSection] = Field(min_length=1)
+    material: Material = Material(**STEEL)
+    position: Vec3 = (0.0, 0.0, 0.0)
+    axis: Vec3 = (0.0, 0.0, 1.0)
+    level: Level | None = None
+    segments: Annotated[int, Field(ge=1, le=400)] | None = None
+    max_frequency_hz: PosFloat = 3000.0  # twice the seed's 1.5 kHz range of interest
+    shear_coefficient: PosFloat | None = None  # default: Cowper's for each section
+    boundary: dict[Literal["start", "end"], Literal["free", "clamped"]] = Field(default_factory=dict)
+    flexible: bool = True  # false: the same shaft as one rigid body (element <name>_e0)
+
+    @field_validator("axis")
+    @classmethod
+    def _axis(cls, v):
+        if np.linalg.norm(v) == 0:
+            raise ValueError("axis must be a non-zero vector")
+        return v
+
+    def length(self) -> float:
+        return float(sum(s.length for s in self.sections))
+
+    def element_names(self, n: int) -> list[str]:
+        return [f"{self.name}_e{i}" for i in range(n + 1)]
+
+
+class TubeFE(_Strict):
+    """Built-in FE solid: a hollow cylinder, axis z from 0 to ``length`` (m), quadratic tetrahedra."""
+
+    inner_radius: PosFloat
+    outer_radius: PosFloat
+    length: PosFloat
+    divisions: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=6)], Annotated[int, Field(ge=1)]] = (2, 16, 12)
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.inner_radius >= self.outer_radius:
+            raise ValueError("inner_radius must be smaller than outer_radius")
+        return self
+
+
+class BoxFE(_Strict):
+    """Built-in FE solid: a prism of ``size`` (x, y, z) centred on the z axis, z from 0, quadratic tetrahedra."""
+
+    size: tuple[PosFloat, PosFloat, PosFloat]
+    divisions: tuple[Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)], Annotated[int, Field(ge=1)]] = (2, 2, 10)
+
+
+class BuiltInFE(_Strict):
+    tube: TubeFE | None = None
+    box: BoxFE | None = None
+    material: Material = Material(**STEEL)
+
+    @model_validator(mode="after")
+    def _one(self):
+        return _exactly_one(self, "tube", "box")
+
+
+class ImportedMatrices(_Strict):
+    """Mass and stiffness from another FE code (Matrix Market .mtx or .npz), paths relative to the
+    model file; SI units, DOFs ordered as the interfaces' ``rows`` say."""
+
+    mass: str
+    stiffness: str
+
+
+class Interface(_Strict):
+    """An interface node of a flexible body (body frame). Built-in FE: a 6-DOF master node tied
+    rigidly to the FE nodes with z in ``region_z`` (and radius in ``region_r``); ``dofs`` 6 or 3 are
+    kept as boundary DOFs (static constraint modes). Imported: ``rows`` are the matrix rows of the
+    node's x, y, z (and rx, ry, rz) DOFs."""
+
+    name: str = Field(min_length=1)
+    position: Vec3
+    dofs: Literal[3, 6] = 6
+    region_z: tuple[float, float] | None = None
+    region_r: tuple[NonNeg, NonNeg] | None = None
+    rows: list[Annotated[int, Field(ge=0)]] | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.rows is not None and len(self.rows) not in (3, 6):
+            raise ValueError(f"rows must list 3 or 6 DOFs (got {len(self.rows)})")
+        if self.region_z is not None and self.region_z[0] > self.region_z[1]:
+            raise ValueError("region_z must be (low, high)")
+        return self
+
+
+class ModeSelection(_Strict):
+    """Fixed-interface normal modes kept: a ``count`` or all up to ``cutoff_hz`` (rule of thumb:
+    twice the highest frequency of interest)."""
+
+    count: Annotated[int, Field(ge=0)] | None = None
+    cutoff_hz: PosFloat | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        return _exactly_one(self, "count", "cutoff_hz")
+
+
+class FlexibleBody(_Strict):
+    """A Craig-Bampton reduced body (`mjdrive.flex`): a rigid reference body (its usual DOFs) plus
+    elastic modal coordinates. ``position``/``axis`` place the FE frame (its z = spin axis)."""
+
+    name: str = Field(min_length=1)
+    fe: BuiltInFE | None = None
+    matrices: ImportedMatrices | None = None
+    interfaces: list[Interface] = Field(min_length=1)
+    modes: ModeSelection = ModeSelection(cutoff_hz=3000.0)
+    position: Vec3 = (0.0, 0.0, 0.0)
+    axis: Vec3 = (0.0, 0.0, 1.0)
+    level: Level | None = None
+    boundary: dict[Dof, Literal["free", "fixed"]] = Field(default_factory=dict)
+    damping_ratio: Annotated[float, Field(ge=0, lt=1)] = 0.0  # of every elastic mode
+    role: Literal["rotor", "generator", "shaft", "gear", "carrier", "ring", "housing"] | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        _exactly_one(self, "fe", "matrices", "fe (built-in)", "matrices (imported)")
+        for k, itf in enumerate(self.interfaces):
+            if self.fe is not None and itf.region_z is None:
+                raise ValueError(f"interfaces[{k}].region_z: the built-in FE needs the region the node ties to")
+            if self.matrices is not None and itf.rows is None:
+                raise ValueError(f"interfaces[{k}].rows: imported matrices need the node's DOF rows")
+        names = [i.name for i in self.interfaces]
+        if len(set(names)) != len(names):
+            raise ValueError("interface names must be unique")
         return self
 
 
@@ -412,17 +594,23 @@ class DriveTrain(_Strict):
     description: str = ""
     level: Level = "rigid"
     gravity: bool = False
-    components: list[Component] = Field(min_length=1)
+    components: list[Component] = Field(default_factory=list)
     parallel_stages: list[ParallelStage] = Field(default_factory=list)
     planetary_stages: list[PlanetaryStage] = Field(default_factory=list)
     bearings: list[Bearing] = Field(default_factory=list)
     couplings: list[Coupling] = Field(default_factory=list)
+    shafts: list[Shaft] = Field(default_factory=list)
+    flexible_bodies: list[FlexibleBody] = Field(default_factory=list)
     drive: Drive | None = None
+    _base_dir: str | None = PrivateAttr(default=None)  # where relative file paths start (the model file's folder)
 
     @model_validator(mode="after")
     def _cross_references(self):
-        from .checks import check_drive_train
+        from .checks import check_drive_train, place_mounted
 
+        if not self.components and not self.shafts and not self.flexible_bodies:
+            raise ValueError("components: a model needs at least one component or shaft")
+        place_mounted(self)
         check_drive_train(self)
         return self
 
@@ -448,7 +636,12 @@ __all__ = [
     "HeldMember",
     "Inertia",
     "Level",
+    "FlexibleBody",
+    "Interface",
+    "Material",
     "ParallelStage",
+    "Shaft",
+    "ShaftSection",
     "PlanetBearing",
     "PlanetaryStage",
     "Planets",

@@ -116,6 +116,8 @@ def _body_energies(cdt: CompiledDriveTrain, qpos: np.ndarray, shapes: np.ndarray
         R = d.ximat[c.body_id].reshape(3, 3)
         I = R @ np.diag(m.body_inertia[c.body_id]) @ R.T
         out[name] = 0.5 * (m.body_mass[c.body_id] * np.sum(v * v, axis=0) + np.einsum("ik,ij,jk->k", w, I, w))
+        if c.modal_dofs:  # a flexible body's elastic coordinates: unit modal mass (joint armature)
+            out[name] += 0.5 * np.sum(shapes[list(c.modal_dofs)] ** 2, axis=0)
     return out
 
 

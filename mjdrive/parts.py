@@ -105,10 +105,25 @@ def part_shapes(dt: DriveTrain) -> dict[str, PartShape]:
     from .resolve import parallel_pair, planetary_geometry
 
     out: dict[str, PartShape] = {}
-    comps = {c.name: c for c in dt.components}
+    comps = {c.name: c for c in dt.components} | {f.name: f for f in dt.flexible_bodies}
     for c in dt.components:
         if c.shape is not None:
             out[c.name] = shape_of(c.shape)
+    for sh in dt.shafts:  # each rigid element of a beam shaft: its piece of the shaft
+        from .beam import chain, pieces
+
+        ch = chain(sh)
+        for name, el in zip(sh.element_names(ch.divisions), ch.elements):
+            mid = 0.5 * (el.z0 + el.z1)
+            p = next(p for p in pieces(sh) if p.z0 <= mid <= p.z1)
+            out[name] = PartShape("cylinder", p.outer_radius, el.z1 - el.z0, p.inner_radius, mid - el.com)
+    for f in dt.flexible_bodies:  # drawn as its undeformed solid (origin at its start)
+        if f.fe is not None and f.fe.tube is not None:
+            t = f.fe.tube
+            out[f.name] = PartShape("cylinder", t.outer_radius, t.length, t.inner_radius, t.length / 2)
+        elif f.fe is not None:
+            bx = f.fe.box
+            out[f.name] = PartShape("cylinder", 0.5 * max(bx.size[:2]), bx.size[2], 0.0, bx.size[2] / 2)
     for s in dt.planetary_stages:
         g = planetary_geometry(s, s.name)
         sp, rp = g.sun_planet, g.ring_planet

@@ -19,7 +19,7 @@ from .linear import LinearModel, linearise
 from .steady import rigid_rotation
 
 CLASS_OF = {"mesh": "mesh", "bearing": "bearing", "planet_bearing": "bearing", "coupling": "component",
-            "held": "component"}
+            "held": "component", "shaft": "component", "flexible": "component"}
 
 
 @dataclass(frozen=True)

@@ -74,6 +74,10 @@ class _Recorder:
         return y
 
 
+# the lag of the rotating coefficients between refreshes: the angle a carrier or a flexible body's
+# spin may turn before its mesh/bearing coefficients are rewritten (force error ~ this x the elastic force)
+REFRESH_ANGLE_RAD = 2e-4
+
 def make_recorder(cdt: CompiledDriveTrain, generator: str | None) -> _Recorder:
     m = cdt.model
     nv = m.nv
@@ -141,6 +145,10 @@ def make_recorder(cdt: CompiledDriveTrain, generator: str | None) -> _Recorder:
                 add(f"body/{name}/alpha_rad_s2", None, None, e)
             elif dof in ("x", "y", "z"):
                 add(f"body/{name}/{dof}_m", e)
+        for k, a in enumerate(comp.modal_dofs):  # elastic coordinates (mass-normalised: sqrt(kg) m)
+            e = np.zeros(nv)
+            e[a] = 1.0
+            add(f"flex/{name}/mode{k}_sqrtkg_m", e)
     gen_row = add(f"generator/{generator}/torque_Nm") if generator else None
     return _Recorder(names, np.array(S), np.array(D), np.array(A), tendon_rows, tendon_defl, tie_rows, gen_row,
                      static_S)
@@ -328,6 +336,12 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     w_b = 2 * np.pi * (inside.max() if len(inside) else bandwidth_hz)
     limits = {"implicitfast": (0.3, 1.9), "euler": (0.3, 1.9), "rk4": (0.25, 2.5)}
     names = [integrator] if integrator else ["implicitfast", "euler", "rk4"]
+    spinning_flex = qvel0 is not None and any(
+        "spin" in cdt.components[n].dofs and abs(qvel0[cdt.components[n].dofs["spin"]]) > 0 for n in cdt.flexible)
+    if spinning_flex and not integrator:
+        # a loaded flexible body at speed: implicitfast (and Euler) grow slowly where the perturbation
+        # probe sees nothing (benchmarks.flex_spin: RMS doubling within 3 s at 1500 rpm); RK4 decays
+        names = ["rk4"]
     if unchecked:
         if time_step is None:
             raise ValueError("an unchecked run needs an explicit time step")
@@ -364,7 +378,7 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
                 bad = [q for q in damped if not q["amplitude_growth_per_step"] <= 1 + 1e-6]
             if not bad and qvel0 is not None:
                 growth = spin_stability(cdt, dt, integrator=name, qvel0=qvel0, duration=duration, modes=res)
-                if growth > 0.1:
+                if growth > 0.01:  # 1 % over the whole run (a slow growth shows only late)
                     spin_growth = True
                     bad = [{"frequency_hz": float("nan"), "frequency_error": 0.0,
                             "amplitude_loss_per_100_periods": -growth}]
@@ -408,8 +422,10 @@ class Prepared:
 
 
 def prepare(model_data: dict, case: LoadCase, case_dir: Path, *, time_step: float | None = None,
-            bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False) -> Prepared:
-    """Build the model for the case (generator lock, flywheel, mesh damping) and choose the step."""
+            bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False,
+            base_dir: str | None = None) -> Prepared:
+    """Build the model for the case (generator lock, flywheel, mesh damping) and choose the step.
+    ``base_dir``: where the model's relative file paths (imported matrices) start."""
     dt_model = parse_model(model_data)
     data = dt_model.model_dump(mode="json")
     gen = case.generator
@@ -431,7 +447,9 @@ def prepare(model_data: dict, case: LoadCase, case_dir: Path, *, time_step: floa
                 s[k]["damping"] = SEED_MESH_DAMPING * s[k]["stiffness"]
     if case.level:
         data["level"] = case.level
-    cdt = build(parse_model(data), level=case.level)
+    built = parse_model(data)
+    built._base_dir = base_dir
+    cdt = build(built, level=case.level)
     flywheel = None
     if rot is not None and rot.speed_rpm is not None:
         # a prescribed speed: a flywheel much heavier than everything the rotor drives
@@ -535,7 +553,7 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     if level is not None:
         case = case.model_copy(update={"level": level})
     p = prepare(dt_model.model_dump(mode="json"), case, case_dir, time_step=time_step, bandwidth_hz=bandwidth_hz,
-                integrator=integrator, unchecked=unchecked)
+                integrator=integrator, unchecked=unchecked, base_dir=dt_model._base_dir)
     cdt, m = p.cdt, p.cdt.model
     m.opt.integrator = INTEGRATORS[p.step.integrator]
     m.opt.timestep = p.step.dt
@@ -607,11 +625,16 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
     k_done = 0
     wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
+        angle_dofs = np.unique(cdt._rotating.qpos_index) if rotating else None  # hinge joints: qpos = dof address
         for k in range(1, n_out + 1):
             q_start, f_start = d.qpos.copy(), d.qfrc_applied.copy()
             g = 0.0
+            every = refresh_every
+            if rotating:  # refresh at least every REFRESH_ANGLE_RAD of rotation (a fast pinion: every step)
+                rate = float(np.abs(d.qvel[angle_dofs]).max())
+                every = max(1, min(refresh_every, int(REFRESH_ANGLE_RAD / max(rate * m.opt.timestep, 1e-300))))
             for j in range((k - 1) * sub, k * sub):
-                if rotating and j % refresh_every == 0:
+                if rotating and j % every == 0:
                     cdt.refresh(d)
                 d.qfrc_applied[:] = u[j]
                 if speed_dependent:

@@ -1,0 +1,146 @@
+"""Flexible components: beam shafts against beam theory, Craig-Bampton bodies against their reduced
+matrices and the full FE model, the modal joint chain in MuJoCo, attachments and bad input."""
+
+import numpy as np
+import pytest
+import scipy.io
+import scipy.linalg as sl
+
+import mjdrive as md
+from benchmarks.flex_convergence import beam_rows
+from benchmarks.stage_stiffness import study
+from mjdrive import flex
+from mjdrive.transient import load_run, run
+
+
+def test_beam_shafts_match_beam_theory_at_the_rule_count():
+    rows, eb = beam_rows(extra_counts=())
+    assert {r["case"] for r in rows} == {
+        "bending free-free (Euler-Bernoulli)", "bending clamped-free (Euler-Bernoulli)", "torsion free-free",
+        "torsion clamped-free", "bending pinned-pinned L/d=4 (Timoshenko)"}
+    for r in rows:
+        assert r["rule"]
+        assert len(r["mjdrive_hz"]) == len(r["reference_hz"])
+        assert max(abs(e) for e in r["error"]) < 0.01, r
+    timo = next(r for r in rows if "Timoshenko" in r["case"])
+    assert timo["mjdrive_hz"][2] < 0.6 * eb[2]  # shear and rotary inertia matter there, and are modelled
+
+
+def test_craig_bampton_body_in_mujoco_equals_its_reduced_matrices():
+    rows = {r["check"].split(",")[0] + r["check"][-12:]: r for r in flex.verification_rows()}
+    for r in rows.values():
+        if r["tolerance"] is not None:
+            assert r["value"] <= r["tolerance"], r
+
+
+@pytest.fixture(scope="module")
+def tube():
+    cdt = md.build(md.parse_model(flex.verification_model()))
+    return cdt, cdt.flexible["tube"]
+
+
+def test_imported_matrices_give_the_same_body(tube, tmp_path):
+    _, body = tube
+    scipy.io.mmwrite(str(tmp_path / "M.mtx"), body.reduced_M)
+    scipy.io.mmwrite(str(tmp_path / "K.mtx"), body.reduced_K)
+    (tmp_path / "m.yaml").write_text(f"""
+name: imported
+flexible_bodies:
+  - name: tube
+    matrices: {{mass: M.mtx, stiffness: K.mtx}}
+    interfaces:
+      - {{name: A, position: [0, 0, 0], rows: [0, 1, 2, 3, 4, 5]}}
+      - {{name: B, position: [0, 0, 0.6], rows: [6, 7, 8, 9, 10, 11]}}
+    modes: {{count: {body.reduced_M.shape[0] - 12}}}
+""")
+    c2 = md.build(md.load_model(tmp_path / "m.yaml"))
+    b2 = c2.flexible["tube"]
+    np.testing.assert_allclose(b2.elastic_hz, body.elastic_hz, rtol=1e-8)
+    assert b2.mass == pytest.approx(body.mass, rel=1e-12)
+    K, _ = md.linear.analytic_matrices(c2)
+    f = np.sqrt(np.clip(sl.eigh(K, md.linear.mass_matrix(c2), eigvals_only=True), 0, None))[6:] / (2 * np.pi)
+    np.testing.assert_allclose(f, body.elastic_hz, rtol=1e-6)
+
+
+def test_recovered_stress_of_a_pulled_tube_is_force_over_area(tube):
+    _, body = tube
+    F = 1.0e5
+    fr = np.zeros(body.reduced_M.shape[0])
+    fr[2], fr[8] = -F, F  # pull the end faces apart along z (self-equilibrated)
+    w = (body.E.T @ fr) / body.omega2
+    pts, u = flex.nodal_displacements(body, w)
+    vm = flex.von_mises(body, w)
+    nt = 12
+    area = nt / 2 * np.sin(2 * np.pi / nt) * (0.05**2 - 0.02**2)  # the 12-sided FE section
+    mesh = body.fe.basis.mesh
+    zc = mesh.p[2][mesh.t].mean(axis=0)
+    mid = np.abs(zc - 0.3) < 0.1
+    assert np.median(vm[mid]) == pytest.approx(F / area, rel=0.03)
+    stretch = u[np.argmax(pts[:, 2]), 2] - u[np.argmin(pts[:, 2]), 2]
+    assert stretch == pytest.approx(F * 0.6 / (2.1e11 * area), rel=0.05)
+
+
+def test_parts_mounted_on_beam_shafts_and_attachments(tmp_path):
+    dt = md.load_model("models/helical_stage_flexible_shafts.yaml")
+    c = md.build(dt)
+    pin = c.components["pinion"]
+    assert pin.dofs == c.components["pinion_shaft_e6"].dofs  # moves with its rigid element
+    assert c.elements["pinion_A"].kind == "bearing" and c.elements["pinion_shaft_j0"].kind == "shaft"
+    rows = study()
+    for r in rows:
+        assert r["torsional"] > r["rigid"] > r["flexible"]
+        assert r["flexible_share"]["component"] > 0 and r["rigid_share"]["component"] == pytest.approx(0, abs=1e-12)
+    assert rows[-1]["rigid_share"]["bearing"] > rows[0]["rigid_share"]["bearing"]
+
+
+@pytest.mark.parametrize("patch, field", [
+    (lambda d: d["components"][0].update(mounted_on="nope"), "components[0].mounted_on"),
+    (lambda d: d["components"][0].update(at=2.0), "components[0].at"),
+    (lambda d: d["bearings"][0].pop("at"), "bearings[0].at"),
+    (lambda d: d["bearings"][0].update(offset=0.1), "bearings[0].offset"),
+    (lambda d: d["components"][0].update(position=[1, 2, 3]), "components[0].position"),
+    (lambda d: d["shafts"][0]["sections"][0].update(inner_diameter=0.5), "shafts[0].sections[0]"),
+])
+def test_bad_shaft_input_names_the_field(patch, field):
+    data = md.loader.read_yaml(open("models/helical_stage_flexible_shafts.yaml").read())
+    patch(data)
+    with pytest.raises(md.loader.ModelError) as exc:
+        md.parse_model(data)
+    assert field in str(exc.value)
+
+
+def test_bad_flexible_body_input_names_the_field(tmp_path):
+    data = flex.verification_model()
+    data["flexible_bodies"][0]["interfaces"][0]["region_z"] = [0.3001, 0.3002]
+    with pytest.raises(flex.FlexError, match=r"flexible_bodies\[0\].interfaces\[0\]"):
+        md.build(md.parse_model(data))
+    data = flex.verification_model()
+    data["flexible_bodies"][0]["interfaces"][0]["dofs"] = 3
+    data["flexible_bodies"][0]["interfaces"][1]["dofs"] = 3
+    with pytest.raises(flex.FlexError, match="rigid-body motion"):
+        md.build(md.parse_model(data))
+    (tmp_path / "m.yaml").write_text("""
+name: x
+flexible_bodies:
+  - name: b
+    matrices: {mass: missing.mtx, stiffness: missing.mtx}
+    interfaces: [{name: A, position: [0, 0, 0], rows: [0, 1, 2, 3, 4, 5]}]
+    modes: {count: 2}
+""")
+    with pytest.raises(flex.FlexError, match=r"matrices.mass: file .* does not exist"):
+        md.build(md.load_model(tmp_path / "m.yaml"))
+
+
+def test_flexible_pinion_spins_steadily(tmp_path):
+    """Short version of benchmarks.flex_spin (10 s there): 1500 rpm, steady torque, no drift."""
+    from benchmarks.flex_spin import CASE, MODEL, evaluate
+
+    case = tmp_path / "case.yaml"
+    case.write_text(CASE.read_text().replace("duration: 10.0", "duration: 0.3"))
+    res = run(MODEL, case, tmp_path / "out")
+    assert res.status == "completed" and res.step.integrator == "rk4"
+    t, ch = load_run(tmp_path / "out")
+    assert any(k.startswith("flex/pinion_shaft/mode") for k in ch)
+    r = evaluate(md.build(md.load_model(MODEL)), t, ch)
+    assert abs(r["speed_rpm"] - 1500) < 0.5
+    assert r["settled_error"] < 0.01
