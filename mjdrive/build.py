@@ -657,7 +657,8 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     # carriers whose angle turns the lines of action
     carriers: dict[str, int] = {}
     for s in dt.planetary_stages:
-        jid = mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, f"{s.carrier}:spin")
+        carrier = bodies[s.carrier].parent if bodies[s.carrier].welded else s.carrier  # a carrier mounted on a shaft
+        jid = mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, f"{carrier}:spin")
         if jid >= 0:
             carriers[s.name] = int(m0.jnt_qposadr[jid])
     # a flexible body's interface rows turn with its own spin: the same harmonic refresh
@@ -823,13 +824,16 @@ _REDUCED: dict[tuple, object] = {}
 
 def reduced_body(fb, base_dir: str | None, field_prefix: str):
     """The Craig-Bampton reduction of a flexible body, cached on its description (sweeps rebuild often)."""
-    from .flex import reduce_body
+    from .flex import FlexError, reduce_body
 
     key = (fb.model_dump_json(), base_dir)
     if key not in _REDUCED:
         if len(_REDUCED) > 32:
             _REDUCED.clear()
-        _REDUCED[key] = reduce_body(fb, Path(base_dir) if base_dir else None, field_prefix)
+        try:
+            _REDUCED[key] = reduce_body(fb, Path(base_dir) if base_dir else None, field_prefix)
+        except FlexError as exc:
+            raise BuildError(str(exc)) from None
     return _REDUCED[key]
 
 

@@ -76,12 +76,13 @@ def output_channel(cdt: CompiledDriveTrain, spec: str, *, field: str = "--output
     s, d = np.zeros(nv), np.zeros(nv)
     coef = cdt.tendon_coefficients()
     if kind == "component":
-        if what == "torque":
+        if what in ("torque", "mesh_torque"):
             spin = obj.dofs.get("spin")
             if spin is None:
                 raise ValueError(f"{field}: '{name}' has no spin DOF")
+            kinds = ("mesh", "coupling") if what == "torque" else ("mesh",)
             for e in cdt.elements.values():
-                if e.kind not in ("mesh", "coupling") or name not in e.components:
+                if e.kind not in kinds or name not in e.components:
                     continue
                 for t in e.tendons:
                     s -= m.tendon_stiffness[t] * coef[t, spin] * coef[t]

@@ -455,6 +455,39 @@ def simulate(
 
 
 @app.command()
+def study(
+    model: Path = typer.Argument(..., help="drive-train model file (YAML) with a drive input (rotor) and output (generator)"),
+    out_dir: Path = typer.Option(..., "--out", help="report folder (written complete or not at all)"),
+    quick: bool = typer.Option(False, "--quick", help="coarse grids and one short transient (about a minute)"),
+    rated_power: float = typer.Option(5.0e6, help="rated power [W]"),
+    rated_rpm: float = typer.Option(12.1, help="rated rotor speed [rpm]"),
+    speed_range: tuple[float, float] = typer.Option((6.9, 12.1), help="operating range of the rotor [rpm] (Campbell)"),
+    fault_ratio: float = typer.Option(2.5, help="grid-fault peak as a multiple of the rated generator torque"),
+    one_dof: Optional[Path] = typer.Option(None, help="one-DOF model file to compare with (default: models/nrel_5mw_elastodyn_1dof.yaml beside MODEL)"),
+):
+    """The seed's chapter-6 study: modes, FRFs, Campbell, start-up and grid fault, coupling sensitivity, one-DOF comparison."""
+    from .study import StudyOptions, run_study
+
+    if rated_power <= 0 or rated_rpm <= 0:
+        _fail("--rated-power/--rated-rpm: must be positive")
+    if not 0 <= speed_range[0] < speed_range[1]:
+        _fail("--speed-range: need 0 <= LOW < HIGH")
+    if fault_ratio <= 0:
+        _fail("--fault-ratio: must be positive")
+    if one_dof is not None and not one_dof.exists():
+        _fail(f"--one-dof: {one_dof} does not exist")
+    try:
+        load_model(model)
+        res = run_study(model, out_dir, StudyOptions(quick=quick, rated_power_W=rated_power, rated_rotor_rpm=rated_rpm,
+                                                     speed_range_rpm=tuple(speed_range), fault_ratio=fault_ratio,
+                                                     one_dof_model=one_dof),
+                        progress=lambda msg: err.print(msg, highlight=False))
+    except (ModelError, BuildError, ValueError, RuntimeError) as exc:
+        _fail(str(exc))
+    out.print(f"report: {out_dir / 'report.md'} ({res['wall_s']:.1f} s)", highlight=False)
+
+
+@app.command()
 def check(model: Path = typer.Argument(..., help="drive-train model file (YAML)")):
     """Validate a model file and print its warnings."""
     dt, cdt = _load(model, None)

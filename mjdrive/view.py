@@ -86,6 +86,36 @@ def _relative(p0, q0, p1, q1):
     return t, rel
 
 
+def flex_surfaces(cdt: CompiledDriveTrain) -> dict[str, tuple[object, np.ndarray, np.ndarray, np.ndarray]]:
+    """Built-in-FE flexible bodies: (ModalBody, boundary triangles, vertex indices, rest vertices, body frame)."""
+    out = {}
+    for name, body in cdt.flexible.items():
+        if body.fe is None or body.fe.basis is None:
+            continue
+        mesh = body.fe.basis.mesh
+        tri = mesh.facets[:, mesh.boundary_facets()].T
+        used, inv = np.unique(tri, return_inverse=True)
+        out[name] = (body, inv.reshape(tri.shape), used, mesh.p.T[used])
+    return out
+
+
+def _deformed(body, used, rest, w, scale: float) -> np.ndarray:
+    from .flex import nodal_displacements
+
+    _, u = nodal_displacements(body, w)
+    return rest + scale * u[used]
+
+
+def _flex_scale(cdt: CompiledDriveTrain, surfaces, ws: dict[str, np.ndarray], target: float = 0.05) -> dict[str, float]:
+    """Per flexible body: the factor making its largest elastic displacement ``target`` of its size."""
+    out = {}
+    for name, (body, _, used, rest) in surfaces.items():
+        size = float(np.ptp(rest, axis=0).max())
+        worst = max((np.abs(_deformed(body, used, rest, w, 1.0) - rest).max() for w in ws[name]), default=0.0)
+        out[name] = target * size / worst if worst > 0 else 1.0
+    return out
+
+
 @dataclass(frozen=True)
 class SceneSummary:
     path: Path
@@ -138,9 +168,17 @@ def write_scene(
     d = mujoco.MjData(m)
     P = rigid_projector(cdt, mass_matrix(cdt))
 
+    surfaces = flex_surfaces(cdt)  # deformable: their surface is logged per frame, not once
+
+    def log_flex(w_of, scales):
+        for n, (body, tri, used, rest) in surfaces.items():
+            v = _deformed(body, used, rest, w_of(n), scales[n])
+            rec.log(f"scene/{n}/shape", rr.Mesh3D(vertex_positions=v, triangle_indices=tri,
+                                                  albedo_factor=[200, 170, 150, 255]))
+
     for n in names:
         shape = cdt.parts.get(n)
-        if shape is None:
+        if shape is None or n in surfaces:
             continue
         mesh = part_mesh(shape)
         color = [150, 160, 180, 90] if shape.translucent else [200, 190, 150, 255]
@@ -158,6 +196,10 @@ def write_scene(
         s = s_run = exaggeration if exaggeration is not None else exaggeration_for(cdt, qpos, P)
         info.append(f"elastic motion exaggerated x{s:.4g} (scene/<body>/shape; scene/<body> is exact)")
         outs = [output_channel(cdt, ch) for ch in (channels or [])]
+        modal = {n: list(cdt.components[n].modal_dofs) for n in surfaces}
+        fscale = _flex_scale(cdt, surfaces, {n: qpos[:: max(1, len(qpos) // 50)][:, modal[n]] for n in surfaces})
+        for n in surfaces:
+            info.append(f"{n}: deformed FE surface, elastic displacement x{fscale[n]:.4g}")
         prev = None
         for t, q in zip(times, qpos):
             rec.set_time("sim_time", duration=float(t))
@@ -168,6 +210,7 @@ def write_scene(
                 rec.log(f"scene/{n}", rr.Transform3D(translation=p1[b], quaternion=_quat_xyzw(q1[b])))
                 tr, rel = _relative(p1[b], q1[b], p2[b], q2[b])
                 rec.log(f"scene/{n}/shape", rr.Transform3D(translation=tr, quaternion=_quat_xyzw(rel)))
+            log_flex(lambda n: q[modal[n]], fscale)
             qvel = np.zeros(m.nv) if prev is None else (q - prev[1]) / max(t - prev[0], 1e-300)
             for o in outs:
                 if not o.rate:
@@ -185,12 +228,15 @@ def write_scene(
             text = (f"# mode {mo.index}: {mo.frequency_hz:.2f} Hz\n\nfamily: {mo.family}, multiplicity "
                     f"{mo.multiplicity}, dominant: {mo.dominant}; shown x{s:.4g}")
             rec.log(f"info/mode_{mo.index}", rr.TextDocument(text, media_type="text/markdown"), static=True)
+            modal = {n: list(cdt.components[n].modal_dofs) for n in surfaces}
+            fscale = _flex_scale(cdt, surfaces, {n: [phi[modal[n]]] for n in surfaces})
             for k in range(frames_per_mode):
                 rec.set_time(f"mode_{mo.index}", sequence=k)
                 q = s * phi * np.sin(2 * np.pi * k / frames_per_mode)
                 p1, q1 = _poses(cdt, d, q)
                 for b, n in enumerate(names):
                     rec.log(f"scene/{n}", rr.Transform3D(translation=p1[b], quaternion=_quat_xyzw(q1[b])))
+                log_flex(lambda n, k=k: phi[modal[n]] * np.sin(2 * np.pi * k / frames_per_mode), fscale)
             shown.append(mo.index)
     rec.reset_time()
     rec.log("info/model", rr.TextDocument("\n\n".join(info), media_type="text/markdown"), static=True)

@@ -112,12 +112,12 @@ def test_bad_shaft_input_names_the_field(patch, field):
 def test_bad_flexible_body_input_names_the_field(tmp_path):
     data = flex.verification_model()
     data["flexible_bodies"][0]["interfaces"][0]["region_z"] = [0.3001, 0.3002]
-    with pytest.raises(flex.FlexError, match=r"flexible_bodies\[0\].interfaces\[0\]"):
+    with pytest.raises(md.BuildError, match=r"flexible_bodies\[0\].interfaces\[0\]"):
         md.build(md.parse_model(data))
     data = flex.verification_model()
     data["flexible_bodies"][0]["interfaces"][0]["dofs"] = 3
     data["flexible_bodies"][0]["interfaces"][1]["dofs"] = 3
-    with pytest.raises(flex.FlexError, match="rigid-body motion"):
+    with pytest.raises(md.BuildError, match="rigid-body motion"):
         md.build(md.parse_model(data))
     (tmp_path / "m.yaml").write_text("""
 name: x
@@ -127,7 +127,7 @@ flexible_bodies:
     interfaces: [{name: A, position: [0, 0, 0], rows: [0, 1, 2, 3, 4, 5]}]
     modes: {count: 2}
 """)
-    with pytest.raises(flex.FlexError, match=r"matrices.mass: file .* does not exist"):
+    with pytest.raises(md.BuildError, match=r"matrices.mass: file .* does not exist"):
         md.build(md.load_model(tmp_path / "m.yaml"))
 
 
@@ -144,3 +144,25 @@ def test_flexible_pinion_spins_steadily(tmp_path):
     r = evaluate(md.build(md.load_model(MODEL)), t, ch)
     assert abs(r["speed_rpm"] - 1500) < 0.5
     assert r["settled_error"] < 0.01
+
+
+def test_rerun_scene_shows_the_deformed_flexible_body(tmp_path):
+    from rerun.chunk import RrdReader
+
+    from mjdrive.view import write_scene
+
+    cdt = md.build(md.load_model("models/flexible_pinion_stage.yaml"))
+    res = md.normal_modes(cdt)
+    out = tmp_path / "flex.rrd"
+    write_scene(cdt, out, modes=res, n_modes=3, frames_per_mode=8)
+    frames, spans = 0, []
+    for ch in RrdReader(out).stream().to_chunks():
+        if ch.entity_path == "/scene/pinion_shaft/shape":
+            b = ch.to_record_batch()
+            if "Mesh3D:vertex_positions" in b.column_names:
+                for v in b.column("Mesh3D:vertex_positions").to_pylist():
+                    frames += 1
+                    spans.append(np.ptp(np.array(v), axis=0))
+    assert frames == 3 * 8
+    # the surface moves: the vertex cloud is not the same in every frame
+    assert np.ptp(np.array(spans), axis=0).max() > 1e-4
