@@ -166,3 +166,23 @@ def test_rerun_scene_shows_the_deformed_flexible_body(tmp_path):
     assert frames == 3 * 8
     # the surface moves: the vertex cloud is not the same in every frame
     assert np.ptp(np.array(spans), axis=0).max() > 1e-4
+
+
+def test_three_dof_interfaces_on_a_box():
+    """3 translational boundary DOFs per node (the master rotations stay interior): three
+    non-collinear nodes fix the rigid motion; the MuJoCo form still equals the reduced matrices."""
+    data = {"name": "box3", "flexible_bodies": [{
+        "name": "bar", "fe": {"box": {"size": [0.1, 0.1, 0.8], "divisions": [2, 2, 8]}},
+        "interfaces": [{"name": "A", "position": [0, 0, 0], "dofs": 3, "region_z": [0, 0]},
+                       {"name": "B", "position": [0, 0, 0.8], "dofs": 3, "region_z": [0.8, 0.8]},
+                       {"name": "C", "position": [0.05, 0, 0.4], "dofs": 3, "region_z": [0.4, 0.4],
+                        "region_r": [0.049, 1.0]}],
+        "modes": {"count": 10}}]}
+    c = md.build(md.parse_model(data))
+    b = c.flexible["bar"]
+    assert len(b.boundary_rows) == 9 and len(b.omega2) == 9 + 10 - 6
+    K, _ = md.linear.analytic_matrices(c)
+    f = np.sqrt(np.clip(sl.eigh(K, md.linear.mass_matrix(c), eigvals_only=True), 0, None))[6:]
+    fr = np.sqrt(np.clip(sl.eigh(b.reduced_K, b.reduced_M, eigvals_only=True), 0, None))[6:]
+    np.testing.assert_allclose(f, fr, rtol=1e-6)
+    assert np.abs(b.phi_r).max() > 0  # interface rotations recovered from the interior master DOFs
