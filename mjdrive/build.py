@@ -344,7 +344,8 @@ def _plan(dt: DriveTrain, flexible: dict | None = None) -> dict[str, _Body]:
             sh = shaft_of[c.mounted_on]
             host, local = shaft_station(sh, c.at)
             mass, inertia, com = c.mass_properties()
-            bodies[c.name] = _Body(c.name, host, np.array([0.0, 0.0, local]), np.eye(3), mass, inertia, [],
+            st, role = member_of.get(c.name, (None, None))
+            bodies[c.name] = _Body(c.name, host, np.array([0.0, 0.0, local]), np.eye(3), mass, inertia, [], st, role,
                                    com=com, welded=True)
             continue
         level = _level_of(dt, c.level, stage_level.get(c.name))
@@ -842,7 +843,7 @@ def _with_level(dt: DriveTrain, level: str) -> DriveTrain:
     data["level"] = level
     for c in data["components"]:
         c["level"] = None
-    for key in ("parallel_stages", "planetary_stages"):
+    for key in ("parallel_stages", "planetary_stages", "shafts", "flexible_bodies"):
         for s in data[key]:
             s["level"] = None
     out = DriveTrain.model_validate(data)

@@ -78,6 +78,7 @@ class _Recorder:
 # spin may turn before its mesh/bearing coefficients are rewritten (force error ~ this x the elastic force)
 REFRESH_ANGLE_RAD = 2e-4
 
+
 def make_recorder(cdt: CompiledDriveTrain, generator: str | None) -> _Recorder:
     m = cdt.model
     nv = m.nv
