@@ -251,17 +251,18 @@ def craig_bampton(M, K, boundary: np.ndarray, *, count: int | None = None, cutof
     ni = len(i)
     if count is None and cutoff_hz is None:
         raise FlexError(f"{field_prefix}: give count or cutoff_hz")
-    want = count if count is not None else 12
-    while True:
-        k = min(want, ni)
-        if ni <= 400 or k > ni - 2:  # small (e.g. an already reduced import): all interior modes, dense
-            w2, Phi = sl.eigh(Kii.toarray(), Mii.toarray())
-            w2, Phi = w2[:k], Phi[:, :k]
-        else:
+    if ni <= 400:  # small (e.g. an already reduced import): every interior mode, dense
+        w2, Phi = sl.eigh(Kii.toarray(), Mii.toarray())
+        if count is not None:
+            w2, Phi = w2[:count], Phi[:, :count]
+    else:
+        want = count if count is not None else 12
+        while True:
+            k = min(want, ni - 2)
             w2, Phi = _fixed_modes(Kii, Mii, k)
-        if count is not None or k >= ni or np.sqrt(max(w2.max(), 0.0)) / (2 * np.pi) > cutoff_hz:
-            break
-        want *= 2
+            if count is not None or k >= ni - 2 or np.sqrt(max(w2.max(), 0.0)) / (2 * np.pi) > cutoff_hz:
+                break
+            want *= 2
     if cutoff_hz is not None and count is None:
         keep = np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi) <= cutoff_hz
         w2, Phi = w2[keep], Phi[:, keep]
