@@ -82,6 +82,27 @@ def _fixed_dof_frequencies(cdt: CompiledDriveTrain, lin, dof: int, n: int) -> np
     return np.sqrt(np.clip(w2, 0.0, None))[:n] / (2 * np.pi)
 
 
+MOTIONS = {"x": "lateral", "y": "lateral", "z": "axial", "tilt_x": "tilting", "tilt_y": "tilting", "spin": "torsion"}
+
+
+def _motion(cdt: CompiledDriveTrain, lin, shapes: np.ndarray) -> str:
+    """What a mode mostly does, by mass-weighted share of the DOF kinds (torsion, lateral, axial,
+    tilting, elastic coordinates): the Lin & Parker families say little about a whole drive train."""
+    kind = {}
+    for c in cdt.components.values():
+        for dof, a in c.dofs.items():
+            kind[a] = MOTIONS[dof]
+        for a in c.modal_dofs:
+            kind[a] = "elastic"
+    w = shapes * np.sqrt(np.clip(np.diag(lin.M), 0.0, None))[:, None]
+    total = float(np.sum(w * w)) or 1.0
+    share: dict[str, float] = {}
+    for a, k in kind.items():
+        share[k] = share.get(k, 0.0) + float(np.sum(w[a] ** 2)) / total
+    best = max(share, key=share.get)
+    return f"{best} {100 * share[best]:.0f} %"
+
+
 def _first_drive_train_mode(res) -> float:
     for m in res.modes:
         if m.family == "rotational" and m.frequency_hz > 0:
@@ -187,9 +208,10 @@ def _study(model_path: Path, out: Path, o: StudyOptions, progress) -> dict:
             cls[CLASS_OF.get(cdt.elements[e].kind, "component")] += v
         strain = ("-" if m.family == "rigid_body" else  # a rigid-body motion strains nothing
                   f"{100 * cls['mesh']:.0f}/{100 * cls['bearing']:.0f}/{100 * cls['component']:.0f}")
-        rows.append([m.index, round(m.frequency_hz, 3), m.multiplicity, m.family, m.dominant,
-                     "; ".join(f"{k} {100 * v:.0f} %" for k, v in top), strain])
-    header = ["mode", "f [Hz]", "mult.", "family", "dominant", "kinetic energy (top 3)", "strain mesh/bearing/component [%]"]
+        rows.append([m.index, round(m.frequency_hz, 3), m.multiplicity, m.family, _motion(cdt, lin, m.shapes),
+                     m.dominant, "; ".join(f"{k} {100 * v:.0f} %" for k, v in top), strain])
+    header = ["mode", "f [Hz]", "mult.", "family", "motion", "dominant", "kinetic energy (top 3)",
+              "strain mesh/bearing/component [%]"]
     write_csv(out / "modes.csv", header, rows)
     rdof, gdof = cdt.components[rotor].dofs["spin"], cdt.components[gen].dofs["spin"]
     f_in = _fixed_dof_frequencies(cdt, lin, rdof, 12)
@@ -200,13 +222,15 @@ def _study(model_path: Path, out: Path, o: StudyOptions, progress) -> dict:
               [[k + 1, f_free[k], f_in[k], f_out[k]] for k in range(n_b)])
     plots.plot_mode_energy(out / "mode_energy.png", res, n_modes=12, title=f"{dt.name}: kinetic energy by component")
     md += ["## 1. Modes 0-%g Hz (seed table 6.8)" % o.fmax_hz, "",
-           f"{len(sel)} modes up to {o.fmax_hz:g} Hz (`modes.csv`); the first 30:", "",
+           f"{len(sel)} modes up to {o.fmax_hz:g} Hz (`modes.csv`); the first 30. *family*: Lin & Parker's "
+           "classification where it applies; *motion*: the DOF kind carrying most of the (mass-weighted) motion:", "",
            _md_table(header, rows[:30]), "", "![kinetic energy](mode_energy.png)", "",
            "Bounds (seed table 6.7, `modes_bounds.csv`): free, rotor spin held (fixed input), generator spin "
            "held (infinitely stiff output):", "",
            _md_table(["k", "free [Hz]", "input fixed [Hz]", "output infinitely stiff [Hz]"],
                      [[k + 1, f_free[k], f_in[k], f_out[k]] for k in range(n_b)]), ""]
-    summary["modes"] = [{"index": r[0], "frequency_hz": r[1], "family": r[3], "dominant": r[4]} for r in rows]
+    summary["modes"] = [{"index": r[0], "frequency_hz": r[1], "family": r[3], "motion": r[4], "dominant": r[5]}
+                        for r in rows]
 
     # 2. FRFs
     progress("FRFs ...")

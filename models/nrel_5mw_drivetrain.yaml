@@ -33,7 +33,8 @@
 # - bearing stiffness as the tables (full 6x6 diagonal: K_y, K_z radial, K_x axial, K_beta, K_gamma
 #   tilt) with the SIMPACK bearing damping of the notes;
 # - flexible coupling 5e5 N m/rad (no published value: the study varies it 50 / 100 / 1000 %);
-# - generator rotor 534.116 kg m^2 (ElastoDyn), torsional only.
+# - generator rotor 534.116 kg m^2 (ElastoDyn), torsional only;
+# - levels: both beam shafts are flexible; `flexible: false` on a shaft gives its rigid level (one body).
 name: nrel_5mw_drivetrain
 description: NREL 5 MW reference drive train (three-point suspension, beam main and high-speed shafts)
 level: rigid
@@ -47,7 +48,8 @@ shafts:
     sections: [{length: 1.0, outer_diameter: 0.333}]
     max_frequency_hz: 3000
 components:
-  - {name: rotor, mounted_on: main_shaft, at: 0.0, mass: 110.0e3, inertia: {polar: 3.8677e7}, role: rotor}
+  - {name: rotor, mounted_on: main_shaft, at: 0.0, mass: 110.0e3, inertia: {polar: 3.8677e7}, role: rotor,
+     shape: {cylinder: {outer_radius: 1.5, length: 1.0}}}    # shape: the hub, for the pictures only
   - name: carrier1
     mounted_on: main_shaft
     at: 2.0
@@ -95,7 +97,8 @@ components:
     density: 7850.0
     shape: {cylinder: {outer_radius: 0.35, inner_radius: 0.17, length: 0.04}}
     role: shaft
-  - {name: generator, mass: 1900.0, inertia: {polar: 534.116}, position: [0.861, 0, 6.5], level: torsional, role: generator}
+  - {name: generator, mass: 1900.0, inertia: {polar: 534.116}, position: [0.861, 0, 6.5], level: torsional, role: generator,
+     shape: {cylinder: {outer_radius: 0.45, length: 1.2}}}   # shape: the generator rotor, for the pictures only
 planetary_stages:
   - name: ls
     sun: sun1
