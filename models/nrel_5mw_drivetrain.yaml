@@ -23,8 +23,9 @@
 # - DOUBTFUL stage-2 bearing cells: K_y 6e7 (radial) next to K_z 1.2e9 looks like a column swap with
 #   K_x; chosen: radial 1.2e9 both directions for IMS-PL, IMS-PLC and IMS-A, axial as given;
 # - intermediate shaft (sun 1 to carrier 2, d 533 x 500 mm) and high-speed intermediate shaft (sun 2
-#   to wheel 3, d 333 x 666 mm): six-DOF couplings with beam values (G J / L torsion, 3 E I / L^3-like
-#   radial, E A / L axial); the suns float on them and their planets;
+#   to wheel 3, d 333 x 666 mm): six-DOF couplings, torsion G J / L and axial E A / L of the shafts; the
+#   suns are splined to them (floating suns, the design intent: equal load sharing), so radial and
+#   tilt stiffness are those of a spline, 1e7 N/m and 1e7 N m/rad (assumed);
 # - high-speed shaft d 333 x 1000 mm: beam shaft carrying the pinion (24 teeth, at 0.3 m), HS-A, B, C,
 #   the brake disc (at 0.85 m) and the flexible coupling (at its end) to the generator;
 # - stage-3 wheel (95 teeth) rigid on IMS-A, B, C (positions assumed: -0.35, +0.30, +0.40 m);
@@ -171,7 +172,7 @@ bearings:
   # torque arms: two bushings at +/-1.2 m: y 2 x 6e8, x and z 2 x 2e8, spin 2 x 6e8 x 1.2^2
   - {name: torque_arms, component: ring1, matrix: [[4.0e8,0,0,0,0,0],[0,1.2e9,0,0,0,0],[0,0,4.0e8,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,0],[0,0,0,0,0,1.728e9]]}
 couplings:
-  - {name: intermediate_shaft, between: [sun1, carrier2], kind: six_dof, torsional: 1.27e9, radial: 2.0e9, axial: 4.6e10, tilt: 4.0e8}
-  - {name: hs_intermediate_shaft, between: [sun2, wheel3], kind: six_dof, torsional: 1.45e8, radial: 3.0e8, axial: 2.7e10, tilt: 6.0e7}
+  - {name: intermediate_shaft, between: [sun1, carrier2], kind: six_dof, torsional: 1.27e9, radial: 1.0e7, axial: 4.6e10, tilt: 1.0e7}
+  - {name: hs_intermediate_shaft, between: [sun2, wheel3], kind: six_dof, torsional: 1.45e8, radial: 1.0e7, axial: 2.7e10, tilt: 1.0e7}
   - {name: flexible_coupling, between: [hs_shaft, generator], kind: torsional, torsional: 5.0e5, at: [1.0, null]}
 drive: {input: rotor, output: generator}

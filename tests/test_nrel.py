@@ -52,11 +52,9 @@ def test_rated_torque_mesh_forces_static_match_hand_calculation(nrel):
     hand = hand_mesh_forces(RATED_ROTOR)
     for stage in ("ls", "ims"):
         for kind in ("sun_planet", "ring_planet"):
-            f = np.array([abs(r.meshes[f"{stage}_{kind}{i}"]["force_N"]) for i in (1, 2, 3)])
-            assert f.mean() == pytest.approx(hand[stage], rel=5e-3), (stage, kind)  # per stage: N planets together
-            # each planet: the hand value assumes equal sharing; the sun-2 shaft's lateral stiffness to the
-            # stage-3 wheel shares the load unequally by up to 1.6 % (measured)
-            assert np.abs(f / hand[stage] - 1).max() < 0.02, (stage, kind, f / hand[stage] - 1)
+            for i in (1, 2, 3):  # floating suns: every planet's mesh, not only their mean
+                f = abs(r.meshes[f"{stage}_{kind}{i}"]["force_N"])
+                assert f == pytest.approx(hand[stage], rel=5e-3), (stage, kind, i)
     assert abs(r.meshes["hs"]["force_N"]) == pytest.approx(hand["hs"], rel=5e-3)
 
 
@@ -78,8 +76,7 @@ damping: {{mesh_seed_ratio: true, modal_ratio: 0.02, at_hz: 1500}}
     for stage, names in (("ls", [f"ls_sun_planet{i}" for i in (1, 2, 3)] + [f"ls_ring_planet{i}" for i in (1, 2, 3)]),
                          ("ims", [f"ims_sun_planet{i}" for i in (1, 2, 3)]), ("hs", ["hs"])):
         f = np.array([np.abs(ch[f"mesh/{n}/force_N"]) for n in names])  # (meshes, time)
-        per_stage = f.reshape(-1, 3, f.shape[1]).mean(axis=1) if len(names) > 1 else f
-        assert per_stage.mean() == pytest.approx(hand[stage], rel=5e-3), stage
+        np.testing.assert_allclose(f.mean(axis=1), hand[stage], rtol=5e-3, err_msg=stage)
         assert (f.max(axis=1) / f.min(axis=1)).max() < 1.005, stage  # steady: no start transient
 
 
