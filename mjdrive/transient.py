@@ -21,6 +21,7 @@ per 100 periods; every mode: growth below 1e-6 per step.
 from __future__ import annotations
 
 import hashlib
+import heapq
 import platform
 import time
 from dataclasses import dataclass, field
@@ -364,34 +365,34 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
                f"omega*dt = {acc} at {w_b / 2 / np.pi:.1f} Hz (highest mode inside {bandwidth_hz:g} Hz)"
                if acc / w_b <= stab / wmax else f"stability: omega*dt = {stab} at the stiffest mode {fmax:.1f} Hz")
         candidates.append((COST_PER_STEP[name] * n, name, n, how))
-    candidates.sort()
+    # cheapest first; a failed probe puts the halved step back in the queue at its doubled cost, so a
+    # costlier integrator at a larger step wins over an ever smaller step of a cheap one
+    queue = [(cost, name, n, how, 0) for cost, name, n, how in candidates]
+    heapq.heapify(queue)
     failures = []
-    for _, name, n, how in candidates:
+    while queue:
+        cost, name, n, how, attempt = heapq.heappop(queue)
+        dt = output_interval / n
+        probe = probe_step(cdt, dt, integrator=name, modes=res)
+        bad = _probe_ok(probe, bandwidth_hz)
+        if not bad:  # the run's dampers: stability only (physical decay is no numerical error)
+            damped = probe_step(cdt, dt, integrator=name, damped=True, modes=res)
+            bad = [q for q in damped if not q["amplitude_growth_per_step"] <= 1 + 1e-6]
         spin_growth = False
-        for attempt in range(6):
-            if spin_growth:
-                break  # explicit gyroscopic terms grow at any step (rate ~ dt): try the next integrator
-            dt = output_interval / n
-            probe = probe_step(cdt, dt, integrator=name, modes=res)
-            bad = _probe_ok(probe, bandwidth_hz)
-            if not bad:  # the run's dampers: stability only (physical decay is no numerical error)
-                damped = probe_step(cdt, dt, integrator=name, damped=True, modes=res)
-                bad = [q for q in damped if not q["amplitude_growth_per_step"] <= 1 + 1e-6]
-            if not bad and qvel0 is not None:
-                growth = spin_stability(cdt, dt, integrator=name, qvel0=qvel0, duration=duration, modes=res)
-                if growth > 0.01:  # 1 % over the whole run (a slow growth shows only late)
-                    spin_growth = True
-                    bad = [{"frequency_hz": float("nan"), "frequency_error": 0.0,
-                            "amplitude_loss_per_100_periods": -growth}]
-                    how += f"; {name} at {dt:.3g} s grows {100 * growth:.3g} % over the run while spinning"
-                else:
-                    probe.append({"spinning_energy_growth_over_run": growth})
-            if not bad:
-                return StepChoice(dt, name, how + ("; halved after the probe" * attempt), bandwidth_hz, probe)
-            failures.append((name, dt, bad[0]))
-            if time_step is not None:
-                break
-            n *= 2
+        if not bad and qvel0 is not None:
+            growth = spin_stability(cdt, dt, integrator=name, qvel0=qvel0, duration=duration, modes=res)
+            if growth > 0.01:  # 1 % over the whole run (a slow growth shows only late)
+                spin_growth = True  # explicit gyroscopic terms grow at any step (rate ~ dt): drop this integrator
+                bad = [{"frequency_hz": float("nan"), "frequency_error": 0.0,
+                        "amplitude_loss_per_100_periods": -growth}]
+                how += f"; {name} at {dt:.3g} s grows {100 * growth:.3g} % over the run while spinning"
+            else:
+                probe.append({"spinning_energy_growth_over_run": growth})
+        if not bad:
+            return StepChoice(dt, name, how + ("; halved after the probe" * attempt), bandwidth_hz, probe)
+        failures.append((name, dt, bad[0]))
+        if time_step is None and not spin_growth and attempt < 5:
+            heapq.heappush(queue, (2 * cost, name, 2 * n, how, attempt + 1))
     name, dt, worst = failures[-1]
     raise RunError(f"no time step passed the accuracy probe ({name}, {dt:g} s fails at {worst['frequency_hz']:.1f} Hz: "
                    f"frequency error {100 * worst['frequency_error']:.3f} %, amplitude loss "
