@@ -25,6 +25,13 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
 
 
+def _smaller(obj, inner: str, outer: str):
+    """A hollow section: the bore is smaller than the outside."""
+    if getattr(obj, inner) >= getattr(obj, outer):
+        raise ValueError(f"{inner} must be smaller than {outer}")
+    return obj
+
+
 def _exactly_one(obj, a: str, b: str, what_a: str | None = None, what_b: str | None = None):
     """Alternative fields: exactly one of ``a`` and ``b`` is given."""
     if (getattr(obj, a) is None) == (getattr(obj, b) is None):
@@ -84,9 +91,7 @@ class CylinderShape(_Strict):
 
     @model_validator(mode="after")
     def _check(self):
-        if self.inner_radius >= self.outer_radius:
-            raise ValueError("inner_radius must be smaller than outer_radius")
-        return self
+        return _smaller(self, "inner_radius", "outer_radius")
 
 
 class GearShape(_Strict):
@@ -438,9 +443,7 @@ class ShaftSection(_Strict):
 
     @model_validator(mode="after")
     def _check(self):
-        if self.inner_diameter >= self.outer_diameter:
-            raise ValueError("inner_diameter must be smaller than outer_diameter")
-        return self
+        return _smaller(self, "inner_diameter", "outer_diameter")
 
 
 class Shaft(_Strict):
@@ -486,9 +489,7 @@ class TubeFE(_Strict):
 
     @model_validator(mode="after")
     def _check(self):
-        if self.inner_radius >= self.outer_radius:
-            raise ValueError("inner_radius must be smaller than outer_radius")
-        return self
+        return _smaller(self, "inner_radius", "outer_radius")
 
 
 class BoxFE(_Strict):

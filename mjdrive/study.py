@@ -36,9 +36,6 @@ from .loader import load_model, read_yaml
 from .modes import normal_modes
 from .outputs import write_csv, write_json
 
-ROOT = Path(__file__).resolve().parent.parent
-
-
 @dataclass(frozen=True)
 class StudyOptions:
     quick: bool = False
