@@ -10,13 +10,22 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
 
 from .frames import DOF_NAMES
 
 Level = Literal["torsional", "planar", "rigid"]
 Dof = Literal["x", "y", "z", "tilt_x", "tilt_y", "spin"]
 Vec3 = tuple[float, float, float]
+
+
+def _nonzero(v):
+    if np.linalg.norm(v) == 0:
+        raise ValueError("axis must be a non-zero vector")
+    return v
+
+
+Axis = Annotated[Vec3, AfterValidator(_nonzero)]  # a direction (spin axis): any non-zero vector
 PosFloat = Annotated[float, Field(gt=0)]
 NonNeg = Annotated[float, Field(ge=0)]
 
@@ -133,7 +142,7 @@ class Component(_Strict):
     density: PosFloat | None = None
     shape: Shape | None = None
     position: Vec3 = (0.0, 0.0, 0.0)  # centre of mass, m
-    axis: Vec3 = (0.0, 0.0, 1.0)  # spin axis
+    axis: Axis = (0.0, 0.0, 1.0)  # spin axis
     level: Level | None = None
     boundary: dict[Dof, Literal["free", "fixed"]] = Field(default_factory=dict)
     role: Literal["rotor", "generator", "shaft", "gear", "carrier", "ring", "housing"] | None = None
@@ -141,13 +150,6 @@ class Component(_Strict):
     # shaft's start) and takes the shaft's axis; ``position`` is then not given
     mounted_on: str | None = None
     at: float | None = None
-
-    @field_validator("axis")
-    @classmethod
-    def _axis(cls, v):
-        if np.linalg.norm(v) == 0:
-            raise ValueError("axis must be a non-zero vector")
-        return v
 
     @model_validator(mode="after")
     def _mass_source(self):
@@ -457,20 +459,13 @@ class Shaft(_Strict):
     sections: list[ShaftSection] = Field(min_length=1)
     material: Material = Material(**STEEL)
     position: Vec3 = (0.0, 0.0, 0.0)
-    axis: Vec3 = (0.0, 0.0, 1.0)
+    axis: Axis = (0.0, 0.0, 1.0)
     level: Level | None = None
     segments: Annotated[int, Field(ge=1, le=400)] | None = None
     max_frequency_hz: PosFloat = 3000.0  # twice the seed's 1.5 kHz range of interest
     shear_coefficient: PosFloat | None = None  # default: Cowper's for each section
     boundary: dict[Literal["start", "end"], Literal["free", "clamped"]] = Field(default_factory=dict)
     flexible: bool = True  # false: the same shaft as one rigid body (element <name>_e0)
-
-    @field_validator("axis")
-    @classmethod
-    def _axis(cls, v):
-        if np.linalg.norm(v) == 0:
-            raise ValueError("axis must be a non-zero vector")
-        return v
 
     def length(self) -> float:
         return float(sum(s.length for s in self.sections))
@@ -561,7 +556,7 @@ class FlexibleBody(_Strict):
     interfaces: list[Interface] = Field(min_length=1)
     modes: ModeSelection = ModeSelection(cutoff_hz=3000.0)
     position: Vec3 = (0.0, 0.0, 0.0)
-    axis: Vec3 = (0.0, 0.0, 1.0)
+    axis: Axis = (0.0, 0.0, 1.0)
     level: Level | None = None
     boundary: dict[Dof, Literal["free", "fixed"]] = Field(default_factory=dict)
     damping_ratio: Annotated[float, Field(ge=0, lt=1)] = 0.0  # of every elastic mode
