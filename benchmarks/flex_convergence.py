@@ -8,8 +8,9 @@ Euler-Bernoulli, the first two torsion modes against the wave solution, and thre
 bending modes of a stubby hollow shaft against Timoshenko's closed form (shear and rotary inertia
 matter there), each at the segment count of the documented rule (``mjdrive.beam.divisions_for``
 with f_max = the highest frequency checked) and, for the table, at coarser and finer counts.
-Craig-Bampton checks (`mjdrive.flex`): see ``craig_bampton_rows``. Exits 1 if a tolerance of the
-flexible-components issue is broken.
+Craig-Bampton checks (`mjdrive.flex.verification_rows`), then a reported table of the verification
+tube at several cut-offs with 0, 1 and 2 blocks of residual vectors (``cutoff_rows``). Exits 1 if a
+tolerance of the flexible-components issue is broken.
 """
 
 from __future__ import annotations
@@ -105,6 +106,32 @@ def beam_rows(extra_counts=(4, 8, 16, 64)):
     return rows, eb
 
 
+def cutoff_rows(cutoffs=(3000.0, 6000.0, 12000.0, 20000.0), blocks=(0, 1, 2)):
+    """The verification tube (`mjdrive.flex.verification_model`) reduced at several cut-offs and
+    residual-vector blocks against its full (spidered) FE model: reported, the trade-off table."""
+    import scipy.sparse.linalg as sla
+
+    from mjdrive import flex
+
+    full = None
+    rows = []
+    for cut in cutoffs:
+        for nb in blocks:
+            body = md.build(md.parse_model(flex.verification_model(cut, residual_vectors=nb))).flexible["tube"]
+            if full is None:
+                Tsp, _ = body.fe_T
+                Ms, Ks = (Tsp.T @ body.fe.M @ Tsp).tocsc(), (Tsp.T @ body.fe.K @ Tsp).tocsc()
+                v0 = np.random.default_rng(0).standard_normal(Ks.shape[0])
+                w2 = sla.eigsh(Ks, k=80, M=Ms, sigma=-((2 * np.pi * 100.0) ** 2), which="LM", tol=1e-12, v0=v0)[0]
+                full = np.sort(np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))[6:]
+                assert full[-1] > max(cutoffs)
+            n = int(np.sum(full <= cut))
+            f = body.elastic_hz
+            rows.append({"cutoff_hz": cut, "blocks": nb, "coordinates": len(f), "modes_below": n,
+                         "max_error": float(np.max(np.abs(f[:n] / full[:n] - 1))), "highest_hz": float(f.max())})
+    return rows
+
+
 def main() -> int:
     failed = 0
     rows, eb = beam_rows()
@@ -127,6 +154,11 @@ def main() -> int:
         ok = row["value"] <= row["tolerance"]
         failed += not ok
         print(f"  {row['check']:<70} {row['value']:.3g} (tolerance {row['tolerance']:.0e}){'' if ok else '  FAIL'}")
+    print("  cut-off sweep (reported): the full FE model's modes below the cut-off vs the reduced body's")
+    print("    cut-off Hz  blocks  elastic coords  modes below  max error %  highest reduced Hz")
+    for r in cutoff_rows():
+        print(f"    {r['cutoff_hz']:>10.0f}  {r['blocks']:>6}  {r['coordinates']:>14}  {r['modes_below']:>11}  "
+              f"{100 * r['max_error']:>11.3f}  {r['highest_hz']:>18.0f}")
     print(f"{'FAILED' if failed else 'all tolerances met'} ({failed} failed)")
     return 1 if failed else 0
 

@@ -228,8 +228,15 @@ class CraigBampton:
 
 
 def craig_bampton(M, K, boundary: np.ndarray, *, count: int | None = None, cutoff_hz: float | None = None,
-                  field_prefix: str = "modes") -> CraigBampton:
-    """Static constraint modes of the boundary DOFs plus fixed-interface normal modes."""
+                  residual_vectors: int = 1, field_prefix: str = "modes") -> CraigBampton:
+    """Static constraint modes of the boundary DOFs plus fixed-interface normal modes.
+
+    ``residual_vectors`` (blocks): block 1 is the interior's static response to the inertia load of
+    each constraint mode, X1 = K_ii^-1 (M_ii Psi + M_ib) (MSC Nastran's RESVEC), block k+1 the
+    response to block k's, K_ii^-1 M_ii X_k (a Krylov sequence); each made M-orthogonal to what is
+    already in the basis, then all diagonalised (Ritz vectors). They stand in for the truncated
+    fixed-interface modes, so the free-free modes just below the cut-off are no longer short of the
+    modes above it."""
     M = sp.csr_matrix(M)
     K = sp.csr_matrix(K)
     n = M.shape[0]
@@ -266,6 +273,9 @@ def craig_bampton(M, K, boundary: np.ndarray, *, count: int | None = None, cutof
     if cutoff_hz is not None and count is None:
         keep = np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi) <= cutoff_hz
         w2, Phi = w2[keep], Phi[:, keep]
+    if residual_vectors:
+        w2r, Phir = _residual_vectors(lu, Kii, Mii, M[i][:, b], Psi, Phi, int(residual_vectors))
+        w2, Phi = np.concatenate([w2, w2r]), np.hstack([Phi, Phir])
     nb = len(b)
     T = np.zeros((n, nb + Phi.shape[1]))
     T[b, :nb] = np.eye(nb)
@@ -275,6 +285,36 @@ def craig_bampton(M, K, boundary: np.ndarray, *, count: int | None = None, cutof
     Kr = T.T @ (K @ T)
     Mr, Kr = 0.5 * (Mr + Mr.T), 0.5 * (Kr + Kr.T)
     return CraigBampton(Mr, Kr, b, T, np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))
+
+
+def _residual_vectors(lu, Kii, Mii, Mib, Psi, Phi, blocks: int):
+    """(omega2, vectors) of ``blocks`` blocks of inertia-load residual vectors (see `craig_bampton`),
+    mass-normalised, M- and K-orthogonal to the kept fixed-interface modes Phi and to each other."""
+    basis, found = Phi, []
+    load = np.asarray(Mii @ Psi + Mib.toarray())
+    for _ in range(blocks):
+        X = lu.solve(load)
+        norm = np.sqrt(np.einsum("ij,ij->j", X, Mii @ X))
+        X = X[:, norm > 0] / norm[norm > 0]  # unit columns: rotations and translations alike
+        for _ in range(2):  # twice: one Gram-Schmidt pass loses orthogonality when X is close to the basis
+            X -= basis @ (basis.T @ (Mii @ X))
+        G = X.T @ (Mii @ X)
+        g, U = sl.eigh(0.5 * (G + G.T))
+        # only what the basis does not already span, once (a 3-DOF interface repeats directions; all
+        # interior modes kept, e.g. an imported reduction, leaves nothing)
+        keep = g > 1e-8
+        if not keep.any():
+            break
+        X = X @ (U[:, keep] / np.sqrt(g[keep]))
+        found.append(X)
+        basis = np.hstack([basis, X])
+        load = np.asarray(Mii @ X)  # the next block: the static response to this block's inertia load
+    if not found:
+        return np.zeros(0), np.zeros((Phi.shape[0], 0))
+    X = np.hstack(found)
+    Kx = X.T @ (Kii @ X)
+    w2, Y = sl.eigh(0.5 * (Kx + Kx.T))  # X is M-orthonormal: a standard problem
+    return w2, X @ Y
 
 
 def _fixed_modes(Kii, Mii, k):
@@ -394,7 +434,7 @@ def reduce_body(fb, base_dir: Path | None = None, field_prefix: str = "flexible_
     if len(set(boundary.tolist())) != len(boundary):
         raise FlexError(f"{field_prefix}.interfaces: an interface DOF is listed twice")
     cb = craig_bampton(Ms, Ks, boundary, count=fb.modes.count, cutoff_hz=fb.modes.cutoff_hz,
-                       field_prefix=f"{field_prefix}.modes")
+                       residual_vectors=fb.modes.residual_vectors, field_prefix=f"{field_prefix}.modes")
     nb = len(boundary)
     # rigid motions of the reduced coordinates: boundary rows rigid, modal amplitudes zero
     R = np.zeros((cb.M.shape[0], 6))
@@ -459,7 +499,7 @@ def von_mises(body: ModalBody, w: np.ndarray) -> np.ndarray:
 
 
 # ---- verification (benchmarks.flex_convergence and the tests) ----------------------------------
-def verification_model(cutoff_hz: float = 12000.0, divisions=(1, 12, 16)) -> dict:
+def verification_model(cutoff_hz: float = 12000.0, divisions=(1, 12, 16), residual_vectors: int = 1) -> dict:
     """A free steel tube (bore 40, outside 100 mm, 600 mm long) with 6-DOF interfaces on both end faces."""
     return {
         "name": "cb_check",
@@ -469,7 +509,7 @@ def verification_model(cutoff_hz: float = 12000.0, divisions=(1, 12, 16)) -> dic
             "fe": {"tube": {"inner_radius": 0.02, "outer_radius": 0.05, "length": 0.6, "divisions": list(divisions)}},
             "interfaces": [{"name": "A", "position": [0, 0, 0], "region_z": [0.0, 0.0]},
                            {"name": "B", "position": [0, 0, 0.6], "region_z": [0.6, 0.6]}],
-            "modes": {"cutoff_hz": cutoff_hz},
+            "modes": {"cutoff_hz": cutoff_hz, "residual_vectors": residual_vectors},
         }],
         "bearings": [{"name": "at_A", "component": "tube", "offset": 0.0, "radial": 1.0, "axial": 1.0, "tilt": 1.0,
                       "torsional": 1.0},
@@ -478,7 +518,7 @@ def verification_model(cutoff_hz: float = 12000.0, divisions=(1, 12, 16)) -> dic
     }
 
 
-def verification_rows(cutoff_hz: float = 12000.0) -> list[dict]:
+def verification_rows(cutoff_hz: float = 12000.0, residual_vectors: int = 1) -> list[dict]:
     """Relative errors: MuJoCo form vs reduced matrices (free-free, interfaces fixed), reduced vs full
     FE below the cut-off, rigid-body mass properties vs the FE mass matrix."""
     import mujoco
@@ -487,7 +527,7 @@ def verification_rows(cutoff_hz: float = 12000.0) -> list[dict]:
     from .linear import analytic_matrices, mass_matrix
     from .loader import parse_model
 
-    cdt = build(parse_model(verification_model(cutoff_hz)))
+    cdt = build(parse_model(verification_model(cutoff_hz, residual_vectors=residual_vectors)))
     body = cdt.flexible["tube"]
     K, _ = analytic_matrices(cdt)
     for e in ("at_A", "at_B"):  # the unit-stiffness supports only mark the interfaces: remove them
@@ -513,17 +553,27 @@ def verification_rows(cutoff_hz: float = 12000.0) -> list[dict]:
     # full (spidered) FE model, free-free
     Tsp, _ = body.fe_T
     Ms, Ks = (Tsp.T @ body.fe.M @ Tsp).tocsc(), (Tsp.T @ body.fe.K @ Tsp).tocsc()
-    nfull = int(np.sum(f_red <= cutoff_hz)) + 6
     v0 = np.random.default_rng(0).standard_normal(Ks.shape[0])
-    w2 = sla.eigsh(Ks, k=nfull + 4, M=Ms, sigma=-1.0, which="LM", tol=1e-12, v0=v0)[0]
+    # shift below zero by a tenth of the first elastic mode: a shift near 0 (e.g. -1) leaves K - sigma M
+    # near-singular on the six rigid modes and costs the elastic eigenvalues their accuracy (0.3 %)
+    shift = -((2 * np.pi * 0.1 * f_red[0]) ** 2)
+    w2 = sla.eigsh(Ks, k=6 + len(f_red) + 4, M=Ms, sigma=shift, which="LM", tol=1e-12, v0=v0)[0]
     f_full = np.sort(np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))[6:]
-    below = f_red[f_red <= cutoff_hz / 2]
-    rows.append({"check": f"reduced vs full FE, the {len(below)} modes below cut-off/2 = {cutoff_hz / 2:.0f} Hz",
-                 "value": float(np.max(np.abs(below / f_full[: len(below)] - 1))), "tolerance": 0.01})
-    below_c = f_red[f_red <= cutoff_hz]
-    # reported, not enforced: near the cut-off a free-free mode can lack the fixed-interface modes above it
-    rows.append({"check": f"reduced vs full FE, all {len(below_c)} modes below the cut-off {cutoff_hz:.0f} Hz",
-                 "value": float(np.max(np.abs(below_c / f_full[: len(below_c)] - 1))), "tolerance": None})
+    n_full = int(np.sum(f_full <= cutoff_hz))
+
+    def below_cutoff(f):  # mode by mode against the full model's modes below the cut-off
+        return float(np.max(np.abs(f[:n_full] / f_full[:n_full] - 1)))
+
+    def label(blocks):
+        return f"{blocks} block{'s' if blocks > 1 else ''} of residual vectors" if blocks else "no residual vectors"
+
+    rows.append({"check": f"reduced vs full FE, all {n_full} modes below the cut-off {cutoff_hz:.0f} Hz "
+                          f"({label(residual_vectors)})",
+                 "value": below_cutoff(f_red), "tolerance": 0.01 if residual_vectors else None})
+    if residual_vectors:  # reported: what the residual vectors are for
+        plain = build(parse_model(verification_model(cutoff_hz, residual_vectors=0))).flexible["tube"]
+        rows.append({"check": f"reduced vs full FE, all {n_full} modes below the cut-off {cutoff_hz:.0f} Hz "
+                              f"({label(0)})", "value": below_cutoff(plain.elastic_hz), "tolerance": None})
     Rf = rigid_rows(None, body.fe.direction, body.fe.positions)
     m, c, I = rigid_mass_properties(Rf.T @ (body.fe.M @ Rf))
     bid = cdt.components["tube"].body_id

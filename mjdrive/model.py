@@ -536,10 +536,15 @@ class Interface(_Strict):
 
 class ModeSelection(_Strict):
     """Fixed-interface normal modes kept: a ``count`` or all up to ``cutoff_hz`` (rule of thumb:
-    twice the highest frequency of interest)."""
+    twice the highest frequency of interest). ``residual_vectors``: blocks of static residual vectors,
+    one vector per interface DOF a block, the stand-in for the truncated modes (`mjdrive.flex.craig_bampton`);
+    1 (default) is MSC Nastran's RESVEC, 0 none (fewer, softer coordinates: a larger stable time step).
+    On the verification tube the modes below a 12 kHz cut-off come within 0.86 % of the full FE model
+    with one block and 17.8 % without (``python -m benchmarks.flex_convergence``)."""
 
     count: Annotated[int, Field(ge=0)] | None = None
     cutoff_hz: PosFloat | None = None
+    residual_vectors: Annotated[int, Field(ge=0, le=4)] = 1
 
     @model_validator(mode="after")
     def _one(self):

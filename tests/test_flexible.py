@@ -33,6 +33,20 @@ def test_craig_bampton_body_in_mujoco_equals_its_reduced_matrices():
             assert r["value"] <= r["tolerance"], r
 
 
+def test_residual_vectors_extend_the_fixed_interface_block_diagonally(tube):
+    """One residual vector per boundary DOF; the fixed-interface block stays M = I, K diagonal (the
+    vectors are M- and K-orthogonal to the kept modes and to each other), above the kept modes."""
+    _, body = tube
+    nb = len(body.boundary_rows)
+    plain = md.build(md.parse_model(flex.verification_model(residual_vectors=0))).flexible["tube"]
+    n_kept = plain.reduced_M.shape[0] - nb
+    Mf, Kf = body.reduced_M[nb:, nb:], body.reduced_K[nb:, nb:]
+    assert Mf.shape[0] == n_kept + nb
+    np.testing.assert_allclose(Mf, np.eye(len(Mf)), atol=1e-9)
+    np.testing.assert_allclose(Kf - np.diag(np.diag(Kf)), 0, atol=1e-9 * np.abs(Kf).max())
+    assert np.diag(Kf)[n_kept:].min() > np.diag(Kf)[:n_kept].max()
+
+
 @pytest.fixture(scope="module")
 def tube():
     cdt = md.build(md.parse_model(flex.verification_model()))
@@ -180,7 +194,7 @@ def test_three_dof_interfaces_on_a_box():
         "modes": {"count": 10}}]}
     c = md.build(md.parse_model(data))
     b = c.flexible["bar"]
-    assert len(b.boundary_rows) == 9 and len(b.omega2) == 9 + 10 - 6
+    assert len(b.boundary_rows) == 9 and len(b.omega2) == 9 + 10 + 9 - 6  # + one residual vector per boundary DOF
     K, _ = md.linear.analytic_matrices(c)
     f = np.sqrt(np.clip(sl.eigh(K, md.linear.mass_matrix(c), eigvals_only=True), 0, None))[6:]
     fr = np.sqrt(np.clip(sl.eigh(b.reduced_K, b.reduced_M, eigvals_only=True), 0, None))[6:]
