@@ -109,8 +109,6 @@ def beam_rows(extra_counts=(4, 8, 16, 64)):
 def cutoff_rows(cutoffs=(3000.0, 6000.0, 12000.0, 20000.0), blocks=(0, 1, 2)):
     """The verification tube (`mjdrive.flex.verification_model`) reduced at several cut-offs and
     residual-vector blocks against its full (spidered) FE model: reported, the trade-off table."""
-    import scipy.sparse.linalg as sla
-
     from mjdrive import flex
 
     full = None
@@ -118,12 +116,8 @@ def cutoff_rows(cutoffs=(3000.0, 6000.0, 12000.0, 20000.0), blocks=(0, 1, 2)):
     for cut in cutoffs:
         for nb in blocks:
             body = md.build(md.parse_model(flex.verification_model(cut, residual_vectors=nb))).flexible["tube"]
-            if full is None:
-                Tsp, _ = body.fe_T
-                Ms, Ks = (Tsp.T @ body.fe.M @ Tsp).tocsc(), (Tsp.T @ body.fe.K @ Tsp).tocsc()
-                v0 = np.random.default_rng(0).standard_normal(Ks.shape[0])
-                w2 = sla.eigsh(Ks, k=80, M=Ms, sigma=-((2 * np.pi * 100.0) ** 2), which="LM", tol=1e-12, v0=v0)[0]
-                full = np.sort(np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))[6:]
+            if full is None:  # the same FE model at every cut-off
+                full = flex.full_model_hz(body, 74)
                 assert full[-1] > max(cutoffs)
             n = int(np.sum(full <= cut))
             f = body.elastic_hz

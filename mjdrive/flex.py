@@ -499,6 +499,18 @@ def von_mises(body: ModalBody, w: np.ndarray) -> np.ndarray:
 
 
 # ---- verification (benchmarks.flex_convergence and the tests) ----------------------------------
+def full_model_hz(body: ModalBody, n: int) -> np.ndarray:
+    """The lowest n elastic free-free frequencies (Hz) of a built-in body's full (spidered) FE model."""
+    Tsp, _ = body.fe_T
+    Ms, Ks = (Tsp.T @ body.fe.M @ Tsp).tocsc(), (Tsp.T @ body.fe.K @ Tsp).tocsc()
+    v0 = np.random.default_rng(0).standard_normal(Ks.shape[0])
+    # shift below zero by a tenth of the first elastic mode: a shift near 0 (e.g. -1) leaves K - sigma M
+    # near-singular on the six rigid modes and costs the elastic eigenvalues their accuracy (0.3 %)
+    shift = -((2 * np.pi * 0.1 * body.elastic_hz[0]) ** 2)
+    w2 = sla.eigsh(Ks, k=6 + n, M=Ms, sigma=shift, which="LM", tol=1e-12, v0=v0)[0]
+    return np.sort(np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))[6:]
+
+
 def verification_model(cutoff_hz: float = 12000.0, divisions=(1, 12, 16), residual_vectors: int = 1) -> dict:
     """A free steel tube (bore 40, outside 100 mm, 600 mm long) with 6-DOF interfaces on both end faces."""
     return {
@@ -550,15 +562,7 @@ def verification_rows(cutoff_hz: float = 12000.0, residual_vectors: int = 1) -> 
     f_ref = hz(body.reduced_K[nb:, nb:], body.reduced_M[nb:, nb:])
     rows.append({"check": "MuJoCo vs reduced matrices, interfaces fixed (max rel. error)",
                  "value": float(np.max(np.abs(f_fix / f_ref - 1))), "tolerance": 1e-6})
-    # full (spidered) FE model, free-free
-    Tsp, _ = body.fe_T
-    Ms, Ks = (Tsp.T @ body.fe.M @ Tsp).tocsc(), (Tsp.T @ body.fe.K @ Tsp).tocsc()
-    v0 = np.random.default_rng(0).standard_normal(Ks.shape[0])
-    # shift below zero by a tenth of the first elastic mode: a shift near 0 (e.g. -1) leaves K - sigma M
-    # near-singular on the six rigid modes and costs the elastic eigenvalues their accuracy (0.3 %)
-    shift = -((2 * np.pi * 0.1 * f_red[0]) ** 2)
-    w2 = sla.eigsh(Ks, k=6 + len(f_red) + 4, M=Ms, sigma=shift, which="LM", tol=1e-12, v0=v0)[0]
-    f_full = np.sort(np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))[6:]
+    f_full = full_model_hz(body, len(f_red) + 4)
     n_full = int(np.sum(f_full <= cutoff_hz))
 
     def below_cutoff(f):  # mode by mode against the full model's modes below the cut-off
