@@ -4,9 +4,10 @@ against stored baselines (the design's "regression benchmarks").
     python -m benchmarks.regression [--update] [--fast] [--only NAME ...]
 
 Rule (OpenFAST's r-test): a value x passes against its baseline x_ref when
-``|x - x_ref| <= atol + RTOL * |x_ref|`` with ``RTOL = 1e-2`` and a per-channel ``atol = ATOL_RANGE *
-(max(x_ref) - min(x_ref))`` (a channel that does not move: ``ATOL_RANGE * max |x_ref|``, at least
-1e-12); every sample must be finite; the channel set, the sample times and each mode table's size
+``|x - x_ref| <= atol + RTOL * |x_ref|`` with ``RTOL = 1e-2`` and a per-channel ``atol = ATOL_RANGE *``
+the larger of the channel's range ``max(x_ref) - min(x_ref)`` and the largest range of the run's channels in
+the same unit (a channel that does not move counts with ``max |x_ref|``; at least 1e-12): a channel that
+should be zero by symmetry holds round-off, which is compared at the scale of its quantity, not its own; every sample must be finite; the channel set, the sample times and each mode table's size
 and families must match exactly. Mode tables compare natural frequencies with the same rtol and
 ``atol = ATOL_RANGE * the largest frequency``. Time series are stored decimated (at most
 ``SAMPLES`` samples per channel, 7 significant digits) in ``benchmarks/baselines/<name>.json``;
@@ -129,12 +130,28 @@ def compare(result: dict, base: dict) -> list[str]:
         out.append(f"channels: missing {sorted(set(base['channels']) - set(result['channels']))[:5]}, "
                    f"new {sorted(set(result['channels']) - set(base['channels']))[:5]}")
     out += _close("time_s", _values(result["time_s"]), _values(base["time_s"]), 1e-12)
-    for name in sorted(set(result["channels"]) & set(base["channels"])):
+    common = sorted(set(result["channels"]) & set(base["channels"]))
+    spans = {name: _span(_values(base["channels"][name])) for name in common}
+    unit_span: dict[str, float] = {}
+    for name, span in spans.items():
+        unit_span[_unit(name)] = max(unit_span.get(_unit(name), 0.0), span)
+    for name in common:
         ref = _values(base["channels"][name])
-        span = float(np.ptp(ref)) if ref.size else 0.0
-        atol = ATOL_RANGE * (span if span > 0 else float(np.max(np.abs(ref), initial=0.0))) or 1e-12
+        atol = ATOL_RANGE * max(spans[name], unit_span[_unit(name)]) or 1e-12
         out += _close(name, _values(result["channels"][name]), ref, atol)
     return out
+
+
+def _span(ref: np.ndarray) -> float:
+    """A channel's range, or its largest magnitude when it does not move."""
+    span = float(np.ptp(ref)) if ref.size else 0.0
+    return span if span > 0 else float(np.max(np.abs(ref), initial=0.0))
+
+
+def _unit(name: str) -> str:
+    """The unit of a channel name ``<family>/<name>/<quantity>_<unit>``: ``body/ring/alpha_rad_s2`` -> ``rad_s2``."""
+    last = name.rsplit("/", 1)[-1]
+    return last.split("_", 1)[1] if "_" in last else last
 
 
 def dumps(result: dict) -> str:

@@ -2,6 +2,7 @@
 brackets survive in --help and in tables; the exported MJCF carries the step mjdrive would run it at."""
 
 import math
+import re
 
 import mujoco
 import numpy as np
@@ -107,7 +108,8 @@ def test_exported_mjcf_runs_in_plain_mujoco(tmp_path):
     r = runner.invoke(app, ["export", SEED, "-o", str(xml)])
     assert r.exit_code == 0, r.output
     text = xml.read_text()
-    assert "as mjdrive chooses them" in text and 'integrator="implicitfast"' in text
+    # a MuJoCo integrator (plain MuJoCo cannot run mjdrive's core)
+    assert "as mjdrive chooses them" in text and re.search(r'integrator="(implicitfast|Euler|RK4)"', text)
     m = mujoco.MjModel.from_xml_path(str(xml))
     assert m.opt.timestep < 1e-4
     m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY

@@ -178,13 +178,17 @@ def test_second_ctrl_c_loses_nothing(tmp_path, monkeypatch):
     import mjdrive.io.files as io_files
     run_mod = importlib.import_module("mjdrive.transient.run")
 
-    advance, summary, table = run_mod._TimeLoop.advance, run_mod._summary, io_files.write_table
+    core = importlib.import_module("mjdrive.transient.core")
+    summary, table = run_mod._summary, io_files.write_table
+    calls = {"n": 0}
 
-    def advance_then_ctrl_c(self, k):
-        g = advance(self, k)
-        if k == 10:
-            signal.raise_signal(signal.SIGINT)
-        return g
+    def ctrl_c_at_sample_10(advance):
+        def wrapped(self, *a, **k):  # one call steps one output sample
+            advance(self, *a, **k)
+            calls["n"] += 1
+            if calls["n"] == 10:
+                signal.raise_signal(signal.SIGINT)
+        return wrapped
 
     def summary_with_ctrl_c(*a, **k):
         signal.raise_signal(signal.SIGINT)
@@ -194,7 +198,8 @@ def test_second_ctrl_c_loses_nothing(tmp_path, monkeypatch):
         signal.raise_signal(signal.SIGINT)
         return table(*a, **k)
 
-    monkeypatch.setattr(run_mod._TimeLoop, "advance", advance_then_ctrl_c)
+    for stepper in (core.CoreStepper, core.MujocoStepper):
+        monkeypatch.setattr(stepper, "advance", ctrl_c_at_sample_10(stepper.advance))
     monkeypatch.setattr(run_mod, "_summary", summary_with_ctrl_c)
     monkeypatch.setattr("mjdrive.transient.files.write_table", table_with_ctrl_c)
     out = tmp_path / "o"

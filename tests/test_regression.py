@@ -37,3 +37,14 @@ def test_the_rule_allows_rtol_and_range_atol_and_rejects_non_finite():
     assert reg.compare(ok, base) == []
     assert reg.compare({**base, "channels": {"a": [0.2, 100.0]}}, base)
     assert reg.compare({**base, "channels": {"a": [0.0, float("nan")]}}, base) == ["a: 1 values not finite"]
+
+
+def test_a_channel_zero_by_symmetry_compares_at_the_scale_of_its_unit():
+    """Round-off in a channel that should be zero passes against the range of the run's channels in its unit
+    (here 1e-3 x 2e-5 m), while a real change of it does not."""
+    base = {"kind": "run", "status": "completed", "time_s": [0.0, 1.0],
+            "channels": {"body/a/x_m": [0.0, 2e-5], "body/b/x_m": [1e-17, -1e-17]}}
+    noise = {**base, "channels": {**base["channels"], "body/b/x_m": [-3e-16, 2e-16]}}
+    assert reg.compare(noise, base) == []
+    real = {**base, "channels": {**base["channels"], "body/b/x_m": [0.0, 1e-7]}}
+    assert reg.compare(real, base) and reg.compare(real, base)[0].startswith("body/b/x_m")

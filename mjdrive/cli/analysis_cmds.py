@@ -77,11 +77,13 @@ def export(
     output: Path = typer.Option(..., "-o", "--output", help="MJCF file to write"),
     level: Optional[str] = typer.Option(None, help="override the modelling level"),
     time_step: Optional[float] = typer.Option(None, help="time step [s] written into <option> (default: the one a run would choose)"),
-    integrator: Optional[str] = typer.Option(None, help="implicitfast, euler or rk4 (default: the one a run would choose)"),
+    integrator: Optional[str] = typer.Option(None, help="implicitfast, euler or rk4: MuJoCo's own (default: the cheapest "
+                                             "that passes the probes)"),
     bandwidth: float = typer.Option(1500.0, help="bandwidth [Hz] the chosen step integrates accurately (a load case's default)"),
 ):
     """Write the generated MJCF (plain MuJoCo loads it) with the time step and integrator mjdrive would use."""
     from ..mjcf.export import export_xml
+    from ..transient.stepping import MUJOCO_LIMITS as MUJOCO_SCHEMES
     from ..transient.stepping import RunError, choose_step, use_step
 
     _finite("--time-step", time_step, above=0)
@@ -90,8 +92,9 @@ def export(
         _fail(f"--integrator: '{integrator}' is not implicitfast, euler or rk4")
     _, cdt = _load(model, level)
     try:
+        # plain MuJoCo runs the file: its own integrators only (mjdrive's core steps outside MuJoCo's integrator)
         step = choose_step(cdt, bandwidth_hz=bandwidth, output_interval=time_step or 1 / 2000, time_step=time_step,
-                           integrator=integrator)
+                           integrator=integrator, candidates=tuple(MUJOCO_SCHEMES))
     except (RunError, ValueError) as exc:
         _fail(str(exc))
     use_step(cdt.model, step.dt, step.integrator)  # the ties' solref for that step

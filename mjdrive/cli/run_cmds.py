@@ -8,6 +8,7 @@ from typing import Optional
 import typer
 
 from ..analysis.modes import normal_modes
+from ..description.case import SCHEMES
 from ..description.loader import ModelError, load_model
 from ..mjcf.builder import BuildError
 from rich.markup import escape
@@ -114,7 +115,10 @@ def simulate(
     level: Optional[str] = typer.Option(None, help="override the modelling level"),
     time_step: Optional[float] = typer.Option(None, help="time step [s] (default: from the bandwidth, probed)"),
     bandwidth: Optional[float] = typer.Option(None, help="bandwidth [Hz] that must be integrated accurately"),
-    integrator: Optional[str] = typer.Option(None, help="implicitfast, euler or rk4 (default: the cheapest that passes the probe)"),
+    integrator: Optional[str] = typer.Option(None, help="midpoint, generalized-alpha (mjdrive's core), implicitfast, euler "
+                                             "or rk4 (default: the cheapest that passes the probes)"),
+    rho_inf: Optional[float] = typer.Option(None, "--rho-inf", help="the core's damping of out-of-band modes, "
+                                            "1 (none, the default) to 0 (strongest); with generalized-alpha"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
     unchecked_step: bool = typer.Option(False, "--unchecked-step", help="use --time-step without the stability check and probe"),
 ):
@@ -125,8 +129,10 @@ def simulate(
 
     from ..transient.run import RunError, run
 
-    if integrator is not None and integrator not in ("implicitfast", "euler", "rk4"):
-        _fail(f"--integrator: '{integrator}' is not implicitfast, euler or rk4")
+    if integrator is not None and integrator not in SCHEMES:
+        _fail(f"--integrator: '{integrator}' is not one of {', '.join(SCHEMES)}")
+    if rho_inf is not None and not 0.0 <= rho_inf <= 1.0:
+        _fail(f"--rho-inf: must be between 0 and 1, got {rho_inf:g}")
     for name, v in (("--time-step", time_step), ("--bandwidth", bandwidth)):
         if v is not None and not (0 < v < float("inf")):
             _fail(f"{name}: must be a positive finite number, got {v:g}")
@@ -146,7 +152,8 @@ def simulate(
 
         try:
             res = run(model, case, out_dir, csv=csv_out, time_step=time_step, bandwidth_hz=bandwidth,
-                      integrator=integrator, progress=progress, unchecked=unchecked_step, level=level)
+                      integrator=integrator, progress=progress, unchecked=unchecked_step, level=level,
+                      rho_inf=rho_inf)
         except (ValueError, RunError, ModelError, BuildError, OSError) as exc:
             _fail(str(exc))
         except KeyboardInterrupt:

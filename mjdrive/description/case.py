@@ -441,6 +441,9 @@ class Initial(Strict):
     speed_rpm: float = 0.0
 
 
+SCHEMES = ("midpoint", "generalized-alpha", "implicitfast", "euler", "rk4")  # the time-stepping schemes a case may ask for
+
+
 class LoadCase(Strict):
     format_version: FormatVersion = 1
     name: str
@@ -449,7 +452,9 @@ class LoadCase(Strict):
     output_rate_hz: PosFloat = 2000.0
     bandwidth_hz: PosFloat = 1500.0
     time_step: PosFloat | None = None  # s; None: chosen from the bandwidth and proved by a probe
-    integrator: Literal["implicitfast", "euler", "rk4"] | None = None  # None: the cheapest that passes the probe
+    # None: the cheapest that passes the probes; midpoint and generalized-alpha are mjdrive's core (docs/transient.md)
+    integrator: Literal[SCHEMES] | None = None
+    rho_inf: float = Field(1.0, ge=0.0, le=1.0)  # the core's damping of out-of-band modes (1: none, 0: strongest)
     level: Literal["torsional", "planar", "rigid"] | None = None
     initial: Initial = Initial()
     inputs: list[Input] = Field(default_factory=list)

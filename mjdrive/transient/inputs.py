@@ -1,5 +1,5 @@
-"""A run's inputs as generalised forces: torques on spins, force and moment vectors at points, and the table
-of the applied generalised force on the step grid.
+"""A run's inputs as generalised forces: torques on spins, force and moment vectors at points, and the
+applied generalised force as a function of time (`Loads`).
 
 A force F (N) at a world point p of a body and a moment M (N m) act on the DOFs as
 qfrc = Jp(p)^T F + Jr^T M, with MuJoCo's Jacobians (``mj_jac``) at the reference pose (qpos = 0: small
@@ -13,9 +13,9 @@ OpenFAST's hub loads are the loads of its rotor on the shaft, with the rotor's i
 hub-loaded rotor keeps only its polar inertia (`polar_only`, as armature on its spin) unless the case
 asks for ``rotor_inertia: full``.
 
-The table (`InputTable`) is a few fixed directions b_k (nv,) times their values on the step grid,
-u[j] = sum_k s_k[j] b_k: a hub load has six directions whatever the number of DOFs, so a long run on a
-large model does not hold an (n_steps, nv) array (15 s of the NREL 5 MW model at 17.5 us: 1.7 GB).
+`Loads` is a few fixed directions b_k (nv,) times their signals, u(t) = sum_k s_k(t) b_k, plus the generator
+and held-rotor torques, evaluated by the time loop one block of steps at a time: a long run on a large model
+never holds an (n_steps, nv) array (15 s of the NREL 5 MW model at 17.5 us would be 1.7 GB).
 """
 
 from __future__ import annotations
@@ -26,42 +26,66 @@ from typing import Callable
 import mujoco
 import numpy as np
 
+from ..analysis.linear import mass_matrix
+from ..analysis.steady import rigid_rotation
 from ..description.case import LoadCase, signal_function
 from ..mjcf.builder import CompiledDriveTrain
 
 AXIS_TOL_M = 1e-6  # a point this far from a spinning component's axis counts as on it
 NEGLIGIBLE = 1e-6  # the fraction of a hub-loaded rotor's mass and inertia kept on its body (``polar_only``)
+RATE_STEP_S = 1e-4  # half the interval of the central difference that gives a prescribed rotor speed's rate
 
 
-class InputTable:
-    """The applied generalised force at each of ``n`` steps: u[j] = S[j] @ B, with B (k, nv) the directions
-    and S (n, k) their values (N, N m). ``table[j]`` is the (nv,) row of step j."""
+class Loads:
+    """The applied generalised forces of a run as a function of time (the state-independent parts), evaluated
+    block by block by the time loop (nothing is tabulated for the whole run): ``inputs`` (direction (nv,),
+    signal function), the ``generator`` model, the ``flywheel`` of a speed-held rotor (or None), ``qvel0`` the
+    initial spin, ``rotor_speed`` a held rotor's prescribed speed t -> rad/s (None: held at ``qvel0``)."""
 
-    def __init__(self, n: int, nv: int):
-        self.n, self.nv = n, nv
-        self._b: list[np.ndarray] = []
-        self._s: list[np.ndarray] = []
-        self.B, self.S = np.zeros((0, nv)), np.zeros((n, 0))
+    def __init__(self, cdt: CompiledDriveTrain, inputs, generator, flywheel, qvel0: np.ndarray, rotor_speed=None,
+                 duration: float = np.inf):
+        self.cdt, self.nv, self.generator, self.qvel0, self.rotor_speed = cdt, cdt.nv, generator, qvel0, rotor_speed
+        self.duration = duration  # the run's end: the speed signal's rate is taken inside [0, duration]
+        self.B = np.array([b for b, _ in inputs]).reshape(len(inputs), cdt.nv)
+        self.fns = [fn for _, fn in inputs]
+        self.gdof = generator.dof if generator is not None else None
+        self.mode = self.rdof = None
+        if flywheel is not None:
+            self.mode = rigid_rotation(cdt, flywheel["component"])
+            self.rdof = cdt.components[flywheel["component"]].dofs["spin"]
+            self.J = float(self.mode @ mass_matrix(cdt) @ self.mode)  # the rigid rotation's inertia, flywheel included
 
-    def add(self, direction: np.ndarray, values) -> None:
-        """Add ``values`` (n,) (or a constant) times ``direction`` (nv,)."""
-        self._b.append(np.asarray(direction, float).reshape(self.nv))
-        self._s.append(np.broadcast_to(np.asarray(values, float), (self.n,)))
-        self.B, self.S = np.array(self._b), np.column_stack(self._s)
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        """(n, nv) at the times ``t`` (n,): the prescribed inputs, the generator torques that do not depend on
+        the state (an induction machine's is added per step) and the torque of a speed-held rotor."""
+        t = np.asarray(t, float)
+        gen, gdof = self.generator, self.gdof
+        S = np.column_stack([np.broadcast_to(np.asarray(fn(t), float), t.shape) for fn in self.fns]) if self.fns \
+            else np.zeros((len(t), 0))
+        u = S @ self.B
+        if gdof is not None and not gen.speed_dependent:
+            u[:, gdof] += gen.signal_torque(t) + gen.constant_torque()
+        if self.mode is not None:
+            u[:, self.rdof] += self._held_rotor_torque(u, t)
+        return u
 
-    def project(self, v: np.ndarray) -> np.ndarray:
-        """u[j] @ v for every step (n,)."""
-        return self.S @ (self.B @ v) if self._b else np.zeros(self.n)
-
-    def __getitem__(self, j: int) -> np.ndarray:
-        return self.S[j] @ self.B
-
-    def __len__(self) -> int:
-        return self.n
-
-    def dense(self) -> np.ndarray:
-        """The full (n, nv) table (small runs and tests)."""
-        return self.S @ self.B
+    def _held_rotor_torque(self, u: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """An ideal speed-held rotor: the torque (n,) that gives the rigid-body rotation the prescribed
+        acceleration (zero when held, d(speed)/dt of a speed signal, the flywheel included) under the other
+        loads and the generator's damper; the flywheel then takes only the elastic fluctuations."""
+        mode, rdof, gdof, gen = self.mode, self.rdof, self.gdof, self.generator
+        if self.rotor_speed is None:
+            speed_gen, accel = (self.qvel0[gdof] if gdof is not None else 0.0), 0.0
+        else:
+            w = self.rotor_speed(t) / mode[rdof]  # the rigid coordinate (mode: unit spin of the rotor)
+            lo = np.clip(t - RATE_STEP_S, 0.0, self.duration)  # the speed signal's rate by a central difference,
+            hi = np.clip(t + RATE_STEP_S, 0.0, self.duration)  # one-sided at the run's ends
+            hi = np.where(hi > lo, hi, lo + RATE_STEP_S)
+            rate = (self.rotor_speed(hi) - self.rotor_speed(lo)) / (hi - lo)
+            speed_gen = mode[gdof] * w if gdof is not None else 0.0
+            accel = self.J * rate / mode[rdof]
+        damper = gen.damper_torque(1.0) * speed_gen * mode[gdof] if gdof is not None else 0.0  # linear: -D w or 0
+        return (accel - u @ mode - damper) / mode[rdof]
 
 
 def spin_direction(cdt: CompiledDriveTrain, name: str, field: str) -> np.ndarray:
@@ -144,4 +168,4 @@ def case_inputs(cdt: CompiledDriveTrain, case: LoadCase, resolve: Callable[[str,
     return out
 
 
-__all__ = ["InputTable", "add_polar_armature", "case_inputs", "load_directions", "polar_only", "spin_direction"]
+__all__ = ["Loads", "add_polar_armature", "case_inputs", "load_directions", "polar_only", "spin_direction"]

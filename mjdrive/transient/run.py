@@ -16,29 +16,38 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 
-import mujoco
 import numpy as np
 
-from ..analysis.damping import add_stiffness_proportional_damping, beta_for_ratio, modal_damping_ratios
+from ..analysis.damping import (
+    add_stiffness_proportional_damping,
+    beta_for_ratio,
+    modal_damping_ratios,
+)
 from ..analysis.linear import linearise, mass_matrix
 from ..analysis.steady import quasi_static_state, rigid_rotation
 from ..description.case import LoadCase, check_signals, load_case, signal_function
 from ..description.loader import load_model, parse_model
 from ..description.model import DriveTrain
 from ..mjcf.builder import CompiledDriveTrain, build
-from ..analysis.energies import most_strained, total_energy
+from .block import BlockRecorder
 from .files import file_sources, memory_sources, run_record, write_run_files
 from .generators import GeneratorModel, generator_model
-from .inputs import InputTable, add_polar_armature, case_inputs, polar_only
+from .inputs import Loads, add_polar_armature, case_inputs, polar_only
+from .loop import TimeLoop, initial_state, response_window
+from .probes import set_method
 from .recorder import make_recorder
-from .stepping import INTEGRATORS, RunError, StepChoice, choose_step, probe_step, use_step
+from .stepping import (
+    INTEGRATORS,
+    Excitation,
+    RunError,
+    StepChoice,
+    choose_step,
+    probe_step,
+)
 
 SEED_MESH_DAMPING = 2721.0 / 5.0e8  # N s/m per N/m (Al-Shyyab & Kahraman, seed section 4.4)
-
-# the lag of the rotating coefficients between refreshes: the angle a carrier or a flexible body's
-# spin may turn before its mesh/bearing coefficients are rewritten (force error ~ this x the elastic force)
-REFRESH_ANGLE_RAD = 2e-4
 
 
 # ------------------------------------------------------------------------------------------------
@@ -134,8 +143,24 @@ def _initial_velocity(cdt: CompiledDriveTrain, case: LoadCase, drive_train: Driv
     return held
 
 
+def _excitation(cdt, inputs, generator, flywheel, qvel0, rotor_speed, duration: float, band: float) -> Excitation:
+    """The response probe's window of the case: its loads where they change fastest, from the run's starting
+    state there, measured on the mesh and bearing forces."""
+    loads = Loads(cdt, inputs, generator, flywheel, qvel0, rotor_speed, duration)
+    t0, length = response_window(loads, duration, band)
+    rec = make_recorder(cdt, None)
+    brec = BlockRecorder(cdt, rec)
+    forces = [i for i, n in enumerate(rec.names) if n.startswith(("mesh/", "bearing/")) and n.endswith("_N")]
+
+    def channels(Q, V):  # the forces [N] (the moments' floor would need their own largest channel)
+        return brec.values(Q, V, np.zeros_like(V))[:, forces]
+
+    return Excitation(loads, lambda t: initial_state(cdt, generator, qvel0, loads, t), channels, t0, length)
+
+
 def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_step: float | None = None,
-            bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False) -> Prepared:
+            bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False,
+            rho_inf: float | None = None) -> Prepared:
     """Build the model for the case (generator lock, flywheel, mesh damping) and choose the step.
     ``case_dir``: where the case's table signals are read."""
     check_signals(case, case_dir)  # files, channels, units and windows fail before the build
@@ -162,186 +187,19 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
     rotor_speed = (signal_function(rot.speed, case_dir, unit="rad/s", field="rotor.speed")
                    if rot is not None and rot.speed is not None else None)
     qvel0 = _initial_velocity(cdt, case, drive_train, rot_name, rotor_speed)
-    step = choose_step(cdt, bandwidth_hz=bandwidth_hz or case.bandwidth_hz,
-                       qvel0=qvel0 if np.any(qvel0) else None, duration=case.duration,
+    band = bandwidth_hz or case.bandwidth_hz
+    excitation = _excitation(cdt, inputs, generator, flywheel, qvel0, rotor_speed, case.duration, band)
+    step = choose_step(cdt, bandwidth_hz=band, qvel0=qvel0 if np.any(qvel0) else None, duration=case.duration,
                        output_interval=1.0 / case.output_rate_hz, time_step=time_step or case.time_step,
-                       integrator=integrator or case.integrator, unchecked=unchecked)
+                       integrator=integrator or case.integrator, unchecked=unchecked,
+                       rho_inf=case.rho_inf if rho_inf is None else rho_inf,
+                       excitation=excitation)
     f, z = modal_damping_ratios(linearise(cdt))
     damping_report = [{"frequency_hz": float(a), "damping_ratio": (None if np.isnan(b) else float(b))}
                       for a, b in zip(f, z)]
     return Prepared(cdt, case, step, inputs, generator, damping_report, flywheel, qvel0, rotor_speed)
 
 
-# ------------------------------------------------------------------------------------------------
-def _named(cdt: CompiledDriveTrain, element: str) -> str:
-    """An element with the components it joins, e.g. ``s1_sun_planet1 (sun/s1_planet1)``."""
-    return f"{element} ({'/'.join(c for c in cdt.elements[element].components if c)})"
-
-
-class _TimeLoop:
-    """The integration of a prepared run: the input table on the step grid, MjData from the initial
-    state, the recorded samples (channels ``Y``, states ``Q``, the external force ``F`` for the
-    quasi-static references), and the energy the loads put in."""
-
-    def __init__(self, p: Prepared, refresh_every: int):
-        self.p, self.cdt, self.m, self.case = p, p.cdt, p.cdt.model, p.case
-        m, case = self.m, p.case
-        self.refresh_every = refresh_every
-        self.n_out = int(round(case.duration * case.output_rate_hz))
-        self.sub = int(round((1.0 / case.output_rate_hz) / p.step.dt))
-        t_fine = np.arange(self.n_out * self.sub) * p.step.dt
-        self.gen = p.generator
-        self.gen_dof = self.gen.dof if self.gen is not None else None
-        self.gen_sig = self.gen.signal_torque(t_fine) if self.gen_dof is not None else None
-        self.u = self._input_table(t_fine)
-        self.d = mujoco.MjData(m)
-        self.rec = make_recorder(self.cdt, self.gen.component if self.gen is not None else None)
-        self.Y = np.full((self.n_out + 1, len(self.rec.names)), np.nan)
-        self.Q = np.full((self.n_out + 1, m.nq), np.nan)
-        self.F = np.zeros((self.n_out + 1, m.nv))  # external generalised force at each sample (quasi-static references)
-        self.times = np.arange(self.n_out + 1) / case.output_rate_hz
-        self.rotating = self.cdt.has_rotating_coefficients()
-        self.angle_dofs = self.cdt.turning_angles() if self.rotating else None  # hinges: qpos = dof
-        self.work = 0.0
-
-    def _input_table(self, t_fine: np.ndarray) -> InputTable:
-        """The applied generalised force at every step (`InputTable`): the prescribed inputs, the generator
-        torques that do not depend on the state (only an induction machine's is evaluated every step) and
-        the torque of a speed-held rotor."""
-        p, gen, gdof = self.p, self.gen, self.gen_dof
-        u = InputTable(len(t_fine), self.m.nv)
-        for direction, fn in p.inputs:
-            u.add(direction, fn(t_fine))
-        if gdof is not None and not gen.speed_dependent:
-            u.add(np.eye(1, self.m.nv, gdof)[0], self.gen_sig + gen.constant_torque())
-        if p.flywheel is not None:
-            rdof = self.cdt.components[p.flywheel["component"]].dofs["spin"]
-            u.add(np.eye(1, self.m.nv, rdof)[0], self._held_rotor_torque(u, t_fine))
-        return u
-
-    def _held_rotor_torque(self, u: InputTable, t_fine: np.ndarray) -> np.ndarray:
-        """An ideal speed-held rotor: the torque (n,) that gives the rigid-body rotation the prescribed
-        acceleration (zero when held, d(speed)/dt of a speed signal, the flywheel included) under the other
-        loads and the generator's damper; the flywheel then takes only the elastic fluctuations."""
-        p, cdt, gen, gdof = self.p, self.cdt, self.gen, self.gen_dof
-        mode = rigid_rotation(cdt, p.flywheel["component"])
-        rdof = cdt.components[p.flywheel["component"]].dofs["spin"]
-        if p.rotor_speed is None:
-            speed_gen, accel = (p.qvel0[gdof] if gdof is not None else 0.0), 0.0
-        else:
-            w = p.rotor_speed(t_fine) / mode[rdof]  # the rigid coordinate (mode: unit spin of the rotor)
-            J = float(mode @ mass_matrix(cdt) @ mode)
-            speed_gen = mode[gdof] * w if gdof is not None else 0.0
-            accel = J * np.gradient(w, t_fine) if len(t_fine) > 1 else 0.0
-        damper = gen.damper_torque(speed_gen) * mode[gdof] if gdof is not None else 0.0
-        return (accel - u.project(mode) - damper) / mode[rdof]
-
-    def _gen_torque(self, j: int) -> float:
-        """The generator torque at step ``j`` without its joint damper (zero without a generator DOF)."""
-        if self.gen_dof is None:
-            return 0.0
-        return self.gen.step_torque(self.gen_sig[j], self.d.qvel[self.gen_dof])
-
-    def _damper(self) -> float:
-        return self.gen.damper_torque(self.d.qvel[self.gen_dof]) if self.gen_dof is not None else 0.0
-
-    def start(self) -> None:
-        """The initial state: the rigid spin deflected by the loads at t = 0 (inertia relief, centrifugal
-        loads); the first sample and the energy the drive train holds then."""
-        m, d, gen, gdof, qvel0 = self.m, self.d, self.gen, self.gen_dof, self.p.qvel0
-        f0 = self.u[0].copy()
-        if gdof is not None:
-            f0[gdof] += gen.speed_torque(qvel0[gdof]) + gen.damper_torque(qvel0[gdof])
-        d.qpos[:] = quasi_static_state(self.cdt, f0, qvel=qvel0 if np.any(qvel0) else None)
-        d.qvel[:] = qvel0
-        d.qfrc_applied[:] = self.u[0]
-        if gdof is not None and gen.speed_dependent:
-            d.qfrc_applied[gdof] += self._gen_torque(0)
-        self.cdt.refresh(d)
-        self.sample(0, self._gen_torque(0) + self._damper())
-        self.e0 = total_energy(m, d)
-
-    def sample(self, k: int, gen_torque: float) -> None:
-        m, d = self.m, self.d
-        mujoco.mj_forward(m, d)
-        self.Y[k] = self.rec.read(d, gen_torque)
-        self.Q[k] = d.qpos
-        self.F[k] = d.qfrc_applied
-        if self.gen_dof is not None:
-            self.F[k, self.gen_dof] += self._damper()
-
-    def _refresh_interval(self) -> int:
-        """Steps between refreshes of the rotating coefficients: at least every REFRESH_ANGLE_RAD of
-        rotation at the current speed (a fast pinion: every step), at most ``refresh_every``."""
-        if not self.rotating:
-            return self.refresh_every
-        rate = float(np.abs(self.d.qvel[self.angle_dofs]).max())
-        return max(1, min(self.refresh_every, int(REFRESH_ANGLE_RAD / max(rate * self.m.opt.timestep, 1e-300))))
-
-    def advance(self, k: int) -> float:
-        """Integrate the steps of output interval ``k``; the generator torque at its end (without the damper)."""
-        m, d, gen, gdof = self.m, self.d, self.gen, self.gen_dof
-        q_start, f_start = d.qpos.copy(), d.qfrc_applied.copy()
-        g = 0.0
-        every = self._refresh_interval()
-        for j in range((k - 1) * self.sub, k * self.sub):
-            if self.rotating and j % every == 0:
-                self.cdt.refresh(d)
-            d.qfrc_applied[:] = self.u[j]
-            if gdof is not None and gen.speed_dependent:
-                g = self._gen_torque(j)
-                d.qfrc_applied[gdof] += g
-            mujoco.mj_step(m, d)
-        if gdof is not None and not gen.speed_dependent:
-            g = self._gen_torque(k * self.sub - 1)
-        # work of the loads over the sample interval (f . dq; the loads vary slowly). Energy can flow
-        # in and back out (a grid fault), so the bound is the gross energy put in, not the net work
-        self.work += max(0.5 * float((f_start + d.qfrc_applied) @ (d.qpos - q_start)), 0.0)
-        return g
-
-    def not_finite(self, k: int) -> str | None:
-        """The message of a NaN/Inf state (or a bad acceleration MuJoCo warned of), else None."""
-        d = self.d
-        if (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))
-                and d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number == 0):
-            return None
-        finite = np.isfinite(d.qvel) & (np.abs(d.qvel) < 1e10)
-        bad = int(np.flatnonzero(~finite)[0]) if not finite.all() else int(np.argmax(np.abs(d.qacc)))
-        return (f"NaN/Inf at t = {self.times[k]:.6g} s in DOF '{self.cdt.dof_labels[bad]}'; "
-                f"try a time step of {self.p.step.dt / 2:.3g} s")
-
-    def energy_blow_up(self, k: int) -> str | None:
-        """Energy balance: what the loads put in bounds what the drive train can hold; the message when
-        it holds more, else None."""
-        e = total_energy(self.m, self.d)
-        if not (e > self.case.stop_on_energy_factor * (self.e0 + self.work) + 1e-9 and k > 1):
-            return None
-        return (f"energy blow-up at t = {self.times[k]:.6g} s: {e:.3g} J held, at most {self.e0 + self.work:.3g} J put "
-                f"in; largest strain in '{_named(self.cdt, most_strained(self.cdt, self.d))}'; try a time step of {self.p.step.dt / 2:.3g} s")
-
-    def integrate(self, progress=None, stop_after_s: float | None = None) -> tuple[str, str, int]:
-        """(status, message, last sample kept): the samples 1..n_out, stopping at a blow-up or an interrupt."""
-        status, message, k_done = "completed", "", 0
-        try:
-            for k in range(1, self.n_out + 1):
-                g = self.advance(k)
-                bad = self.not_finite(k)
-                if bad is not None:
-                    status, message = "unstable", bad
-                    break
-                self.sample(k, g + self._damper())
-                bad = self.energy_blow_up(k)
-                k_done = k
-                if bad is not None:
-                    status, message = "unstable", bad
-                    break
-                if progress is not None:
-                    progress(self.times[k], self.case.duration)
-                if stop_after_s is not None and self.times[k] >= stop_after_s:
-                    raise KeyboardInterrupt
-        except KeyboardInterrupt:
-            status, message = "interrupted", f"interrupted at t = {self.times[k_done]:.6g} s"
-        return status, message, k_done
 
 
 # ------------------------------------------------------------------------------------------------
@@ -361,22 +219,26 @@ class RunResult:
 def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, out_dir: str | Path, csv: bool = False,
              time_step: float | None = None, bandwidth_hz: float | None = None, integrator: str | None = None,
              progress=None, stop_after_s: float | None = None, refresh_every: int = 10, unchecked: bool = False,
-             sources: dict | None = None) -> RunResult:
+             sources: dict | None = None, rho_inf: float | None = None) -> RunResult:
     """Run a load case on a drive train in memory and write the outputs to ``out_dir``. ``case_dir``: where
     the case's table signals are read; ``progress(t, duration)`` is called at every output sample;
     ``stop_after_s`` simulates an interruption (tests of the partial-file guarantee); ``sources``: the
-    provenance recorded in run.json (default: the objects' names and the sha256 of their JSON)."""
+    provenance recorded in run.json (default: the objects' names and the sha256 of their JSON). ``time_step``,
+    ``bandwidth_hz``, ``integrator``, ``rho_inf`` (the core's numerical damping of out-of-band modes, 1: none):
+    options in place of the case's (None: the case's), validated like the case file (ModelError)."""
     out_dir = Path(out_dir)
     sources = sources if sources is not None else memory_sources(drive_train, case)
-    p = prepare(drive_train, case, Path(case_dir), time_step=time_step, bandwidth_hz=bandwidth_hz,
-                integrator=integrator, unchecked=unchecked)
+    case = case.with_options(time_step=time_step, bandwidth_hz=bandwidth_hz, integrator=integrator, rho_inf=rho_inf)
+    p = prepare(drive_train, case, Path(case_dir), unchecked=unchecked)
     cdt, m = p.cdt, p.cdt.model
-    use_step(m, p.step.dt, p.step.integrator)
-    loop = _TimeLoop(p, refresh_every)
+    set_method(m, p.step.dt, p.step.method)
+    loop = TimeLoop(p, refresh_every)
     loop.start()
     wall0, cpu0 = time.perf_counter(), time.process_time()
     status, message, k_done = loop.integrate(progress, stop_after_s)
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    if cdt.has_rotating_coefficients():  # the coefficients of the last state kept (a blow-up may have left NaN)
+        cdt.refresh(SimpleNamespace(qpos=loop.Q[k_done]))
     n_keep = k_done + 1
     times, Y = loop.times[:n_keep], loop.Y[:n_keep]
     sim_time = loop.times[k_done]
@@ -384,8 +246,10 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
     record = run_record(status=status, message=message, time_reached_s=sim_time, sources=sources, step=p.step,
                         case=case, n_dof=m.nv, wall_s=wall, cpu_s=cpu, cpu_s_per_dof_per_sim_s=cpu_per,
                         damping_ratios=p.damping_report, flywheel=p.flywheel)
+    record["step_choice"] = p.step.record()
+    record["disabled_pipeline_flags"] = int(loop.flags)
     write_run_files(out_dir, times=times, channels=loop.rec.names, values=Y, qpos=loop.Q[:n_keep],
-                    dof_labels=cdt.dof_labels, summary=_summary(cdt, loop.rec, times, Y, loop.F[:n_keep], status),
+                    dof_labels=cdt.dof_labels, summary=_summary(cdt, loop.rec, times, Y, loop.force, status),
                     record=record, csv=csv)
     return RunResult(status, message, float(sim_time), out_dir, loop.rec.names, wall, cpu, cpu_per, p.step)
 
@@ -393,22 +257,24 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
 def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, csv: bool = False,
         time_step: float | None = None, bandwidth_hz: float | None = None, integrator: str | None = None,
         progress=None, stop_after_s: float | None = None, refresh_every: int = 10,
-        unchecked: bool = False, level: str | None = None) -> RunResult:
+        unchecked: bool = False, level: str | None = None, rho_inf: float | None = None) -> RunResult:
     """Run a load case from its files and write the outputs (``run_case`` on the loaded model and case; run.json
     records the files and their sha256). ``level`` overrides the case's modelling level."""
     model_path, case_path = Path(model_path), Path(case_path)
     drive_train = load_model(model_path)
     case, case_dir = load_case(case_path)
     if level is not None:
-        case = case.model_copy(update={"level": level})
+        case = case.with_options(level=level)
     return run_case(drive_train, case, case_dir=case_dir, out_dir=out_dir, csv=csv, time_step=time_step,
                     bandwidth_hz=bandwidth_hz, integrator=integrator, progress=progress, stop_after_s=stop_after_s,
-                    refresh_every=refresh_every, unchecked=unchecked, sources=file_sources(model_path, case_path))
+                    refresh_every=refresh_every, unchecked=unchecked, sources=file_sources(model_path, case_path),
+                    rho_inf=rho_inf)
 
 
-def _summary(cdt, rec, times, Y, F, status) -> dict:
+def _summary(cdt, rec, times, Y, force, status) -> dict:
     """Per channel min, max, mean, RMS, time of max |x|; loads also their dynamic amplification: the
-    peak over the quasi-static value of the same channel under the loads of that instant."""
+    peak over the quasi-static value of the same channel under the loads of that instant (``force(k)``: the
+    external generalised force at sample k)."""
     out = {"status": status, "channels": {}}
     if len(times) == 0:
         return out
@@ -421,7 +287,7 @@ def _summary(cdt, rec, times, Y, F, status) -> dict:
                  "max_abs": float(abs(y[k]))}
         if i in rec.static_S:
             if k not in qs_cache:
-                qs_cache[k] = quasi_static_state(cdt, F[k])
+                qs_cache[k] = quasi_static_state(cdt, force(k))
             ref = float(rec.static_S[i] @ qs_cache[k])
             entry["static_at_time_of_max"] = ref
             entry["dynamic_amplification"] = float(abs(y[k]) / abs(ref)) if abs(ref) > 1e-12 * max(abs(y[k]), 1e-300) else None

@@ -1,33 +1,62 @@
-"""Step choice: the integrator and time step of a run, and the probes that prove them.
+"""Step choice: the scheme and time step of a run, chosen from the accuracy asked for inside the band and
+proved by probes on the run's own model. The one module that chooses.
 
-Time step and integrator: MuJoCo's semi-implicit Euler is symplectic (no amplitude error for the
-undamped springs, frequency error (omega dt)^2 / 24, stable to omega dt = 2) and costs a quarter
-of RK4 per step; ``implicitfast`` is the same for the springs but takes joint and tendon damping
-implicitly, so dampers do not shrink its stable step (explicit tendon dampers do for Euler); RK4 is
-stable to omega dt = 2.78 with much smaller phase error and handles gyroscopic terms, which the
-other two treat explicitly (a slow growth while spinning). Candidates: implicitfast or Euler at
-omega*dt = 1.9 for the stiffest mode (and <= 0.3 inside the bandwidth), RK4 at 2.5 for the
-stiffest (and <= 0.25 inside the bandwidth). The cheaper candidate that passes the probe is
-used: a short undamped free vibration of every mode, whose modal coordinates give each mode's
-numerical frequency and amplitude change per step (a two-term linear-prediction fit, exact for a
-sampled damped sinusoid). Inside the bandwidth: frequency error < 0.5 %, amplitude change < 1 %
-per 100 periods; every mode: growth below 1e-6 per step.
+Schemes: the core (``core.py``: generalized-alpha on one MuJoCo ``discrete`` substep; ``rho_inf`` = 1,
+the default, is the implicit midpoint rule) is A-stable, so its step follows from the band alone: the
+largest step at which an undamped mode at the band edge keeps the frequency bound and a damped one the
+amplitude bound (midpoint: omega h = 0.2 at the band edge, where the damping rate is (omega h)^2 / 4 low
+and the frequency (omega h)^2 / 12). MuJoCo's own integrators remain candidates with their rules
+(implicitfast or Euler at omega h = 1.9 for the stiffest mode and <= 0.3 inside the band, RK4 at 2.5 and
+<= 0.25): they are bound by the stiffest mode, far outside any band of interest.
 
-The time-domain FRF's fixed RK4 rule (``choose_time_step``) lives here too: one step-choice module.
+Candidates are tried cheapest first (steps per output sample x cost per step); a candidate passes when
+
+1. the eigenvalue probe (``probes.eigen_probe``: the one-step map of the run's model with its dampers, at
+   rest) shows every in-band mode within ``AccuracyBounds.frequency_error`` and
+   ``amplitude_per_100_periods`` (over 100 periods or the mode's decay time, whichever is shorter) and no
+   eigenvalue outside the unit circle by more than 1 % over the whole run;
+2. the response probe (a window of the case's own loads, where they change fastest) keeps the in-band force
+   error (mesh and bearing forces low-passed at the band edge vs RK4 at a quarter step or its stability
+   step, whichever is smaller) within ``AccuracyBounds.response_error`` (a model without any damper: reported
+   only, since an undamped mode's response error grows with time at any step);
+3. while spinning: a perturbed rigid spin gains less than 1 % energy over the run.
+
+A candidate that fails on accuracy comes back at the step its (second-order) error says meets the bound, one
+that is unstable at half its step (up to five times). ``StepChoice``
+records what was chosen, why, the measured errors and what was tried; run.json carries it.
 """
 
 from __future__ import annotations
 
 import heapq
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 
 from ..analysis.linear import LinearModel
-from ..analysis.modes import normal_modes
 from ..mjcf.builder import CompiledDriveTrain
-from ..analysis.energies import elastic_energy
+from .core import AlphaScheme, alpha_scheme, step_for_accuracy
+from .modal_probe import (
+    INTEGRATORS,
+    probe_settings,
+    probe_step,
+    spin_stability,
+    stiffen_ties,
+    use_step,
+)
+from .probes import (
+    continuous_jacobian,
+    eigen_probe,
+    inband_error,
+    simulate,
+    spin_growth,
+)
+
+CORE_SCHEMES = ("midpoint", "generalized-alpha")
+# cost per step relative to implicitfast, measured on the seed grid-fault case (Lin & Parker N = 4 rigid,
+# NREL 5 MW): discrete half step + extrapolation 1.13 / 0.86 (the small model's, the larger ratio), RK4 2.6 / 2.6
+COST_PER_STEP = {"implicitfast": 1.0, "euler": 1.05, "rk4": 2.6, "midpoint": 1.13, "generalized-alpha": 1.4}
+MUJOCO_LIMITS = {"implicitfast": (0.3, 1.9), "euler": (0.3, 1.9), "rk4": (0.25, 2.5)}  # omega h: in band, stiffest
 
 
 class RunError(RuntimeError):
@@ -35,250 +64,245 @@ class RunError(RuntimeError):
 
 
 @dataclass(frozen=True)
+class AccuracyBounds:
+    """What the user reads: in-band frequency error, amplitude change per 100 periods, in-band response error."""
+
+    frequency_error: float = 5e-3
+    amplitude_per_100_periods: float = 1e-2
+    response_error: float = 1e-2
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """The response probe's window of the case: ``loads(t)`` (n,) -> (n, nv) applied generalised forces,
+    ``state(t)`` -> (qpos, qvel) the run's starting state at t (quasi-static), ``channels(Q, V)`` -> (n, k)
+    the mesh and bearing forces, the window [t0, t0 + duration]."""
+
+    loads: object
+    state: object
+    channels: object
+    t0: float
+    duration: float
+
+
+@dataclass(frozen=True)
 class StepChoice:
     dt: float
-    integrator: str
+    integrator: str  # midpoint, generalized-alpha (the core) or a MuJoCo integrator
     how: str
     bandwidth_hz: float
-    probe: list[dict]  # per mode: frequency_hz, omega_dt, frequency_error, amplitude_loss_per_100_periods
+    probe: list[dict]  # per in-band mode: frequency_hz, omega_h, frequency_error, amplitude_change_per_100_periods
+    rho_inf: float | None = None
+    bounds: dict = field(default_factory=dict)
+    measured: dict = field(default_factory=dict)
+    tried: list[dict] = field(default_factory=list)
+
+    @property
+    def scheme(self) -> AlphaScheme | None:
+        """The core's parameters (None for a MuJoCo integrator)."""
+        return alpha_scheme(self.rho_inf) if self.integrator in CORE_SCHEMES else None
+
+    @property
+    def method(self) -> str | AlphaScheme:
+        return self.scheme or self.integrator
+
+    def record(self) -> dict:
+        """What run.json says about the step."""
+        return {"scheme": self.integrator, "rho_inf": self.rho_inf, "time_step_s": self.dt, "why": self.how,
+                "bounds": self.bounds, "measured": self.measured, "tried": self.tried}
 
 
-class probe_settings:
-    """The model as a probe needs it, restored afterwards: step ``dt`` with ``integrator``, ties as in a
-    run, no automatic reset, dampers kept only when ``damped``, and MuJoCo's warning printer silent
-    (a probe tries steps that may blow up and says so itself). The tendon coefficients a spinning
-    probe refreshes are restored too."""
-
-    def __init__(self, m: mujoco.MjModel, dt: float, integrator: str, damped: bool):
-        self.m, self.dt, self.integrator, self.damped = m, dt, integrator, damped
-
-    def __enter__(self):
-        m = self.m
-        self._saved = (m.tendon_damping.copy(), m.dof_damping.copy(), m.opt.timestep, m.opt.integrator,
-                       m.eq_solref.copy(), m.eq_solimp.copy(), m.opt.disableflags, m.wrap_prm.copy())
-        if not self.damped:
-            m.tendon_damping[:] = 0.0
-            m.dof_damping[:] = 0.0
-        use_step(m, self.dt, self.integrator)
-        self._warning = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(lambda msg: None)
-        return self
-
-    def __exit__(self, *exc):
-        m = self.m
-        (m.tendon_damping[:], m.dof_damping[:], m.opt.timestep, m.opt.integrator,
-         m.eq_solref[:], m.eq_solimp[:], m.opt.disableflags, m.wrap_prm[:]) = self._saved
-        mujoco.set_mju_user_warning(self._warning)
-        return False
+def _method(name: str, rho_inf: float):
+    return alpha_scheme(1.0 if name == "midpoint" else rho_inf) if name in CORE_SCHEMES else name
 
 
-def use_step(m: mujoco.MjModel, dt: float, integrator: str) -> None:
-    """Integrate ``m`` as a run does: ``integrator`` at step ``dt``, the ties stiffened to the step, and no
-    automatic reset (a blow-up shows instead of restarting)."""
-    m.opt.integrator = INTEGRATORS[integrator]
-    m.opt.timestep = dt
-    stiffen_ties(m, dt)
-    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-
-def stiffen_ties(m: mujoco.MjModel, dt: float) -> None:
-    """Make the rigid ties (joint equalities) as stiff as MuJoCo's soft constraints allow at step ``dt``:
-    time constant 2 dt (the stability limit), critical damping, impedance 0.9999. A tie then behaves
-    like a spring far above any band of interest (omega ~ 1 / (2 dt))."""
-    if m.neq:
-        m.eq_solref[:] = [2.0 * dt, 1.0]
-        m.eq_solimp[:] = [0.9999, 0.9999, 0.001, 0.5, 2.0]
-
-
-INTEGRATORS = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "euler": mujoco.mjtIntegrator.mjINT_EULER,
-               "rk4": mujoco.mjtIntegrator.mjINT_RK4}
-COST_PER_STEP = {"implicitfast": 1.0, "euler": 1.05, "rk4": 4.0}  # model evaluations per step (ties: the order here)
-
-
-def probe_step(cdt: CompiledDriveTrain, dt: float, *, integrator: str = "rk4", steps: int = 600,
-               damped: bool = False, modes=None) -> list[dict]:
-    """Measure the frequency error and amplitude change of every elastic mode at step ``dt``.
-
-    ``damped``: keep the run's dampers (explicit tendon damping narrows a step's stability region);
-    the frequency error is then relative to the undamped frequency (spinning: ``spin_stability``).
-    Modes with omega*dt < 2e-3 turn too little in the
-    probe to resolve their (tiny) error; for them the integrator's leading error term is reported,
-    marked ``measured: false``."""
-    m = cdt.model
-    res = modes if modes is not None else normal_modes(cdt)
-    lin = res.linear
-    elastic = [i for i, f in enumerate(res.frequencies_hz) if f > 0]
-    Phi = res.shapes[:, elastic]
-    amp = 1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300)
-    hist = np.empty((steps + 1, len(elastic)))
-    proj = Phi.T @ lin.M
-    with probe_settings(m, dt, integrator, damped):
-        d = mujoco.MjData(m)
-        d.qpos[:] = lin.qpos + Phi @ amp
-        hist[0] = proj @ (d.qpos - lin.qpos)
-        for n in range(steps):
-            mujoco.mj_step(m, d)
-            hist[n + 1] = proj @ (d.qpos - lin.qpos)
+def _candidates(names, *, wb, wmax, fmax, bandwidth_hz, output_interval, time_step, rho_inf, bounds):
     out = []
-    if not np.all(np.isfinite(hist)):
-        return [{"frequency_hz": float(res.frequencies_hz[i]), "omega_dt": float(2 * np.pi * res.frequencies_hz[i] * dt),
-                 "frequency_error": float("nan"), "amplitude_growth_per_step": float("inf"),
-                 "amplitude_loss_per_100_periods": float("-inf"), "measured": True} for i in elastic]
-    for j, i in enumerate(elastic):
-        w = 2 * np.pi * res.frequencies_hz[i]
-        if w * dt < 2e-3:
-            # a few hundred steps resolve no error this small: report the integrator's leading term
-            err = -(w * dt) ** 2 / 24 if integrator == "euler" else -(w * dt) ** 4 / 120
-            out.append({"frequency_hz": float(res.frequencies_hz[i]), "omega_dt": float(w * dt),
-                        "frequency_error": float(err), "amplitude_growth_per_step": 1.0,
-                        "amplitude_loss_per_100_periods": 0.0, "measured": False})
-            continue
-        x = hist[:, j] / amp[j]
-        X = np.column_stack([x[1:-1], x[:-2]])
-        a1, a2 = np.linalg.lstsq(X, x[2:], rcond=None)[0]
-        rho = np.sqrt(max(-a2, 0.0))
-        c = np.clip(a1 / (2 * rho), -1.0, 1.0) if rho > 0 else 1.0
-        theta = float(np.arccos(c))
-        per100 = 100 * 2 * np.pi / theta if theta > 0 else np.inf
-        out.append({
-            "frequency_hz": float(res.frequencies_hz[i]),
-            "omega_dt": float(w * dt),
-            "frequency_error": float(theta / (w * dt) - 1.0),
-            "amplitude_growth_per_step": float(rho),
-            "amplitude_loss_per_100_periods": float(1.0 - rho**per100) if np.isfinite(per100) else 0.0,
-            "measured": True,
-        })
+    for name in names:
+        if name in CORE_SCHEMES:
+            s = _method(name, rho_inf)
+            dt = time_step or step_for_accuracy(s, bandwidth_hz, frequency_error=bounds.frequency_error,
+                                                amplitude_per_100_periods=bounds.amplitude_per_100_periods)
+            how = "given" if time_step else (f"accuracy: omega*h = {2 * np.pi * bandwidth_hz * dt:.3g} at the band edge "
+                                             f"{bandwidth_hz:g} Hz (A-stable: no stability limit)")
+        else:
+            acc, stab = MUJOCO_LIMITS[name]
+            dt = time_step or min(acc / wb, stab / wmax)
+            how = ("given" if time_step else f"omega*h = {acc} at {wb / 2 / np.pi:.1f} Hz (highest mode inside "
+                   f"{bandwidth_hz:g} Hz)" if acc / wb <= stab / wmax else
+                   f"stability: omega*h = {stab} at the stiffest mode {fmax:.1f} Hz")
+        n = max(1, int(np.ceil(output_interval / dt - 1e-9)))  # a whole number of steps per output sample
+        out.append((COST_PER_STEP[name] * n, name, n, how, 0))
     return out
 
 
-def _probe_ok(probe, bandwidth_hz):
-    bad = [p for p in probe if p["frequency_hz"] <= bandwidth_hz and
-           not (abs(p["frequency_error"]) < 5e-3 and abs(p["amplitude_loss_per_100_periods"]) < 1e-2)]
-    unstable = [p for p in probe if not p["amplitude_growth_per_step"] <= 1 + 1e-6]
-    return bad + unstable
+class _Prover:
+    """The probes of one choice, sharing the continuous eigenvalues and the response reference."""
 
+    def __init__(self, cdt, *, bandwidth_hz, bounds, qvel0, duration, excitation):
+        m = cdt.model
+        self.cdt, self.band, self.bounds, self.duration, self.ex = cdt, bandwidth_hz, bounds, duration, excitation
+        self.qvel0 = qvel0 if qvel0 is not None else np.zeros(m.nv)
+        self.spinning = qvel0 is not None and bool(np.any(qvel0))
+        # an undamped model's response error grows with time at any step (a phase error per period): there the
+        # response probe is reported, not enforced, and the per-mode bounds carry the proof
+        self.damped = bool(np.any(m.tendon_damping) or np.any(m.dof_damping))
+        self.q0 = np.zeros(m.nq)
+        # the eigenvalue probe at rest: along a spinning trajectory the one-step map is not that of a fixed point
+        # (the carrier angle moves the coefficients), so spinning is proved in the time domain (``spin``)
+        self.s = np.linalg.eigvals(continuous_jacobian(m, self.q0, np.zeros(m.nv)))
+        self.wmax = float(np.abs(self.s).max())
+        inside = np.abs(self.s.imag[(self.s.imag > 0) & (self.s.imag <= 2 * np.pi * bandwidth_hz)])
+        self.w_band = float(inside.max()) if len(inside) else 2 * np.pi * bandwidth_hz
+        self._ref = {}
 
-def spin_stability(cdt: CompiledDriveTrain, dt: float, *, integrator: str, qvel0: np.ndarray, duration: float,
-                   probe_s: float = 0.5, max_steps: int = 30000, modes=None) -> float:
-    """Energy growth of a small perturbation of the rigid spin, extrapolated over ``duration``.
+    def eigen(self, method, h, n_run) -> tuple[dict, str | None]:
+        m, rest = self.cdt.model, np.zeros(self.cdt.nv)
+        # rigid ties are soft constraints stiffened to the step: the continuous system is that of this step
+        s = np.linalg.eigvals(continuous_jacobian(m, self.q0, rest, ties_like=(h, method))) if m.neq else self.s
+        r = eigen_probe(m, h, method, qpos=self.q0, qvel=rest, bandwidth_hz=self.band, s_cont=s)
+        fe = max((abs(x["frequency_error"]) for x in r["modes"]), default=0.0)
+        ae = max((abs(x["amplitude_change_per_100_periods"]) for x in r["modes"]), default=0.0)
+        tol = max(1e-8, min(1e-6, 0.01 / max(n_run, 1)))  # 1e-8: the probe's resolution
+        r.update(max_frequency_error=fe, max_amplitude_change=ae, growth_tolerance_per_step=tol)
+        if not r["max_abs_mu"] <= 1 + tol:
+            return r, f"unstable: |mu| = {r['max_abs_mu']:.9g} per step > 1 + {tol:.2g}"
+        ratio = max(fe / self.bounds.frequency_error, ae / self.bounds.amplitude_per_100_periods)
+        if ratio > 1:
+            r["_ratio"] = ratio
+            return r, f"in-band frequency error {100 * fe:.3g} %, amplitude change {100 * ae:.3g} % per 100 periods"
+        return r, None
 
-    At speed the Coriolis and gyroscopic terms act; semi-implicit Euler treats them explicitly and
-    can slowly pump energy into stiff tilting modes. The undamped perturbation energy (spring energy
-    plus kinetic energy of the deviation from the rigid spin) is compared between the first and the
-    last fifth of the probe, and the rate extrapolated over ``duration``."""
-    steps = int(min(max_steps, max(2000, probe_s / dt)))
-    m = cdt.model
-    res = modes if modes is not None else normal_modes(cdt)
-    Phi = res.shapes[:, res.frequencies_hz > 0]
-    Mdv = np.zeros(m.nv)
-    ts, es = [], []
-    with probe_settings(m, dt, integrator, damped=False):
-        d = mujoco.MjData(m)
-        d.qpos[:] = Phi @ (1e-7 / np.maximum(np.abs(Phi).max(axis=0), 1e-300))
-        d.qvel[:] = qvel0
-        for n in range(steps):
-            cdt.refresh(d)
-            mujoco.mj_step(m, d)
-            if n % 25 == 0:
-                mujoco.mj_forward(m, d)
-                dv = d.qvel - qvel0
-                mujoco.mj_mulM(m, d, Mdv, dv)
-                ts.append(d.time)
-                es.append(elastic_energy(m, d) + 0.5 * dv @ Mdv)
-                if not np.isfinite(es[-1]):
-                    break
-    ts, es = np.array(ts), np.array(es)
-    if not np.all(np.isfinite(es)) or es[0] <= 0:
-        return float("inf")
-    w = max(1, len(es) // 5)
-    ratio = es[-w:].mean() / es[:w].mean()
-    span = ts[-w:].mean() - ts[:w].mean()
-    slope = np.log(ratio) / span if ratio > 0 and span > 0 else 0.0
-    return float(np.expm1(min(max(slope, 0.0) * duration, 700.0)))
+    def reference(self, h):
+        """RK4 at a quarter of ``h`` or at omega h = 2 for the stiffest mode, whichever is smaller (a divisor of h)."""
+        k = int(np.ceil(h / min(h / 4, 2.0 / self.wmax) - 1e-9))
+        if k not in self._ref:
+            self._ref[k] = self._run("rk4", h / k)
+        return self._ref[k], h / k
+
+    def _run(self, method, h):
+        ex = self.ex
+        q, v = ex.state(ex.t0)
+        n = int(round(ex.duration / h))
+        Q, V = simulate(self.cdt, method, h, n, q, v, ex.loads, ex.t0, bias_correction=self.spinning)
+        return ex.t0 + h * np.arange(n + 1), ex.channels(Q, V)
+
+    def response(self, method, h) -> tuple[dict, str | None]:
+        if self.ex is None:
+            return {}, None
+        (t_ref, Y_ref), h_ref = self.reference(h)
+        t, Y = self._run(method, h)
+        err, k = inband_error(t, Y, t_ref, Y_ref, self.band)
+        r = {"response_error": err, "response_window_s": [self.ex.t0, self.ex.t0 + self.ex.duration],
+             "response_reference": f"rk4 at {h_ref:.4g} s", "response_worst_channel": int(k),
+             "response_bound_enforced": self.damped}
+        if self.damped and not err <= self.bounds.response_error:
+            r["_ratio"] = err / self.bounds.response_error
+            return r, f"in-band response error {err:.3g} > {self.bounds.response_error:g}"
+        return r, None
+
+    def spin(self, method, h) -> tuple[dict, str | None]:
+        if not self.spinning:
+            return {}, None
+        g = spin_growth(self.cdt, method, h, qvel0=self.qvel0, duration=self.duration)
+        if g > 0.01:
+            return {"spinning_energy_growth_over_run": g}, f"grows {100 * g:.3g} % over the run while spinning"
+        return {"spinning_energy_growth_over_run": g}, None
 
 
 def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval: float,
                 time_step: float | None = None, integrator: str | None = None, unchecked: bool = False,
-                qvel0: np.ndarray | None = None, duration: float = 1.0) -> StepChoice:
-    """The cheapest integrator and whole-number-of-steps-per-sample step that pass the probes (see the
-    module docstring); ``time_step`` given: checked against the stability limit and probed, not chosen;
-    ``unchecked``: taken as given. ``qvel0``: the run's initial spin (adds ``spin_stability``)."""
-    res = normal_modes(cdt)
-    f = res.frequencies_hz
-    fmax = float(f.max())
-    wmax = 2 * np.pi * fmax
-    stiff = res.modes[-1]
-    inside = f[(f > 0) & (f <= bandwidth_hz)]
-    w_b = 2 * np.pi * (inside.max() if len(inside) else bandwidth_hz)
-    limits = {"implicitfast": (0.3, 1.9), "euler": (0.3, 1.9), "rk4": (0.25, 2.5)}
-    names = [integrator] if integrator else ["implicitfast", "euler", "rk4"]
-    spinning_flex = qvel0 is not None and any(
-        "spin" in cdt.components[n].dofs and abs(qvel0[cdt.components[n].dofs["spin"]]) > 0 for n in cdt.flexible)
-    if spinning_flex and not integrator:
-        # a loaded flexible body at speed: implicitfast (and Euler) grow slowly where the perturbation
-        # probe sees nothing (benchmarks.flex_spin: RMS doubling within 3 s at 1500 rpm); RK4 decays
-        names = ["rk4"]
+                qvel0: np.ndarray | None = None, duration: float = 1.0, rho_inf: float = 1.0,
+                excitation: Excitation | None = None, bounds: AccuracyBounds = AccuracyBounds(),
+                candidates: tuple[str, ...] | None = None) -> StepChoice:
+    """The cheapest scheme and whole-number-of-steps-per-sample step that pass the probes (module docstring).
+    ``time_step`` given: probed, not chosen (MuJoCo's integrators also checked against their stability
+    limit); ``unchecked``: taken as given. ``qvel0``: the run's initial spin; ``excitation``: the response
+    probe's window (None: no response probe); ``rho_inf``: the core's numerical damping (1: none);
+    ``candidates``: the schemes to choose from (default: the core and MuJoCo's integrators)."""
+    names = [integrator] if integrator else list(candidates or ("midpoint" if rho_inf == 1.0 else "generalized-alpha",
+                                                                "implicitfast", "euler", "rk4"))
     if unchecked:
         if time_step is None:
             raise ValueError("an unchecked run needs an explicit time step")
         n = max(1, int(np.ceil(output_interval / time_step - 1e-9)))
         return StepChoice(output_interval / n, names[0], "given, unchecked (no stability check, no probe)",
-                          bandwidth_hz, [])
-    if time_step is not None:
-        for name in names:
-            if wmax * time_step > limits[name][1] * 1.1:
-                raise RunError(
-                    f"time step {time_step:g} s is too large for the stiffest mode ({fmax:.1f} Hz, dominated by "
-                    f"'{stiff.dominant}') with {name}: use at most {limits[name][1] / wmax:.3g} s")
-    candidates = []
+                          bandwidth_hz, [], rho_inf if names[0] in CORE_SCHEMES else None)
+    spinning_flex = qvel0 is not None and any(
+        "spin" in cdt.components[n].dofs and abs(qvel0[cdt.components[n].dofs["spin"]]) > 0 for n in cdt.flexible)
+    if spinning_flex and not integrator:
+        # a loaded flexible body at speed: implicitfast and Euler grow slowly where the perturbation probe sees
+        # nothing (benchmarks.flex_spin: RMS doubling within 3 s at 1500 rpm)
+        names = [n for n in names if n not in ("implicitfast", "euler")]
+    prover = _Prover(cdt, bandwidth_hz=bandwidth_hz, bounds=bounds, qvel0=qvel0, duration=duration,
+                     excitation=excitation)
+    wmax, wb = prover.wmax, prover.w_band
     for name in names:
-        acc, stab = limits[name]
-        dt = time_step if time_step is not None else min(acc / w_b, stab / wmax)
-        n = max(1, int(np.ceil(output_interval / dt - 1e-9)))  # a whole number of steps per output sample
-        how = ("given" if time_step is not None else
-               f"omega*dt = {acc} at {w_b / 2 / np.pi:.1f} Hz (highest mode inside {bandwidth_hz:g} Hz)"
-               if acc / w_b <= stab / wmax else f"stability: omega*dt = {stab} at the stiffest mode {fmax:.1f} Hz")
-        candidates.append((COST_PER_STEP[name] * n, name, n, how))
-    # cheapest first; a failed probe puts the halved step back in the queue at its doubled cost, so a
-    # costlier integrator at a larger step wins over an ever smaller step of a cheap one
-    queue = [(cost, name, n, how, 0) for cost, name, n, how in candidates]
+        if time_step is not None and name in MUJOCO_LIMITS and wmax * time_step > MUJOCO_LIMITS[name][1] * 1.1:
+            raise RunError(f"time step {time_step:g} s is too large for the stiffest mode ({wmax / 2 / np.pi:.1f} Hz) "
+                           f"with {name}: use at most {MUJOCO_LIMITS[name][1] / wmax:.3g} s")
+    queue = _candidates(names, wb=wb, wmax=wmax, fmax=wmax / 2 / np.pi, bandwidth_hz=bandwidth_hz,
+                        output_interval=output_interval, time_step=time_step, rho_inf=rho_inf, bounds=bounds)
+    return _search(queue, prover, time_step=time_step, bandwidth_hz=bandwidth_hz, bounds=bounds, duration=duration,
+                   output_interval=output_interval, rho_inf=rho_inf)
+
+
+def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_interval, rho_inf) -> StepChoice:
+    """Pop the cheapest candidate, probe it, return the first that passes (see the module docstring)."""
+    tried = []
     heapq.heapify(queue)
-    failures = []
     while queue:
         cost, name, n, how, attempt = heapq.heappop(queue)
-        dt = output_interval / n
-        probe = probe_step(cdt, dt, integrator=name, modes=res)
-        bad = _probe_ok(probe, bandwidth_hz)
-        if not bad:  # the run's dampers: stability only (physical decay is no numerical error)
-            damped = probe_step(cdt, dt, integrator=name, damped=True, modes=res)
-            bad = [q for q in damped if not q["amplitude_growth_per_step"] <= 1 + 1e-6]
-        spin_growth = False
-        if not bad and qvel0 is not None:
-            growth = spin_stability(cdt, dt, integrator=name, qvel0=qvel0, duration=duration, modes=res)
-            if growth > 0.01:  # 1 % over the whole run (a slow growth shows only late)
-                spin_growth = True  # explicit gyroscopic terms grow at any step (rate ~ dt): drop this integrator
-                bad = [{"frequency_hz": float("nan"), "frequency_error": 0.0,
-                        "amplitude_loss_per_100_periods": -growth}]
-                how += f"; {name} at {dt:.3g} s grows {100 * growth:.3g} % over the run while spinning"
-            else:
-                probe.append({"spinning_energy_growth_over_run": growth})
+        h = output_interval / n
+        method = _method(name, rho_inf)
+        measured, bad = {}, None
+        modes, ratio = [], 4.0
+        for probe, args in ((prover.eigen, (method, h, int(duration / h))), (prover.response, (method, h)),
+                            (prover.spin, (method, h))):
+            r, bad = probe(*args)
+            modes = r.pop("modes", modes)
+            ratio = r.pop("_ratio", ratio)
+            measured.update(r)
+            if bad:
+                break
         if not bad:
-            return StepChoice(dt, name, how + ("; halved after the probe" * attempt), bandwidth_hz, probe)
-        failures.append((name, dt, bad[0]))
-        if time_step is None and not spin_growth and attempt < 5:
-            heapq.heappush(queue, (2 * cost, name, 2 * n, how, attempt + 1))
-    name, dt, worst = failures[-1]
-    raise RunError(f"no time step passed the accuracy probe ({name}, {dt:g} s fails at {worst['frequency_hz']:.1f} Hz: "
-                   f"frequency error {100 * worst['frequency_error']:.3f} %, amplitude loss "
-                   f"{100 * worst['amplitude_loss_per_100_periods']:.3f} % per 100 periods); try {dt / 2:.3g} s")
+            probe_list = modes + ([{"spinning_energy_growth_over_run": measured["spinning_energy_growth_over_run"]}]
+                                  if "spinning_energy_growth_over_run" in measured else [])
+            return StepChoice(h, name, how + (f"; made smaller after {attempt} failed probe(s)" if attempt else ""),
+                              bandwidth_hz, probe_list,
+                              rho_inf if name in CORE_SCHEMES else None, vars(bounds).copy(), measured, tried)
+        tried.append({"scheme": name, "time_step_s": h, "failed": bad})
+        if time_step is None and attempt < 5 and "spinning" not in bad:
+            # accuracy failures: the errors are second order (halve for instability): the step that meets the
+            # bound with 5 % to spare, a whole number of steps per sample
+            m = max(n + 1, int(np.ceil(n * 1.05 * np.sqrt(ratio))))
+            heapq.heappush(queue, (cost * m / n, name, m, how, attempt + 1))
+    last = tried[-1]
+    raise RunError(f"no time step passed the probes ({last['scheme']} at {last['time_step_s']:g} s: {last['failed']}); "
+                   f"try {last['time_step_s'] / 2:.3g} s")
 
 
 def choose_time_step(lin: LinearModel, fmax_hz: float) -> float:
-    """RK4 step: omega*dt <= 0.2 at the top of the band (GUIDE: amplitude 0.999, frequency to 0.05 %),
-    and omega*dt <= 2 for the stiffest mode (inside RK4's stability limit 2.78)."""
+    """The time-domain FRF's RK4 step: omega*dt <= 0.2 at the top of the band (GUIDE: amplitude 0.999,
+    frequency to 0.05 %), and omega*dt <= 2 for the stiffest mode (inside RK4's stability limit 2.78)."""
     w2 = lin.modes(vectors=False).omega2
     wmax = np.sqrt(max(w2.max(), 1e-300))
     return float(min(0.2 / (2 * np.pi * fmax_hz), 2.0 / wmax))
 
 
-__all__ = ["COST_PER_STEP", "INTEGRATORS", "RunError", "StepChoice", "choose_step", "choose_time_step", "probe_settings",
-           "probe_step", "spin_stability", "stiffen_ties", "use_step"]
+__all__ = [
+    "CORE_SCHEMES",
+    "COST_PER_STEP",
+    "INTEGRATORS",
+    "AccuracyBounds",
+    "Excitation",
+    "RunError",
+    "StepChoice",
+    "choose_step",
+    "choose_time_step",
+    "probe_settings",
+    "probe_step",
+    "spin_stability",
+    "stiffen_ties",
+    "use_step",
+]

@@ -1,0 +1,154 @@
+"""Recording from a state buffer: the recorder's channels, the tendon lengths and the energies evaluated on a
+block of states at once (arrays (n, nv) of positions, velocities, accelerations), not sample by sample.
+
+The fixed tendons are exact linear maps of the positions, ten_length = C(phi) q, whose carrier-dependent
+entries are c0 + cc cos(phi) + cs sin(phi) of one turning angle (``mjdrive.mjcf.compiled``); ``TendonMap``
+identifies that form from the compiled model's own ``refresh`` (three angles per turning angle, exact for
+this form) and evaluates C(phi_k) q_k for every sample k of a block with the angle of that sample.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+import mujoco
+import numpy as np
+import scipy.sparse
+
+from ..mjcf.builder import CompiledDriveTrain
+from .recorder import Recorder
+
+
+@dataclass(frozen=True)
+class TendonMap:
+    """ten_length = Q @ C0.T + sum_j (c0_j + cc_j cos phi + cs_j sin phi) Q[:, dof_j] into column tendon_j.
+
+    ``C0`` (ntendon, nv): the entries that do not turn; the turning ones (J,) each: ``tendon``, ``dof``,
+    ``angle`` (qpos address of its turning angle) and ``c0``, ``cc``, ``cs``."""
+
+    C0: np.ndarray
+    tendon: np.ndarray
+    dof: np.ndarray
+    angle: np.ndarray
+    c0: np.ndarray
+    cc: np.ndarray
+    cs: np.ndarray
+
+    def coefficients(self, Q: np.ndarray) -> np.ndarray:
+        """(n, J) the turning entries at the angles of the samples ``Q`` (n, nq)."""
+        phi = Q[:, self.angle]
+        return self.c0 + self.cc * np.cos(phi) + self.cs * np.sin(phi)
+
+    def apply(self, Q: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """(n, ntendon) C(phi(Q_k)) X_k: tendon lengths (X = Q) or velocities (X = V, MuJoCo's ten_J qvel).
+        Sparse products: no BLAS threads for these small, sparse maps (on a busy machine OpenBLAS's thread
+        hand-off cost a hundred times the arithmetic)."""
+        out = _sparse(self.C0) @ X.T
+        if len(self.tendon):
+            P = scipy.sparse.csr_matrix((np.ones(len(self.tendon)), (self.tendon, np.arange(len(self.tendon)))),
+                                        shape=(self.C0.shape[0], len(self.tendon)))  # turning entry -> its tendon
+            out += P @ (self.coefficients(Q) * X[:, self.dof]).T
+        return np.ascontiguousarray(out.T)
+
+
+def tendon_map(cdt: CompiledDriveTrain) -> TendonMap:
+    """The tendon map of ``cdt`` (its wrap coefficients identified through ``refresh``; the model's current
+    coefficients are restored)."""
+    m = cdt.model
+    saved = m.wrap_prm.copy()
+    wrap_tendon = np.repeat(np.arange(m.ntendon), m.tendon_num)
+    wrap_dof = m.jnt_dofadr[m.wrap_objid[:len(wrap_tendon)]]
+    nw = len(wrap_tendon)
+    turning = np.zeros(nw, bool)
+    angle = np.full(nw, -1)
+    c0, cc, cs = np.zeros(nw), np.zeros(nw), np.zeros(nw)
+    for a in (cdt.turning_angles() if cdt.has_rotating_coefficients() else []):
+        w = []
+        for phi in (0.0, 0.5 * np.pi, np.pi):
+            q = np.zeros(m.nq)
+            q[a] = phi
+            cdt.refresh(SimpleNamespace(qpos=q))
+            w.append(m.wrap_prm[:nw].copy())
+        q = np.zeros(m.nq)
+        q[a] = 0.7  # any other angle: entries that move with this angle change with it
+        cdt.refresh(SimpleNamespace(qpos=q))
+        moved = (np.abs(w[0] - w[2]) + np.abs(w[0] - w[1]) + np.abs(w[0] - m.wrap_prm[:nw])) > 0
+        moved &= ~turning
+        turning |= moved
+        angle[moved] = a
+        c0[moved] = 0.5 * (w[0] + w[2])[moved]
+        cc[moved] = 0.5 * (w[0] - w[2])[moved]
+        cs[moved] = w[1][moved] - c0[moved]
+    m.wrap_prm[:] = saved
+    C0 = np.zeros((m.ntendon, m.nv))
+    np.add.at(C0, (wrap_tendon[~turning], wrap_dof[~turning]), m.wrap_prm[:nw][~turning])
+    return TendonMap(C0, wrap_tendon[turning], wrap_dof[turning], angle[turning], c0[turning], cc[turning],
+                     cs[turning])
+
+
+class BlockRecorder:
+    """The recorder's channels on blocks of samples: ``values(Q, V, A, gen_torque, constraint)`` -> (n, channels).
+
+    ``constraint`` (n, nv): qfrc_constraint per sample, for models with rigid ties (None: their torques are NaN)."""
+
+    def __init__(self, cdt: CompiledDriveTrain, rec: Recorder):
+        m = cdt.model
+        self.rec, self.tmap = rec, tendon_map(cdt)
+        self.names = rec.names
+        self.S, self.D, self.A = (scipy.sparse.csr_matrix(x) for x in (rec.S, rec.D, rec.A))
+        self.k_ten, self.k_jnt = m.tendon_stiffness.copy(), np.zeros(m.nv)
+        for j in range(m.njnt):
+            self.k_jnt[m.jnt_dofadr[j]] += m.jnt_stiffness[j]
+        self.rows_i = np.array([r[0] for r in rec.tendon_rows], int)
+        self.rows_t = np.array([r[1] for r in rec.tendon_rows], int)
+        self.rows_k = np.array([r[2] for r in rec.tendon_rows], float)
+        self.rows_c = np.array([r[3] for r in rec.tendon_rows], float)
+        self.defl_i = np.array([r[0] for r in rec.tendon_defl], int)
+        self.defl_t = np.array([r[1] for r in rec.tendon_defl], int)
+
+    def values(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray, gen_torque: np.ndarray | None = None,
+               constraint: np.ndarray | None = None) -> np.ndarray:
+        rec = self.rec
+        Y = np.ascontiguousarray((self.S @ Q.T + self.D @ V.T + self.A @ A.T).T)
+        if len(self.rows_i) or len(self.defl_i):
+            L = self.tmap.apply(Q, Q)
+            if len(self.rows_i):
+                Ld = self.tmap.apply(Q, V)
+                Y[:, self.rows_i] = self.rows_k * L[:, self.rows_t] + self.rows_c * Ld[:, self.rows_t]
+            Y[:, self.defl_i] = L[:, self.defl_t]
+        for i, dof in rec.tie_rows:  # without the constraint forces (a probe): not evaluated
+            Y[:, i] = constraint[:, dof] if constraint is not None else np.nan
+        if rec.gen_row is not None:
+            Y[:, rec.gen_row] = gen_torque if gen_torque is not None else 0.0
+        return Y
+
+    def elastic_energy(self, Q: np.ndarray) -> np.ndarray:
+        """(n,) spring energy of the tendons and joint springs (MuJoCo's own springs) per sample."""
+        L = self.tmap.apply(Q, Q)
+        return 0.5 * (L * L) @ self.k_ten + 0.5 * (Q * Q) @ self.k_jnt
+
+
+def kinetic_energy(M: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """(n,) 1/2 v M v per sample for a mass matrix ``M`` (nv, nv)."""
+    return 0.5 * np.einsum("ni,ni->n", (_sparse(M) @ V.T).T, V)
+
+
+_SPARSE: dict[int, tuple[np.ndarray, scipy.sparse.csr_matrix]] = {}
+
+
+def _sparse(A: np.ndarray) -> scipy.sparse.csr_matrix:
+    """The CSR form of a constant dense matrix, cached by identity."""
+    hit = _SPARSE.get(id(A))
+    if hit is None or hit[0] is not A:
+        hit = _SPARSE[id(A)] = (A, scipy.sparse.csr_matrix(A))
+        if len(_SPARSE) > 64:
+            _SPARSE.pop(next(iter(_SPARSE)))
+    return hit[1]
+
+
+def full_mass(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    """(nv, nv) the mass matrix MuJoCo last computed in ``d``."""
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    return M

@@ -1,0 +1,281 @@
+"""The time loop of a run: the steps in a thin Python loop around ``mj_step`` (``core.CoreStepper`` or MuJoCo's
+integrator), the recording from the state buffer block by block.
+
+Per output sample only the state is kept (positions, velocities, the velocities one step before and after
+it); per block of samples (about ``BLOCK_STEPS`` steps) the channels are evaluated at once from the
+recorder's maps (``block.BlockRecorder``), the accelerations are the central difference of the buffered
+velocities (v_{k+1} - v_{k-1}) / 2h (for the midpoint rule: the mean of its two midpoint accelerations,
+second order), the energy balance and the finite check run on every sample of the block, and the progress
+callback is called. Ctrl-C (KeyboardInterrupt) keeps every completed sample; the last one then takes a
+one-sided acceleration (v_k - v_{k-1}) / h.
+
+The applied loads are evaluated per block (nothing is tabulated for the whole run): `inputs.Loads` (the case's
+prescribed inputs, the state-independent generator torque and the torque of a speed-held rotor).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from ..analysis.steady import quasi_static_state
+from .block import BlockRecorder, full_mass, kinetic_energy
+from .core import CoreStepper, MujocoStepper, disable_unused
+from ..analysis.energies import most_strained
+from .inputs import Loads
+from .recorder import make_recorder
+
+BLOCK_STEPS = 4000  # steps per recording block (about 20 ms of CPU)
+REFRESH_ANGLE_RAD = 2e-4  # the angle a carrier (or a spinning flexible body) may turn between coefficient refreshes
+
+
+class TimeLoop:
+    """The integration of a prepared run (``run.Prepared``): samples 0..n_out of positions ``Q`` and channels
+    ``Y``; ``force(k)``: the external generalised force at sample k (quasi-static references)."""
+
+    def __init__(self, p, refresh_every: int):
+        self.p, self.cdt, self.m, self.case = p, p.cdt, p.cdt.model, p.case
+        m, case, step = self.m, p.case, p.step
+        self.refresh_every, self.h = refresh_every, step.dt
+        self.n_out = int(round(case.duration * case.output_rate_hz))
+        self.sub = int(round((1.0 / case.output_rate_hz) / step.dt))
+        self.times = np.arange(self.n_out + 1) / case.output_rate_hz
+        self.gen = p.generator
+        self.gdof = self.gen.dof if self.gen is not None else None
+        self.loads = Loads(p.cdt, p.inputs, p.generator, p.flywheel, p.qvel0, p.rotor_speed, case.duration)
+        self.d = mujoco.MjData(m)
+        self.rec = make_recorder(self.cdt, self.gen.component if self.gen is not None else None)
+        self.brec = BlockRecorder(self.cdt, self.rec)
+        self.Y = np.full((self.n_out + 1, len(self.rec.names)), np.nan)
+        self.Q = np.full((self.n_out + 1, m.nq), np.nan)
+        self.rotating = self.cdt.has_rotating_coefficients()
+        self.angle_dofs = self.cdt.turning_angles() if self.rotating else None
+        self.scheme = step.scheme
+        self.flags = disable_unused(m)
+        refresh = self.cdt.refresh if self.rotating else None
+        spinning = bool(np.any(p.qvel0))
+        self.stepper = (CoreStepper(m, self.d, self.h, self.scheme, refresh=refresh, bias_correction=spinning)
+                        if self.scheme is not None else MujocoStepper(m, self.d, self.h, refresh=refresh))
+        # loads at the core's load time; for MuJoCo's integrators (load constant over a step) at the step's middle:
+        # the midpoint rule of the step's impulse (second order; the step's start would be first order)
+        self.load_shift = (self.scheme.load_fraction if self.scheme is not None else 0.5) * self.h
+        self.torque = self._speed_torque if self.gdof is not None and self.gen.speed_dependent else None
+        self.e0 = self.work = 0.0
+        self._carry = None  # the last sample of a block (q, v, v one step before, acceleration or None, constraint)
+
+    # ---- generator
+    def _speed_torque(self, j: int, qvel) -> np.ndarray:
+        f = np.zeros(self.m.nv)
+        f[self.gdof] = self.gen.speed_torque(qvel[self.gdof])
+        return f
+
+    def gen_torque(self, t: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """(n,) the generator torque at the samples, its joint damper included (zero without a generator DOF)."""
+        if self.gdof is None:
+            return np.zeros(len(t))
+        g, w = self.gen, V[:, self.gdof]
+        sig = g.signal_torque(t)
+        if not g.speed_dependent:  # signal + constant torque (vectorised) + the damper
+            return sig + g.constant_torque() + self._damper(w)
+        return np.array([g.step_torque(s, x) + g.damper_torque(x) for s, x in zip(sig, w)])
+
+    def _damper(self, w: np.ndarray) -> np.ndarray:
+        """The generator's joint-damper torque at the speeds ``w`` (every generator type's is linear: -D w or 0)."""
+        return self.gen.damper_torque(1.0) * w
+
+    # ---- start
+    def start(self) -> None:
+        """The initial state (``initial_state`` at t = 0), its sample and the energy the drive train holds."""
+        m, d = self.m, self.d
+        d.qpos[:], d.qvel[:] = initial_state(self.cdt, self.gen, self.p.qvel0, self.loads, 0.0)
+        if self.rotating:
+            self.cdt.refresh(d)
+        d.qfrc_applied[:] = self.loads(np.zeros(1))[0]  # the loads at t = 0 (the first sample's acceleration)
+        if self.torque is not None:
+            d.qfrc_applied[:] += self.torque(0, d.qvel)
+        integ, m.opt.integrator = m.opt.integrator, mujoco.mjtIntegrator.mjINT_EULER
+        mujoco.mj_forward(m, d)  # the continuous acceleration of the first sample
+        m.opt.integrator = integ
+        self.M = full_mass(m, d)
+        self._speeds = np.zeros(self.n_out + 1)
+        self._carry = (d.qpos.copy(), d.qvel.copy(), None, d.qacc.copy(), self._constraint())
+        self._f_prev, self._q_prev = None, None
+        self.e0 = float(self.brec.elastic_energy(d.qpos[None, :])[0] + kinetic_energy(self.M, d.qvel[None, :])[0])
+        self.stepper.start()
+
+    def _constraint(self):
+        if not self.m.neq:
+            return None
+        mujoco.mj_forward(self.m, self.d)
+        return self.d.qfrc_constraint.copy()
+
+    def _refresh_interval(self) -> int:
+        if not self.rotating:
+            return self.refresh_every
+        rate = float(np.abs(self.d.qvel[self.angle_dofs]).max())
+        return max(1, min(self.refresh_every, int(REFRESH_ANGLE_RAD / max(rate * self.h, 1e-300))))
+
+    # ---- the steps
+    def _buffer(self, nb: int) -> dict:
+        """The block's state buffer: row 0 the carried sample, rows 1..nb the new ones (q, v, v one step before
+        the sample, v one step after the previous sample, constraint forces)."""
+        nv = self.m.nv
+        buf = {key: np.empty((nb + 1, nv)) for key in ("Q", "V", "Vpre", "Vfirst")}
+        buf["C"] = np.empty((nb + 1, nv)) if self.m.neq else None
+        cq, cv, cvpre, cacc, ccon = self._carry
+        buf["Q"][0], buf["V"][0] = cq, cv
+        buf["Vpre"][0] = cvpre if cvpre is not None else cv
+        buf["A0"] = cacc
+        if ccon is not None:
+            buf["C"][0] = ccon
+        return buf
+
+    def _advance(self, k0: int, nb: int, stop_after_s, buf: dict) -> int:
+        """Step samples k0 .. k0 + nb - 1 into rows 1.. of ``buf``; the number of rows filled (all of them
+        unless the state blew up; an interrupt leaves ``buf['n']`` at the rows completed)."""
+        sub, h, d = self.sub, self.h, self.d
+        t = self.times[k0 - 1] + h * np.arange(nb * sub) + self.load_shift
+        U = self.loads(t)
+        every = self._refresh_interval()
+        Q, V, Vpre, Vfirst, C = buf["Q"], buf["V"], buf["Vpre"], buf["Vfirst"], buf["C"]
+        qvel = d.qvel
+        for i in range(1, nb + 1):
+            self.stepper.advance(U[(i - 1) * sub:i * sub], refresh_every=every, torque=self.torque,
+                                 out=(Vfirst[i], Vpre[i]))
+            Q[i], V[i] = d.qpos, qvel
+            if C is not None:
+                C[i] = self._constraint()
+            buf["n"] = i
+            if not np.isfinite(qvel.sum()):
+                return i  # blown up: the block ends here (its record reports it)
+            if stop_after_s is not None and self.times[k0 + i - 1] >= stop_after_s:
+                raise KeyboardInterrupt
+        return nb
+
+    def integrate(self, progress=None, stop_after_s: float | None = None) -> tuple[str, str, int]:
+        """(status, message, last sample kept): the samples 1..n_out, stopping at a blow-up or an interrupt."""
+        per_block = max(1, BLOCK_STEPS // self.sub)
+        k, k_done, status, message = 1, 0, "completed", ""
+        try:
+            while k <= self.n_out:
+                nb = min(per_block, self.n_out - k + 1)
+                buf, stopped = self._buffer(nb), True
+                buf["n"] = 0
+                try:
+                    filled = self._advance(k, nb, stop_after_s, buf)
+                    stopped = filled < nb
+                finally:
+                    filled = buf["n"]
+                    final = stopped or k + filled - 1 == self.n_out
+                    status, message, k_done = self._record(k, buf, filled, final=final)
+                if status != "completed":
+                    return status, message, k_done
+                if progress is not None:
+                    progress(self.times[k_done], self.case.duration)
+                k += nb
+        except KeyboardInterrupt:
+            return "interrupted", f"interrupted at t = {self.times[k_done]:.6g} s", k_done
+        return status, message, k_done
+
+    # ---- recording
+    def _record(self, k: int, buf: dict, m: int, *, final: bool) -> tuple[str, str, int]:
+        """Evaluate the carried sample k - 1 and the ``m`` new rows of ``buf`` (samples k ...; the last one is
+        carried to the next block unless ``final``): accelerations, checks, channels. (status, message, last
+        sample kept)."""
+        h = self.h
+        Q, V, Vpre, Vfirst = (buf[key][:m + 1] for key in ("Q", "V", "Vpre", "Vfirst"))
+        C = buf["C"][:m + 1] if buf["C"] is not None else None
+        A = np.empty_like(V)
+        A[:m] = (Vfirst[1:] - Vpre[:-1]) / (2 * h)  # central: (v_{k+1} - v_{k-1}) / 2h
+        A[m] = (V[m] - Vpre[m]) / h  # the last row: one-sided (a carried row gets its central value next block)
+        if buf["A0"] is not None:
+            A[0] = buf["A0"]
+        bad = ~np.isfinite(A).all(axis=1)  # before a blow-up the central difference is not finite: one-sided
+        A[bad] = ((V - Vpre) / h)[bad]
+        n = m + 1 if final or m == 0 else m
+        if m and not final:
+            self._carry = (Q[m].copy(), V[m].copy(), Vpre[m].copy(), None, None if C is None else C[m].copy())
+        ks = np.arange(k - 1, k - 1 + n)
+        ok = np.isfinite(Q[:n]).all(axis=1) & np.isfinite(V[:n]).all(axis=1)
+        if not ok.all():
+            j = int(np.argmin(ok))
+            self._store(ks[:j], Q[:j], V[:j], A[:j], None if C is None else C[:j])
+            finite = np.isfinite(V[j]) & (np.abs(V[j]) < 1e10)
+            bad = int(np.flatnonzero(~finite)[0]) if not finite.all() else int(np.argmax(np.abs(A[j])))
+            return "unstable", (f"NaN/Inf at t = {self.times[ks[j]]:.6g} s in DOF '{self.cdt.dof_labels[bad]}'; "
+                                f"try a time step of {h / 2:.3g} s"), int(ks[j] - 1)
+        msg = self._energy(ks, Q[:n], V[:n])
+        if msg is not None:
+            j, text = msg
+            self._store(ks[:j + 1], Q[:j + 1], V[:j + 1], A[:j + 1], None if C is None else C[:j + 1])
+            return "unstable", text, int(ks[j])
+        self._store(ks, Q[:n], V[:n], A[:n], None if C is None else C[:n])
+        self.M = full_mass(self.m, self.d)
+        return "completed", "", int(ks[-1])
+
+    def _store(self, ks, Q, V, A, C) -> None:
+        if not len(ks):
+            return
+        t = self.times[ks]
+        self.Y[ks] = self.brec.values(Q, V, A, self.gen_torque(t, V), C)
+        self.Q[ks] = Q
+        if self.gdof is not None:
+            self._speeds[ks] = V[:, self.gdof]
+
+    def _energy(self, ks, Q, V):
+        """(index, message) of the first sample holding more energy than the loads can have put in, else None."""
+        F = self.loads(self.times[ks])
+        if self.gdof is not None:
+            w = V[:, self.gdof]
+            F[:, self.gdof] += self._damper(w)
+            if self.gen.speed_dependent:
+                F[:, self.gdof] += [self.gen.speed_torque(x) for x in w]
+        Fp = np.vstack([F[:1] if self._f_prev is None else self._f_prev[None], F])
+        Qp = np.vstack([Q[:1] if self._q_prev is None else self._q_prev[None], Q])
+        # work of the loads over each sample interval (f . dq); energy can flow in and back out (a grid fault),
+        # so the bound is the gross energy put in, not the net work
+        dW = np.maximum(0.5 * np.einsum("ni,ni->n", Fp[:-1] + Fp[1:], Qp[1:] - Qp[:-1]), 0.0)
+        W = self.work + np.cumsum(dW)
+        E = self.brec.elastic_energy(Q) + kinetic_energy(self.M, V)
+        over = (E > self.case.stop_on_energy_factor * (self.e0 + W) + 1e-9) & (ks > 1)
+        self._f_prev, self._q_prev, self.work = F[-1], Q[-1], float(W[-1])
+        if not over.any():
+            return None
+        j = int(np.argmax(over))
+        return j, (f"energy blow-up at t = {self.times[ks[j]]:.6g} s: {E[j]:.3g} J held, at most "
+                   f"{self.e0 + W[j]:.3g} J put in; largest strain in '{named(self.cdt, most_strained(self.cdt, self.d))}'; "
+                   f"try a time step of {self.h / 2:.3g} s")
+
+    def force(self, k: int) -> np.ndarray:
+        """The external generalised force at sample k: the loads, the generator's speed torque and damper."""
+        f = self.loads(self.times[k:k + 1])[0]
+        if self.gdof is not None:
+            w = self._speeds[k]
+            f[self.gdof] += (self.gen.speed_torque(w) if self.gen.speed_dependent else 0.0) + self.gen.damper_torque(w)
+        return f
+
+
+def named(cdt, element: str) -> str:
+    """An element with the components it joins, e.g. ``s1_sun_planet1 (sun/s1_planet1)``."""
+    return f"{element} ({'/'.join(c for c in cdt.elements[element].components if c)})"
+
+
+def initial_state(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(qpos, qvel) of a run started at ``t``: the rigid spin ``qvel0`` deflected by the loads at t (inertia
+    relief, centrifugal loads), the generator ``gen``'s speed torque and damper at that speed included."""
+    f0 = loads(np.array([t]))[0]
+    if gen is not None and gen.dof is not None:
+        f0[gen.dof] += gen.speed_torque(qvel0[gen.dof]) + gen.damper_torque(qvel0[gen.dof])
+    q = quasi_static_state(cdt, f0, qvel=qvel0 if np.any(qvel0) else None)
+    return q, qvel0.copy()
+
+
+def response_window(loads: Loads, duration: float, bandwidth_hz: float) -> tuple[float, float]:
+    """(t0, length) of the response probe: where the loads change fastest (sampled at 20001 instants), from a
+    tenth of the window before it, max(20 ms, 10 / bandwidth) long (at most the run)."""
+    length = min(max(0.02, 10.0 / bandwidth_hz), duration)
+    t = np.linspace(0.0, duration, 20001)
+    rate = np.abs(np.diff(loads(t), axis=0)).sum(axis=1)
+    t_peak = float(t[int(np.argmax(rate))]) if np.any(rate > 1e-12 * max(np.abs(rate).max(), 1e-300)) else 0.0
+    t0 = min(max(0.0, t_peak - 0.1 * length), max(duration - length, 0.0))
+    return t0, length

@@ -1,0 +1,302 @@
+"""The probes that prove a step on the run's own model (with its dampers, at its initial spin).
+
+``eigen_probe``: the eigenvalues of the one-step map x_{n+1} = G x_n, from MuJoCo's finite-differenced
+transition matrix (``mjd_transitionFD``) of the step (the core: of its ``discrete`` substep, composed with
+the extrapolation), against the eigenvalues s of the continuous Jacobian of MuJoCo's accelerations at the
+same state. Every mode, damped or not, proportional damping or not: a discrete eigenvalue mu is the exact
+per-step factor of its mode, so the numerical frequency (arg mu / h) and decay (log|mu| / h) need no fit,
+and |mu| <= 1 is stability. In-band modes are paired with the continuous ones by least total distance.
+The rigid-body motions (s = 0, a Jordan block that finite differences split) are left out.
+
+``simulate`` integrates a window with the core or a MuJoCo integrator (the loads given per step, the
+rotating coefficients refreshed every step), ``inband_error`` compares two runs' force channels after a
+zero-phase low-pass at the band edge: the response probe of ``stepping.choose_step`` and the benchmark's
+metric (max over channels of max|x - x_ref| / max|x_ref|).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import scipy.interpolate
+import scipy.linalg
+import scipy.optimize
+import scipy.signal
+
+from ..mjcf.builder import CompiledDriveTrain
+from .core import AlphaScheme, CoreStepper, use_core
+
+MUJOCO_INTEGRATORS = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "euler": mujoco.mjtIntegrator.mjINT_EULER,
+                      "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+
+
+class model_state:
+    """Restore what a probe changes on the model: integrator, step, flags, the tie settings, the rotating
+    coefficients; MuJoCo's warning printer silent meanwhile (a probe may try a step that blows up)."""
+
+    def __init__(self, m: mujoco.MjModel):
+        self.m = m
+
+    def __enter__(self):
+        m = self.m
+        self._saved = (m.opt.timestep, m.opt.integrator, m.opt.disableflags, m.eq_solref.copy(), m.eq_solimp.copy(),
+                       m.wrap_prm.copy())
+        self._warning = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(lambda msg: None)
+        return self
+
+    def __exit__(self, *exc):
+        m = self.m
+        (m.opt.timestep, m.opt.integrator, m.opt.disableflags, m.eq_solref[:], m.eq_solimp[:],
+         m.wrap_prm[:]) = self._saved
+        mujoco.set_mju_user_warning(self._warning)
+        return False
+
+
+def set_method(m: mujoco.MjModel, h: float, method: str | AlphaScheme) -> None:
+    """The model integrated by ``method`` (an ``AlphaScheme``: the core; else a MuJoCo integrator) at step h,
+    rigid ties stiffened to the step, no automatic reset."""
+    if isinstance(method, AlphaScheme):
+        use_core(m, h, method)
+        dt = h * method.substep
+    else:
+        m.opt.integrator = MUJOCO_INTEGRATORS[method]
+        m.opt.timestep = dt = h
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    if m.neq:  # time constant 2 dt (the stability limit of the explicit integrators), critical damping
+        m.eq_solref[:] = [2.0 * dt, 1.0]
+        m.eq_solimp[:] = [0.9999, 0.9999, 0.001, 0.5, 2.0]
+
+
+def _scaling(m: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(L^T, L^-T) with M(qpos) = L L^T: coordinates in which every mode has unit mass. Finite differences
+    along them keep the roundoff of a drive train's mass range (a flywheel of 1e11 kg m^2 beside parts of
+    grams) out of the eigenvalues; in the DOF coordinates it splits repeated modes by ~1e-5 per step."""
+    d = mujoco.MjData(m)
+    d.qpos[:] = qpos
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    L = np.linalg.cholesky(0.5 * (M + M.T))
+    return L.T, scipy.linalg.solve_triangular(L.T, np.eye(m.nv))
+
+
+def _scaled_fd(fn, x0: np.ndarray, Tq: np.ndarray, Tq_inv: np.ndarray, nv: int, size: float = 1e-6) -> np.ndarray:
+    """(n, n) the Jacobian of ``fn`` (state -> state, both starting with q and v of nv each) at ``x0`` in the
+    unit-mass coordinates (q and v each mapped by ``Tq``), by central differences along them; a state longer
+    than 2 nv (the core's algorithmic acceleration) is scaled the same way."""
+    n = len(x0)
+    blocks = n // nv
+    T = scipy.linalg.block_diag(*([Tq] * blocks))
+    T_inv = scipy.linalg.block_diag(*([Tq_inv] * blocks))
+    R = np.zeros((n, n))
+    for i in range(n):
+        dx = T_inv[:, i]
+        eps = size / max(np.abs(dx).max(), 1e-300)
+        R[:, i] = (fn(x0 + eps * dx) - fn(x0 - eps * dx)) / (2 * eps)
+    return T @ R
+
+
+def continuous_jacobian(m: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarray, *,
+                        ties_like: tuple[float, str | AlphaScheme] | None = None) -> np.ndarray:
+    """(2nv, 2nv) d(qvel, qacc)/d(qpos, qvel) of MuJoCo's continuous dynamics at (qpos, qvel), in unit-mass
+    coordinates (same eigenvalues; ``_scaling``); scalar joints. ``ties_like`` (h, method): the rigid ties as
+    a run at step h with that method stiffens them (their soft-constraint spring is part of the system)."""
+    nv = m.nv
+    d = mujoco.MjData(m)
+    Tq, Tq_inv = _scaling(m, qpos)
+
+    def f(x):
+        d.qpos[:], d.qvel[:] = x[:nv], x[nv:]
+        mujoco.mj_forward(m, d)
+        return np.concatenate([d.qvel, d.qacc])
+
+    with model_state(m):
+        if ties_like is not None:
+            set_method(m, *ties_like)
+        m.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER  # qacc of mj_forward: the continuous acceleration
+        return _scaled_fd(f, np.concatenate([qpos, qvel]), Tq, Tq_inv, nv)
+
+
+def step_map(m: mujoco.MjModel, h: float, method: str | AlphaScheme, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    """The one-step map at (qpos, qvel), in unit-mass coordinates (``_scaling``), by central differences of one
+    step as a run takes it (``mj_step``; the core: ``CoreStepper``): (2nv, 2nv) on (q, v), (3nv, 3nv) on
+    (q, v, a) for the core with rho_inf < 1.
+
+    MuJoCo leaves a tendon spring whose length is exactly zero (inside its dead band [0, 0]) out of the
+    ``discrete`` metric, so the map is taken about qpos plus a tiny fixed random offset (no tendon at zero
+    length; the springs are linear, so the map is the same)."""
+    nv = m.nv
+    qpos = qpos + 1e-9 * np.random.default_rng(12345).standard_normal(nv)
+    d = mujoco.MjData(m)
+    alpha = isinstance(method, AlphaScheme) and not method.is_midpoint
+    Q, V, U = np.zeros((2, nv)), np.zeros((2, nv)), np.zeros((1, nv))
+    Tq, Tq_inv = _scaling(m, qpos)
+    with model_state(m):
+        set_method(m, h, method)
+        st = CoreStepper(m, d, h, method) if isinstance(method, AlphaScheme) else None
+
+        def f(x):
+            mujoco.mj_resetData(m, d)
+            d.qpos[:], d.qvel[:] = x[:nv], x[nv:2 * nv]
+            if st is None:
+                mujoco.mj_step(m, d)
+                return np.concatenate([d.qpos, d.qvel])
+            st.a = x[2 * nv:] if alpha else None
+            st.run(Q, V, U)
+            return np.concatenate([Q[1], V[1]] + ([st.a] if alpha else []))
+
+        x0 = np.concatenate([qpos, qvel] + ([np.zeros(nv)] if alpha else []))
+        return _scaled_fd(f, x0, Tq, Tq_inv, nv)
+
+
+def _rigid_count(s: np.ndarray) -> int:
+    return int(np.sum(np.abs(s) <= 1e-6 * max(np.abs(s).max(), 1e-300)))
+
+
+def eigen_probe(m: mujoco.MjModel, h: float, method: str | AlphaScheme, *, qpos: np.ndarray, qvel: np.ndarray,
+                bandwidth_hz: float, s_cont: np.ndarray | None = None) -> dict:
+    """Per in-band mode (damped frequency <= ``bandwidth_hz``): frequency error and amplitude change of the
+    step against the continuous system (over 100 periods, or over the mode's decay time 1 / (zeta omega)
+    when that is shorter: a damped mode's amplitude matters only while it lasts); the largest |mu| of every other mode (stability).
+    ``s_cont``: the eigenvalues of the continuous Jacobian when already known (``continuous_jacobian``)."""
+    s = np.linalg.eigvals(continuous_jacobian(m, qpos, qvel)) if s_cont is None else s_cont
+    mu = np.linalg.eigvals(step_map(m, h, method, qpos, qvel))
+    n0 = _rigid_count(s)
+    s = s[np.argsort(np.abs(s))][n0:]
+    mu = mu[np.argsort(np.abs(mu - 1.0))][n0:]  # the rigid motions: the eigenvalues closest to 1
+    mu = mu[np.abs(mu) > 1e-300]
+    wb = 2 * np.pi * bandwidth_hz
+    cont = s[(s.imag >= 0) & (np.abs(s.imag) <= wb) & ((np.abs(s.imag) > 0) | (np.abs(s) <= wb))]
+    disc = np.log(mu[mu.imag >= 0].astype(complex)) / h
+    modes = []
+    if len(cont) and len(disc):
+        cost = np.abs(disc[None, :] - cont[:, None]) / np.abs(cont[:, None])
+        rows, cols = scipy.optimize.linear_sum_assignment(cost)
+        for i, j in zip(rows, cols):
+            c, dd = cont[i], disc[j]
+            if c.imag > 0:  # over 100 periods, or the mode's decay time 1 / (zeta omega) when shorter
+                per100 = min(100 * 2 * np.pi / c.imag, 1.0 / max(-c.real, 1e-300))
+                modes.append({"frequency_hz": float(c.imag / (2 * np.pi)), "damping_ratio": float(-c.real / abs(c)),
+                              "omega_h": float(abs(c) * h), "frequency_error": float(dd.imag / c.imag - 1),
+                              "amplitude_change_per_100_periods": float(np.expm1((dd.real - c.real) * per100))})
+            else:  # an overdamped (real) pole: its rate error
+                modes.append({"frequency_hz": 0.0, "decay_rate_s": float(-c.real), "omega_h": float(abs(c) * h),
+                              "frequency_error": float(dd.real / c.real - 1), "amplitude_change_per_100_periods": 0.0})
+    modes.sort(key=lambda e: e["frequency_hz"])
+    return {"modes": modes, "max_abs_mu": float(np.abs(mu).max()) if len(mu) else 0.0,
+            "n_modes_in_band": len(modes), "n_rigid_eigenvalues": n0,
+            "stiffest_hz": float(np.abs(s).max() / (2 * np.pi)) if len(s) else 0.0}
+
+
+def simulate(cdt: CompiledDriveTrain, method: str | AlphaScheme, h: float, n: int, qpos: np.ndarray,
+             qvel: np.ndarray, loads, t0: float = 0.0, *, refresh_every: int = 1,
+             bias_correction: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(Q, V) (n + 1, nv) at t0 + k h of ``n`` steps from (qpos, qvel); ``loads(t)`` (k,) -> (k, nv) applied
+    generalised forces (evaluated at the core's load times, at the steps' middles for MuJoCo's integrators,
+    which hold them constant over a step: the midpoint rule of the step's impulse)."""
+    m = cdt.model
+    d = mujoco.MjData(m)
+    Q, V = np.zeros((n + 1, m.nv)), np.zeros((n + 1, m.nv))
+    refresh = cdt.refresh if cdt.has_rotating_coefficients() else None
+    t = t0 + h * np.arange(n)
+    with model_state(m):
+        set_method(m, h, method)
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        if refresh is not None:
+            refresh(d)
+        if isinstance(method, AlphaScheme):
+            st = CoreStepper(m, d, h, method, refresh=refresh, bias_correction=bias_correction)
+            st.start()
+            st.run(Q, V, loads(t + method.load_fraction * h), refresh_every=refresh_every)
+            return Q, V
+        U = loads(t + 0.5 * h)
+        Q[0], V[0] = qpos, qvel
+        for j in range(n):
+            if refresh is not None and j % refresh_every == 0:
+                refresh(d)
+            d.qfrc_applied[:] = U[j]
+            mujoco.mj_step(m, d)
+            Q[j + 1], V[j + 1] = d.qpos, d.qvel
+            if not np.isfinite(d.qvel[0]):
+                Q[j + 1:], V[j + 1:] = np.nan, np.nan
+                break
+    return Q, V
+
+
+def lowpass(y: np.ndarray, fs: float, f_hz: float) -> np.ndarray:
+    """Zero-phase 4th-order Butterworth low-pass of ``y`` (n, channels) sampled at ``fs`` [Hz] (none when the
+    band edge is at or above Nyquist); the ends padded over 3 / f_hz of time (odd extension), whatever fs."""
+    if f_hz >= 0.5 * fs or len(y) < 30:
+        return y
+    sos = scipy.signal.butter(4, f_hz, fs=fs, output="sos")
+    return scipy.signal.sosfiltfilt(sos, y, axis=0, padlen=min(len(y) - 1, int(round(3 * fs / f_hz))))
+
+
+def inband_error(t: np.ndarray, Y: np.ndarray, t_ref: np.ndarray, Y_ref: np.ndarray, bandwidth_hz: float,
+                 *, floor: float = 1e-2) -> tuple[float, int]:
+    """(max over channels of max|y - y_ref| / max|y_ref|, the channel where it is) after a low-pass at
+    ``bandwidth_hz`` of both on their own uniform grids; the reference is interpolated (cubic) to ``t``; the
+    first and last 2 / bandwidth of the window, where the filter's ends differ with the sampling rate, are
+    left out. Channels whose reference stays below ``floor`` x the largest channel's are left out: unloaded ones,
+    and the cross-axis residuals of balanced forces (a planet bearing's radial force in a torque-loaded stage,
+    0.1 % of its tangential force, is the difference of two mesh forces' components and carries their
+    error magnified a thousandfold)."""
+    if Y.shape[1] == 0:
+        return 0.0, -1
+    a = lowpass(Y, 1.0 / (t[1] - t[0]), bandwidth_hz)
+    b = lowpass(Y_ref, 1.0 / (t_ref[1] - t_ref[0]), bandwidth_hz)
+    if len(t_ref) != len(t) or not np.allclose(t_ref, t, rtol=0, atol=1e-9 * max(abs(t[-1]), 1.0)):
+        b = scipy.interpolate.CubicSpline(t_ref, b, axis=0)(t)
+    edge = 2.0 / bandwidth_hz
+    inner = (t >= t[0] + edge) & (t <= t[-1] - edge)
+    if inner.sum() < 2:
+        inner[:] = True
+    a, b = a[inner], b[inner]
+    scale = np.abs(b).max(axis=0)
+    keep = scale >= floor * scale.max()
+    err = np.where(keep, np.abs(a - b).max(axis=0) / np.where(keep, scale, 1.0), 0.0)
+    if not np.all(np.isfinite(a)):
+        return float("inf"), -1
+    k = int(np.argmax(err))
+    return float(err[k]), k
+
+
+def spin_growth(cdt: CompiledDriveTrain, method: str | AlphaScheme, h: float, *, qvel0: np.ndarray, duration: float,
+                probe_s: float = 0.5, max_steps: int = 30000) -> float:
+    """Energy growth of a small perturbation of the rigid spin, extrapolated over ``duration`` (the method as a
+    spinning run takes it: refresh every step, bias correction for the core). The undamped perturbation
+    energy (springs plus the kinetic energy of the deviation from the rigid spin, constant mass matrix) is
+    compared between the first and the last fifth of the probe and its rate extrapolated: explicit
+    gyroscopic terms pump energy slowly, at any step."""
+    from .block import tendon_map
+
+    m = cdt.model
+    n = int(min(max_steps, max(2000, probe_s / h)))
+    with model_state(m):
+        saved = m.tendon_damping.copy(), m.dof_damping.copy()
+        m.tendon_damping[:], m.dof_damping[:] = 0.0, 0.0
+        try:
+            Jc_s = _scaling(m, np.zeros(m.nq))[1]  # columns: unit-mass perturbations of every DOF
+            q0 = Jc_s @ (1e-7 * np.random.default_rng(7).standard_normal(m.nv))
+            Q, V = simulate(cdt, method, h, n, q0, qvel0, lambda t: np.zeros((len(t), m.nv)),
+                            bias_correction=isinstance(method, AlphaScheme))
+        finally:
+            m.tendon_damping[:], m.dof_damping[:] = saved
+    tm = tendon_map(cdt)
+    k = 25
+    Qs, Vs = Q[::k], V[::k] - qvel0
+    L = tm.apply(Qs, Qs)
+    kj = np.zeros(m.nv)
+    kj[m.jnt_dofadr] += m.jnt_stiffness
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    e = 0.5 * (L * L) @ m.tendon_stiffness + 0.5 * (Qs * Qs) @ kj + 0.5 * np.einsum("ni,ni->n", Vs @ M, Vs)
+    if not np.all(np.isfinite(e)) or e[0] <= 0:
+        return float("inf")
+    w = max(1, len(e) // 5)
+    ratio, span = e[-w:].mean() / e[:w].mean(), h * k * (len(e) - w)
+    slope = np.log(ratio) / span if ratio > 0 and span > 0 else 0.0
+    return float(np.expm1(min(max(slope, 0.0) * duration, 700.0)))

@@ -1,0 +1,178 @@
+"""The stepping core's accuracy claims (mjdrive.transient.core, .probes, .stepping) against analytic numbers.
+
+The implicit midpoint rule has the per-step rotation theta = 2 atan(omega h / 2) on an undamped mode (period
+error -(omega h)^2 / 12 to leading order) and |mu| = 1 exactly (no amplitude error, bounded at any step);
+generalized-alpha with rho_inf < 1 has spectral radius rho_inf as omega h -> infinity. No timing asserts.
+"""
+
+import mujoco
+import numpy as np
+import pytest
+from conftest import model_path
+
+import mjdrive as md
+from mjdrive.analysis.modes import normal_modes
+from mjdrive.transient.block import BlockRecorder
+from mjdrive.transient.core import alpha_scheme, scheme_errors, step_for_accuracy
+from mjdrive.transient.modal_probe import probe_step
+from mjdrive.transient.probes import eigen_probe, simulate
+from mjdrive.transient.recorder import make_recorder
+from mjdrive.transient.stepping import choose_step
+
+F_KAHRAMAN = 2955.433098  # Hz, the torsional mesh mode of the Kahraman pair (tests/test_kahraman.py)
+
+
+def midpoint_frequency_error(wh):
+    return 2 * np.arctan(wh / 2) / wh - 1
+
+
+@pytest.fixture(scope="module")
+def kahraman():
+    return md.build(md.load_model(model_path("kahraman_helical_pair")), level="torsional")
+
+
+def free_vibration(cdt, method, h, n, amplitude=1e-6):
+    """Modal coordinate of the elastic mode (n + 1,) of a free vibration released from its shape."""
+    res = normal_modes(cdt)
+    phi = res.shapes[:, 1]
+    Q, V = simulate(cdt, method, h, n, amplitude * phi / np.abs(phi).max(), np.zeros(cdt.nv),
+                    lambda t: np.zeros((len(t), cdt.nv)))
+    return Q @ (res.linear.M @ phi), Q, V, res.linear
+
+
+def fit_rotation(x):
+    """(per-step rotation theta, per-step amplitude factor) of a sampled (damped) sinusoid (exact fit)."""
+    X = np.column_stack([x[1:-1], x[:-2]])
+    a1, a2 = np.linalg.lstsq(X, x[2:], rcond=None)[0]
+    rho = np.sqrt(-a2)
+    return float(np.arccos(a1 / (2 * rho))), float(rho)
+
+
+def test_midpoint_theory_is_the_known_formula():
+    s = alpha_scheme(1.0)
+    assert (s.alpha_m, s.alpha_f, s.gamma, s.beta, s.substep) == (0.5, 0.5, 0.5, 0.25, 0.5)
+    for wh in (0.1, 0.3, 0.5, 2.0, 20.0):
+        e = scheme_errors(s, wh)
+        assert e["frequency_error"] == pytest.approx(midpoint_frequency_error(wh), rel=1e-9)
+        assert abs(e["amplitude_change_per_100_periods"]) < 1e-9 and e["spectral_radius"] == pytest.approx(1.0, abs=1e-12)
+    assert midpoint_frequency_error(0.3) == pytest.approx(-(0.3**2) / 12, rel=0.02)  # -(omega h)^2 / 12
+
+
+def test_rho_inf_knob_damps_out_of_band_and_reports_its_in_band_cost():
+    for rho in (0.95, 0.9, 0.8):
+        s = alpha_scheme(rho)
+        assert scheme_errors(s, 1e5)["spectral_radius"] == pytest.approx(rho, abs=5e-3)
+        inband = scheme_errors(s, 0.245)
+        assert abs(inband["frequency_error"]) < 6e-3
+        assert -0.01 < inband["amplitude_change_per_100_periods"] < 0  # a loss, and within the 1 % bound
+    # the step rule keeps both default bounds for an undamped mode at the band edge
+    h = step_for_accuracy(alpha_scheme(1.0), 1500.0)
+    assert abs(midpoint_frequency_error(2 * np.pi * 1500 * h)) == pytest.approx(5e-3, rel=1e-3)
+
+
+def test_core_at_the_chosen_step_keeps_frequency_and_amplitude_of_a_known_mode(kahraman):
+    """Kahraman's 2955 Hz mesh mode inside a 3 kHz band: the core's step from the band, and a free vibration
+    at that step turns at 2 atan(omega h / 2) per step and keeps its amplitude over 100 periods."""
+    c = kahraman
+    choice = choose_step(c, bandwidth_hz=3000.0, output_interval=1e-3, integrator="midpoint")
+    assert choice.integrator == "midpoint" and not choice.tried
+    w = 2 * np.pi * F_KAHRAMAN
+    wh = w * choice.dt
+    assert 0.15 < wh <= 0.25
+    n = int(round(100 / F_KAHRAMAN / choice.dt))  # 100 periods
+    x, Q, V, lin = free_vibration(c, choice.method, choice.dt, n)
+    theta, _ = fit_rotation(x)
+    f_num = theta / (2 * np.pi * choice.dt)
+    assert f_num / F_KAHRAMAN - 1 == pytest.approx(midpoint_frequency_error(wh), rel=1e-3)
+    assert abs(f_num / F_KAHRAMAN - 1) <= 5e-3  # the default frequency bound
+    E = 0.5 * np.einsum("ni,ij,nj->n", V, lin.M, V) + 0.5 * np.einsum("ni,ij,nj->n", Q, lin.K, Q)
+    assert abs(np.sqrt(E[-1] / E[0]) - 1) < 1e-6  # amplitude after 100 periods (bound: 1 %)
+    # the eigenvalue probe measures the same numbers
+    mode = choice.probe[0]
+    assert mode["frequency_hz"] == pytest.approx(F_KAHRAMAN, rel=1e-6)
+    assert mode["frequency_error"] == pytest.approx(midpoint_frequency_error(wh), rel=1e-4)
+    assert abs(mode["amplitude_change_per_100_periods"]) < 1e-6
+
+
+@pytest.mark.parametrize("rho", [1.0, 0.8])
+def test_out_of_band_mode_stays_bounded_far_beyond_omega_h_2(kahraman, rho):
+    """omega h = 50: explicit schemes explode (limit 2 to 2.8); the core stays bounded (midpoint: energy kept
+    to roundoff, |mu| = 1) or decays at about rho_inf per step (generalized-alpha's known overshoot of the
+    first steps at large omega h, from the algorithmic acceleration started at the continuous one, included)."""
+    c = kahraman
+    h = 50.0 / (2 * np.pi * F_KAHRAMAN)
+    _, Q, V, lin = free_vibration(c, alpha_scheme(rho), h, 400)
+    E = 0.5 * np.einsum("ni,ij,nj->n", V, lin.M, V) + 0.5 * np.einsum("ni,ij,nj->n", Q, lin.K, Q)
+    assert np.all(np.isfinite(E))
+    if rho == 1.0:
+        assert E.max() <= E[0] * (1 + 1e-9)
+        assert E[-1] == pytest.approx(E[0], rel=1e-9)
+    else:
+        assert E.max() <= 5 * E[0]
+        assert E[-1] < E[0] * 1e-12  # decays to the roundoff floor (about 1e-16 of E0) within 400 steps
+    probe = eigen_probe(c.model, h, alpha_scheme(rho), qpos=np.zeros(c.nv), qvel=np.zeros(c.nv), bandwidth_hz=100.0)
+    assert probe["max_abs_mu"] <= 1 + 1e-9
+    # MuJoCo's RK4 at the same step is unstable: the probe says so
+    rk4 = eigen_probe(c.model, h, "rk4", qpos=np.zeros(c.nv), qvel=np.zeros(c.nv), bandwidth_hz=100.0)
+    assert rk4["max_abs_mu"] > 10
+
+
+def test_eigen_probe_on_lin_parker_matches_the_midpoint_formula_mode_by_mode():
+    """Lin & Parker N = 4 (rigid, undamped): every in-band mode's error from the one-step map of the real
+    MuJoCo step equals the formula, repeated planet modes included; no eigenvalue outside the unit circle."""
+    c = md.build(md.load_model(model_path("lin_parker_1999_n4")), level="rigid")
+    h = 2.5e-5
+    r = eigen_probe(c.model, h, alpha_scheme(1.0), qpos=np.zeros(c.nv), qvel=np.zeros(c.nv), bandwidth_hz=1500.0)
+    f = normal_modes(c).frequencies_hz
+    assert r["n_modes_in_band"] == int(np.sum((f > 0) & (f <= 1500.0)))
+    for mode in r["modes"]:
+        wh = 2 * np.pi * mode["frequency_hz"] * h
+        assert mode["frequency_error"] == pytest.approx(midpoint_frequency_error(wh), rel=1e-4, abs=1e-8)
+        assert abs(mode["amplitude_change_per_100_periods"]) < 1e-4  # zero, to the finite differences' ~4e-6
+    assert r["max_abs_mu"] <= 1 + 1e-8  # |mu| = 1 to the probe's resolution (finite differences)
+
+
+def test_damped_probe_false_positive_is_gone():
+    """The NREL 5 MW model with the seed grid-fault case's dampers (non-proportional) and implicitfast at 1.3e-5 s:
+    the old single-sinusoid fit of the damped probe reads a growth of 1.0002 per step on 33-280 Hz modes
+    (the issue's false positive); the eigenvalues of the step map are all inside the unit circle, and a
+    free vibration of every mode indeed loses energy."""
+    from mjdrive.description.case import load_case
+    from mjdrive.transient.run import prepare
+
+    case, cdir = load_case(model_path("nrel_5mw_drivetrain").parent / "cases" / "seed_grid_fault.yaml")
+    h = 1.3e-5
+    p = prepare(md.load_model(model_path("nrel_5mw_drivetrain")), case, cdir, integrator="implicitfast", time_step=h,
+                unchecked=True)
+    c = p.cdt
+    old = probe_step(c, h, integrator="implicitfast", damped=True)
+    assert max(q["amplitude_growth_per_step"] for q in old) > 1 + 1e-4  # what made the old choice fall back to RK4
+    r = eigen_probe(c.model, h, "implicitfast", qpos=np.zeros(c.nv), qvel=np.zeros(c.nv), bandwidth_hz=1500.0)
+    assert r["max_abs_mu"] < 1.0
+    rng = np.random.default_rng(1)
+    res = normal_modes(c)
+    q0 = res.shapes[:, res.frequencies_hz > 0] @ (1e-8 * rng.standard_normal(int(np.sum(res.frequencies_hz > 0))))
+    Q, V = simulate(c, "implicitfast", h, 20000, q0, np.zeros(c.nv), lambda t: np.zeros((len(t), c.nv)))
+    lin = res.linear
+    E = 0.5 * np.einsum("ni,ij,nj->n", V, lin.M, V) + 0.5 * np.einsum("ni,ij,nj->n", Q, lin.K, Q)
+    assert E[-2000:].max() < E[:2000].max()
+
+
+def test_block_recorder_equals_the_per_sample_reads():
+    """The vectorised channel maps on a block of states equal MuJoCo's reads sample by sample (carrier turned)."""
+    c = md.build(md.load_model(model_path("lin_parker_1999_n4")), level="rigid")
+    m = c.model
+    d = mujoco.MjData(m)
+    rec = make_recorder(c, None)
+    br = BlockRecorder(c, rec)
+    rng = np.random.default_rng(0)
+    Q, V, A = rng.normal(size=(4, m.nv)), rng.normal(size=(4, m.nv)), rng.normal(size=(4, m.nv))
+    Q[:, c.turning_angles()] = [[0.0], [0.3], [2.0], [1000.0]]
+    Y = br.values(Q, V, A)
+    for k in range(4):
+        d.qpos[:], d.qvel[:] = Q[k], V[k]
+        c.refresh(d)
+        mujoco.mj_forward(m, d)
+        d.qacc[:] = A[k]
+        y = rec.read(d, 0.0)
+        np.testing.assert_allclose(Y[k], y, rtol=1e-12, atol=1e-12 * np.abs(y).max())
