@@ -7,7 +7,8 @@ Rule (OpenFAST's r-test): a value x passes against its baseline x_ref when
 ``|x - x_ref| <= atol + RTOL * |x_ref|`` with ``RTOL = 1e-2`` and a per-channel ``atol = ATOL_RANGE *``
 the larger of the channel's range ``max(x_ref) - min(x_ref)`` and the largest range of the run's channels in
 the same unit (a channel that does not move counts with ``max |x_ref|``; at least 1e-12): a channel that
-should be zero by symmetry holds round-off, which is compared at the scale of its quantity, not its own; every sample must be finite; the channel set, the sample times and each mode table's size
+should be zero by symmetry holds round-off, which is compared at the scale of its quantity, not its own;
+accelerations have an absolute noise floor ``NOISE_FLOOR`` (1e-4 rad/s2, m/s2); every sample must be finite; the channel set, the sample times and each mode table's size
 and families must match exactly. Mode tables compare natural frequencies with the same rtol and
 ``atol = ATOL_RANGE * the largest frequency``. Time series are stored decimated (at most
 ``SAMPLES`` samples per channel, 7 significant digits) in ``benchmarks/baselines/<name>.json``;
@@ -41,6 +42,9 @@ BASELINES = ROOT / "benchmarks" / "baselines"
 RTOL = 1e-2
 ATOL_RANGE = 1e-3
 SAMPLES = 101
+# absolute floors below which a channel is numerical noise: accelerations are central differences of the
+# velocities, and in a steady spin (zero acceleration) they carry the metric solve's residual (~1e-6 rad/s2)
+NOISE_FLOOR = {"rad_s2": 1e-4, "m_s2": 1e-4}
 MAX_MODES = 40
 
 
@@ -137,7 +141,7 @@ def compare(result: dict, base: dict) -> list[str]:
         unit_span[_unit(name)] = max(unit_span.get(_unit(name), 0.0), span)
     for name in common:
         ref = _values(base["channels"][name])
-        atol = ATOL_RANGE * max(spans[name], unit_span[_unit(name)]) or 1e-12
+        atol = max(ATOL_RANGE * max(spans[name], unit_span[_unit(name)]), NOISE_FLOOR.get(_unit(name), 0.0)) or 1e-12
         out += _close(name, _values(result["channels"][name]), ref, atol)
     return out
 

@@ -38,7 +38,8 @@ from mjdrive.description.case import LoadCase
 from mjdrive.description.loader import load_model
 from mjdrive.transient import load_run, prepare, run_case
 from mjdrive.transient.block import BlockRecorder
-from mjdrive.transient.loop import Loads, initial_state
+from mjdrive.transient.inputs import Loads
+from mjdrive.transient.loop import initial_state
 from mjdrive.transient.probes import inband_error
 from mjdrive.transient.recorder import make_recorder
 
@@ -228,7 +229,7 @@ def _model_rows(key, label, model, level, bands, duration, tmp, have_exudyn):
         per_step = r.cpu_s / (duration / r.step.dt)
         bare = bare_step_cpu(pe.cdt.model, r.step)
         if have_exudyn:
-            loads = Loads(pe.cdt, pe.inputs, pe.generator, pe.flywheel, pe.qvel0)
+            loads = Loads(pe.cdt, pe.inputs, pe.generator, pe.flywheel, pe.qvel0, pe.rotor_speed, duration)
             k0 = max(1, int(round(1.0 / case.output_rate_hz / r.step.dt)))
             ks = sorted({max(1, k0 // 4), max(1, k0 // 2), k0, 2 * k0})
             xr = exudyn_runs(pe, loads, duration, case.output_rate_hz, ks)

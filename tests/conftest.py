@@ -6,6 +6,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest
+from threadpoolctl import threadpool_limits
+
+threadpool_limits(1, user_api="blas")  # as the CLI and run_case do: small dense matrices, one BLAS thread
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"

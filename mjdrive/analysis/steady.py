@@ -84,25 +84,60 @@ def quasi_static_state(cdt: CompiledDriveTrain, f: np.ndarray, *, qvel: np.ndarr
     The part of ``f`` that accelerates the free rigid-body motions is balanced by their d'Alembert
     inertia (f_eff = f - M Z (Z^T M Z)^-1 Z^T f), and the deflection is the minimum-norm solution
     of K u = f_eff - qfrc_bias (centrifugal loads at ``qvel``): the state a slow load would leave.
+    The factorisation is kept for the next call with the same matrices (a run's summary solves one per
+    channel peak).
     """
     M = mass_matrix(cdt) if M is None else M
     K = analytic_matrices(cdt)[0] if K is None else K
-    T = tie_basis(cdt)
-    Kr, Mr = T.T @ K @ T, T.T @ M @ T
-    Z = T.T @ rigid_body_modes(cdt, M, K)  # in the tie coordinates (T has orthonormal columns)
-
-    def relieve(fr):
-        return fr - Mr @ Z @ np.linalg.solve(Z.T @ Mr @ Z, Z.T @ fr)
-
-    return _deflection(cdt, f, T, Kr, qvel=qvel, iterations=3, relieve=relieve if Z.shape[1] else None)
+    solver = _static_solver(cdt, M, K)
+    return _deflection(cdt, f, solver.T, solver, qvel=qvel, iterations=3, relieve=solver.relieve)
 
 
-def _deflection(cdt: CompiledDriveTrain, f: np.ndarray, T: np.ndarray, Kr: np.ndarray, *,
+class _StaticSolver:
+    """The tie-reduced static problem of (M, K): the minimum-norm solution of Kr r = fr (eigen-decomposition
+    of Kr, directions below ZERO_EIGEN_RTOL of the largest stiffness dropped, as ``lstsq`` with ``cond``)
+    and the inertia relief of the free rigid-body motions."""
+
+    def __init__(self, cdt: CompiledDriveTrain, M: np.ndarray, K: np.ndarray):
+        T = self.T = tie_basis(cdt)
+        Kr, Mr = T.T @ K @ T, T.T @ M @ T
+        lam, V = scipy.linalg.eigh(0.5 * (Kr + Kr.T))
+        keep = np.abs(lam) > ZERO_EIGEN_RTOL * max(np.abs(lam).max(initial=0.0), 1e-300)
+        self.V, self.inv = V[:, keep], 1.0 / lam[keep]
+        Z = T.T @ rigid_body_modes(cdt, M, K)  # in the tie coordinates (T has orthonormal columns)
+        self.MZ = Mr @ Z
+        self.ZMZ = scipy.linalg.cho_factor(Z.T @ Mr @ Z) if Z.shape[1] else None
+        self.Z = Z
+
+    def relieve(self, fr: np.ndarray) -> np.ndarray:
+        if self.ZMZ is None:
+            return fr
+        return fr - self.MZ @ scipy.linalg.cho_solve(self.ZMZ, self.Z.T @ fr)
+
+    def solve(self, fr: np.ndarray) -> np.ndarray:
+        return self.V @ (self.inv * (self.V.T @ fr))
+
+
+_SOLVERS: dict[tuple, _StaticSolver] = {}  # the last few (model, matrices) -> solver
+
+
+def _static_solver(cdt: CompiledDriveTrain, M: np.ndarray, K: np.ndarray) -> _StaticSolver:
+    key = (id(cdt.model), hash(M.tobytes()), hash(K.tobytes()), len(cdt.ties))
+    solver = _SOLVERS.get(key)
+    if solver is None:
+        if len(_SOLVERS) >= 4:
+            _SOLVERS.pop(next(iter(_SOLVERS)))
+        solver = _SOLVERS[key] = _StaticSolver(cdt, M, K)
+    return solver
+
+
+def _deflection(cdt: CompiledDriveTrain, f: np.ndarray, T: np.ndarray, Kr, *,
                 qvel: np.ndarray | None, iterations: int, relieve=None) -> np.ndarray:
     """Minimum-norm deflection q = T r (nv,) of Kr r = T^T (f - qfrc_bias) under the generalised force
     ``f`` (nv,), with MuJoCo's bias (centrifugal) forces at (q, ``qvel``) re-evaluated ``iterations``
-    times as the deflection moves them; ``qvel`` None: no bias, a single solve. ``relieve`` maps the
-    reduced load to the part of it that strains the drive train (inertia relief)."""
+    times as the deflection moves them; ``qvel`` None: no bias, a single solve. ``Kr``: the reduced
+    stiffness (n, n) or a ``_StaticSolver``; ``relieve`` maps the reduced load to the part of it that strains
+    the drive train (inertia relief)."""
     m = cdt.model
     d = mujoco.MjData(m)
     q = np.zeros(m.nv)
@@ -118,5 +153,5 @@ def _deflection(cdt: CompiledDriveTrain, f: np.ndarray, T: np.ndarray, Kr: np.nd
         if relieve is not None:
             fr = relieve(fr)
         # zero-strain directions carry no load; solve in the complement (minimum-norm solution)
-        q = T @ scipy.linalg.lstsq(Kr, fr, cond=ZERO_EIGEN_RTOL)[0]
+        q = T @ (Kr.solve(fr) if isinstance(Kr, _StaticSolver) else scipy.linalg.lstsq(Kr, fr, cond=ZERO_EIGEN_RTOL)[0])
     return q

@@ -6,11 +6,13 @@ shows a traceback.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Optional
 
 import typer
+from threadpoolctl import threadpool_limits
 from rich.console import Console
 from rich.markup import escape
 
@@ -23,6 +25,16 @@ out = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 160, markup
 err = Console(stderr=True, soft_wrap=True)  # messages are never broken mid-line; user text escaped
 
 LEVELS = ("torsional", "planar", "rigid")
+BLAS_THREADS = 1  # a drive train's dense matrices (tens to a few thousand DOF) run fastest on one BLAS thread
+
+
+@app.callback()
+def _process_settings() -> None:
+    """Per command: one BLAS thread, in this process and the worker processes it starts (OpenBLAS's threads
+    cost up to 100x the CPU time on matrices of this size; a 247-DOF eigh: 1.1 CPU-s threaded, 0.008 on one)."""
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, str(BLAS_THREADS))
+    threadpool_limits(BLAS_THREADS, user_api="blas")
 
 
 def _fail(message: str) -> None:

@@ -30,6 +30,9 @@ MUJOCO_INTEGRATORS = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST, "
                       "rk4": mujoco.mjtIntegrator.mjINT_RK4}
 
 
+_MUJOCO_TOLERANCE = mujoco.MjOption().tolerance  # MuJoCo's default solver tolerance (1e-8)
+
+
 class model_state:
     """Restore what a probe changes on the model: integrator, step, flags, the tie settings, the rotating
     coefficients; MuJoCo's warning printer silent meanwhile (a probe may try a step that blows up)."""
@@ -39,15 +42,15 @@ class model_state:
 
     def __enter__(self):
         m = self.m
-        self._saved = (m.opt.timestep, m.opt.integrator, m.opt.disableflags, m.eq_solref.copy(), m.eq_solimp.copy(),
-                       m.wrap_prm.copy())
+        self._saved = (m.opt.timestep, m.opt.integrator, m.opt.disableflags, m.opt.tolerance, m.eq_solref.copy(),
+                       m.eq_solimp.copy(), m.wrap_prm.copy())
         self._warning = mujoco.get_mju_user_warning()
         mujoco.set_mju_user_warning(lambda msg: None)
         return self
 
     def __exit__(self, *exc):
         m = self.m
-        (m.opt.timestep, m.opt.integrator, m.opt.disableflags, m.eq_solref[:], m.eq_solimp[:],
+        (m.opt.timestep, m.opt.integrator, m.opt.disableflags, m.opt.tolerance, m.eq_solref[:], m.eq_solimp[:],
          m.wrap_prm[:]) = self._saved
         mujoco.set_mju_user_warning(self._warning)
         return False
@@ -62,6 +65,7 @@ def set_method(m: mujoco.MjModel, h: float, method: str | AlphaScheme) -> None:
     else:
         m.opt.integrator = MUJOCO_INTEGRATORS[method]
         m.opt.timestep = dt = h
+        m.opt.tolerance = _MUJOCO_TOLERANCE  # the core's looser metric solve (core.use_core) not kept
         m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     if m.neq:  # time constant 2 dt (the stability limit of the explicit integrators), critical damping
         m.eq_solref[:] = [2.0 * dt, 1.0]
@@ -134,6 +138,9 @@ def step_map(m: mujoco.MjModel, h: float, method: str | AlphaScheme, qpos: np.nd
     Tq, Tq_inv = _scaling(m, qpos)
     with model_state(m):
         set_method(m, h, method)
+        # the scheme's own map: the metric solved to MuJoCo's default tolerance (finite differences of a looser
+        # solve are noise); what the core's solve tolerance leaves is in the response probe, which runs the run's
+        m.opt.tolerance = _MUJOCO_TOLERANCE
         st = CoreStepper(m, d, h, method) if isinstance(method, AlphaScheme) else None
 
         def f(x):

@@ -19,6 +19,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..analysis.damping import (
     add_stiffness_proportional_damping,
@@ -47,6 +48,7 @@ from .stepping import (
     probe_step,
 )
 
+BLAS_THREADS = 1  # a run's dense matrices (tens to a few hundred DOF) are fastest on one BLAS thread
 SEED_MESH_DAMPING = 2721.0 / 5.0e8  # N s/m per N/m (Al-Shyyab & Kahraman, seed section 4.4)
 
 
@@ -226,6 +228,15 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
     provenance recorded in run.json (default: the objects' names and the sha256 of their JSON). ``time_step``,
     ``bandwidth_hz``, ``integrator``, ``rho_inf`` (the core's numerical damping of out-of-band modes, 1: none):
     options in place of the case's (None: the case's), validated like the case file (ModelError)."""
+    with threadpool_limits(BLAS_THREADS, user_api="blas"):  # small dense matrices: one BLAS thread (cli.common)
+        return _run_case(drive_train, case, case_dir=case_dir, out_dir=out_dir, csv=csv, time_step=time_step,
+                         bandwidth_hz=bandwidth_hz, integrator=integrator, progress=progress,
+                         stop_after_s=stop_after_s, refresh_every=refresh_every, unchecked=unchecked,
+                         sources=sources, rho_inf=rho_inf)
+
+
+def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth_hz, integrator, progress,
+              stop_after_s, refresh_every, unchecked, sources, rho_inf) -> RunResult:
     out_dir = Path(out_dir)
     sources = sources if sources is not None else memory_sources(drive_train, case)
     case = case.with_options(time_step=time_step, bandwidth_hz=bandwidth_hz, integrator=integrator, rho_inf=rho_inf)
