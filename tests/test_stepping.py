@@ -132,6 +132,21 @@ def test_eigen_probe_on_lin_parker_matches_the_midpoint_formula_mode_by_mode():
     assert r["max_abs_mu"] <= 1 + 1e-8  # |mu| = 1 to the probe's resolution (finite differences)
 
 
+def test_a_rigid_ties_soft_constraint_is_not_an_in_band_mode():
+    """The seed two-stage gearbox has a rigid tie, a soft constraint stiffened to the step (time constant 2 h,
+    critically damped: |s| ~ 1 / h, a small imaginary part). Counted in band by its damped frequency (34 Hz)
+    it read a 28 % frequency error and pushed the 500 Hz run from the midpoint rule to RK4; by its natural
+    frequency it is out of band, and the midpoint rule passes at its accuracy step."""
+    from mjdrive.description.case import load_case
+    from mjdrive.transient.run import prepare
+
+    case, cdir = load_case(model_path("seed_two_stage_gearbox").parent / "cases" / "seed_grid_fault.yaml")
+    p = prepare(md.load_model(model_path("seed_two_stage_gearbox")), case.with_options(bandwidth_hz=500.0), cdir)
+    assert p.cdt.model.neq == 1
+    assert p.step.integrator == "midpoint" and p.step.tried == []
+    assert p.step.measured["response_error"] < 0.01
+
+
 def test_damped_probe_false_positive_is_gone():
     """The NREL 5 MW model with the seed grid-fault case's dampers (non-proportional) and implicitfast at 1.3e-5 s:
     the old single-sinusoid fit of the damped probe reads a growth of 1.0002 per step on 33-280 Hz modes

@@ -163,7 +163,7 @@ def _rigid_count(s: np.ndarray) -> int:
 
 def eigen_probe(m: mujoco.MjModel, h: float, method: str | AlphaScheme, *, qpos: np.ndarray, qvel: np.ndarray,
                 bandwidth_hz: float, s_cont: np.ndarray | None = None) -> dict:
-    """Per in-band mode (damped frequency <= ``bandwidth_hz``): frequency error and amplitude change of the
+    """Per in-band mode (natural frequency |s| <= 2 pi ``bandwidth_hz``): frequency error and amplitude change of the
     step against the continuous system (over 100 periods, or over the mode's decay time 1 / (zeta omega)
     when that is shorter: a damped mode's amplitude matters only while it lasts); the largest |mu| of every other mode (stability).
     ``s_cont``: the eigenvalues of the continuous Jacobian when already known (``continuous_jacobian``)."""
@@ -174,7 +174,9 @@ def eigen_probe(m: mujoco.MjModel, h: float, method: str | AlphaScheme, *, qpos:
     mu = mu[np.argsort(np.abs(mu - 1.0))][n0:]  # the rigid motions: the eigenvalues closest to 1
     mu = mu[np.abs(mu) > 1e-300]
     wb = 2 * np.pi * bandwidth_hz
-    cont = s[(s.imag >= 0) & (np.abs(s.imag) <= wb) & ((np.abs(s.imag) > 0) | (np.abs(s) <= wb))]
+    # in band by the natural frequency |s|: a nearly critically damped pole far above the band (a rigid tie's
+    # soft-constraint spring stiffened to the step, |s| ~ 1 / h) has a small imaginary part, not an in-band mode
+    cont = s[(s.imag >= 0) & (np.abs(s) <= wb)]
     disc = np.log(mu[mu.imag >= 0].astype(complex)) / h
     modes = []
     if len(cont) and len(disc):

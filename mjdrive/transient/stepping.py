@@ -268,7 +268,10 @@ def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_
         if not bad:
             probe_list = modes + ([{"spinning_energy_growth_over_run": measured["spinning_energy_growth_over_run"]}]
                                   if "spinning_energy_growth_over_run" in measured else [])
-            return StepChoice(h, name, how + (f"; made smaller after {attempt} failed probe(s)" if attempt else ""),
+            if attempt:  # the step the failed probes led to, not the first candidate's
+                how = (f"made smaller after {attempt} failed probe(s) (first: {how}): omega*h = "
+                       f"{2 * np.pi * bandwidth_hz * h:.3g} at the band edge {bandwidth_hz:g} Hz")
+            return StepChoice(h, name, how,
                               bandwidth_hz, probe_list,
                               rho_inf if name in CORE_SCHEMES else None, vars(bounds).copy(), measured, tried)
         tried.append({"scheme": name, "time_step_s": h, "failed": bad})
