@@ -46,28 +46,42 @@ def write_json(path, data) -> Path:
     return atomic_write_text(path, json.dumps(data, indent=2) + "\n")
 
 
-def write_csv(path, header: list[str], rows: list[list]) -> Path:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    return atomic_write_text(path, buf.getvalue())
+def write_csv(path, header: list[str], rows) -> Path:
+    """Atomic CSV file; ``rows`` is any iterable of rows, written as it is read (a long run's table is
+    never held as text)."""
+    path = Path(path)
+    tmp = temporary_beside(path)
+    try:
+        with open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(header)
+            w.writerows(rows)
+        return publish(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+ROWS_PER_GROUP = 32768  # rows per Parquet row group: what a table writer holds in memory at once
 
 
 def write_table(path, times, names, values) -> Path:
-    """Atomic Parquet file: a ``time_s`` column and one column per name (``values`` is (n, len(names)))."""
+    """Atomic Parquet file: a ``time_s`` column and one column per name (``values`` is (n, len(names)), e.g. a
+    memory-mapped array), written ``ROWS_PER_GROUP`` rows at a time, so memory does not grow with n."""
     import numpy as np
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     path = Path(path)
-    values = np.asarray(values, float)
-    cols = {"time_s": np.asarray(times, float)}
-    for i, n in enumerate(names):
-        cols[n] = values[:, i]
+    times = np.asarray(times, float)
+    schema = pa.schema([("time_s", pa.float64())] + [(n, pa.float64()) for n in names])
     tmp = temporary_beside(path)
     try:
-        pq.write_table(pa.table(cols), tmp)
+        with pq.ParquetWriter(tmp, schema) as writer:
+            for a in range(0, max(len(times), 1), ROWS_PER_GROUP):
+                block = np.asarray(values[a:a + ROWS_PER_GROUP], float).reshape(-1, len(names))
+                cols = [times[a:a + ROWS_PER_GROUP]] + [block[:, i] for i in range(len(names))]
+                writer.write_table(pa.Table.from_arrays([pa.array(c) for c in cols], schema=schema))
         return publish(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

@@ -72,7 +72,7 @@ def _write_run_files(out_dir: Path, *, times, channels, values, qpos, dof_labels
     out_dir.mkdir(parents=True, exist_ok=True)
     write_table(out_dir / "timeseries.parquet", times, channels, values)
     if csv:
-        write_csv(out_dir / "timeseries.csv", ["time_s"] + channels, [[t, *row] for t, row in zip(times, values)])
+        write_csv(out_dir / "timeseries.csv", ["time_s"] + channels, ([t, *row] for t, row in zip(times, values)))
     write_states(out_dir / STATES_FILE, times, qpos, dof_labels)
     write_json(out_dir / "summary.json", summary)
     write_json(out_dir / "run.json", record)

@@ -15,6 +15,8 @@ prescribed inputs, the state-independent generator torque and the torque of a sp
 
 from __future__ import annotations
 
+import tempfile
+
 import mujoco
 import numpy as np
 
@@ -26,6 +28,7 @@ from .inputs import Loads
 from .recorder import make_recorder
 
 BLOCK_STEPS = 4000  # steps per recording block (about 20 ms of CPU)
+IN_MEMORY_BYTES = 64 * 2**20  # a sample buffer larger than this is a memory-mapped temporary file
 REFRESH_ANGLE_RAD = 2e-4  # the angle a carrier (or a spinning flexible body) may turn between coefficient refreshes
 
 
@@ -46,8 +49,8 @@ class TimeLoop:
         self.d = mujoco.MjData(m)
         self.rec = make_recorder(self.cdt, self.gen.component if self.gen is not None else None)
         self.brec = BlockRecorder(self.cdt, self.rec)
-        self.Y = np.full((self.n_out + 1, len(self.rec.names)), np.nan)
-        self.Q = np.full((self.n_out + 1, m.nq), np.nan)
+        self.Y = sample_buffer((self.n_out + 1, len(self.rec.names)))
+        self.Q = sample_buffer((self.n_out + 1, m.nq))
         self.rotating = self.cdt.has_rotating_coefficients()
         self.angle_dofs = self.cdt.turning_angles() if self.rotating else None
         self.scheme = step.scheme
@@ -253,6 +256,16 @@ class TimeLoop:
             w = self._speeds[k]
             f[self.gdof] += (self.gen.speed_torque(w) if self.gen.speed_dependent else 0.0) + self.gen.damper_torque(w)
         return f
+
+
+def sample_buffer(shape: tuple[int, int]) -> np.ndarray:
+    """A (samples, columns) float buffer for a run's recorded samples, NaN until written: in memory up to
+    ``IN_MEMORY_BYTES``, else a memory-mapped anonymous temporary file (gone when the array is), so a long
+    run's resident memory does not grow with its duration (600 s of the NREL model at 250 Hz: 0.7 GB of
+    channels). The rows a run never reaches are never read (the run keeps samples 0..k_done)."""
+    if 8 * shape[0] * shape[1] <= IN_MEMORY_BYTES:
+        return np.full(shape, np.nan)
+    return np.memmap(tempfile.TemporaryFile(prefix="mjdrive-samples-"), dtype=float, mode="w+", shape=shape)
 
 
 def named(cdt, element: str) -> str:

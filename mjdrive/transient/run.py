@@ -290,20 +290,50 @@ def _summary(cdt, rec, times, Y, force, status) -> dict:
     if len(times) == 0:
         return out
     qs_cache: dict[int, np.ndarray] = {}
+    st = _channel_statistics(Y)
     for i, name in enumerate(rec.names):
-        y = Y[:, i]
-        k = int(np.nanargmax(np.abs(y))) if np.any(np.isfinite(y)) else 0
-        entry = {"min": float(np.nanmin(y)), "max": float(np.nanmax(y)), "mean": float(np.nanmean(y)),
-                 "rms": float(np.sqrt(np.nanmean(y * y))), "time_of_max_abs_s": float(times[k]),
-                 "max_abs": float(abs(y[k]))}
+        k = int(st["argmax_abs"][i])
+        y_k = float(Y[k, i])
+        entry = {"min": float(st["min"][i]), "max": float(st["max"][i]), "mean": float(st["mean"][i]),
+                 "rms": float(st["rms"][i]), "time_of_max_abs_s": float(times[k]), "max_abs": abs(y_k)}
         if i in rec.static_S:
             if k not in qs_cache:
                 qs_cache[k] = quasi_static_state(cdt, force(k))
             ref = float(rec.static_S[i] @ qs_cache[k])
             entry["static_at_time_of_max"] = ref
-            entry["dynamic_amplification"] = float(abs(y[k]) / abs(ref)) if abs(ref) > 1e-12 * max(abs(y[k]), 1e-300) else None
+            entry["dynamic_amplification"] = abs(y_k) / abs(ref) if abs(ref) > 1e-12 * max(abs(y_k), 1e-300) else None
         out["channels"][name] = entry
     return out
+
+
+def _channel_statistics(Y: np.ndarray, rows: int = 32768) -> dict[str, np.ndarray]:
+    """Per column of the samples ``Y`` (n, channels), NaN ignored: min, max, mean, rms, and the row of the
+    largest |x| (the first one; 0 for a column without a finite value), read ``rows`` rows at a time (``Y`` may
+    be a memory-mapped buffer of a long run)."""
+    nc = Y.shape[1]
+    lo, hi = np.full(nc, np.inf), np.full(nc, -np.inf)
+    total, squares, count = np.zeros(nc), np.zeros(nc), np.zeros(nc)
+    best, arg = np.full(nc, -np.inf), np.zeros(nc, int)
+    for a in range(0, len(Y), rows):
+        y = np.asarray(Y[a:a + rows])
+        finite = np.isfinite(y)
+        z = np.where(finite, y, 0.0)
+        lo = np.minimum(lo, np.where(finite, y, np.inf).min(axis=0))
+        hi = np.maximum(hi, np.where(finite, y, -np.inf).max(axis=0))
+        total += z.sum(axis=0)
+        squares += (z * z).sum(axis=0)
+        count += finite.sum(axis=0)
+        mag = np.where(finite, np.abs(y), -np.inf)
+        j = mag.argmax(axis=0)
+        m = mag[j, np.arange(nc)]
+        better = m > best
+        best, arg = np.where(better, m, best), np.where(better, a + j, arg)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean, rms = total / count, np.sqrt(squares / count)
+    none = count == 0
+    lo[none] = hi[none] = np.nan
+    return {"min": lo, "max": hi, "mean": np.where(none, np.nan, mean), "rms": np.where(none, np.nan, rms),
+            "argmax_abs": arg}
 
 
 __all__ = ["INTEGRATORS", "RunError", "RunResult", "StepChoice", "case_model", "choose_step", "prepare", "probe_step",

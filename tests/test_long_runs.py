@@ -1,0 +1,70 @@
+"""A long run's memory does not grow with its duration: the samples go to a memory-mapped temporary file
+above a size, the tables are written and summarised a block of rows at a time, and the results are the
+same as in memory."""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from conftest import MODELS, model_path
+
+import mjdrive.io.files as io_files
+import mjdrive.transient.loop as loop_mod
+from mjdrive.transient import run
+
+run_mod = importlib.import_module("mjdrive.transient.run")
+
+
+def test_channel_statistics_in_blocks_equal_numpy():
+    rng = np.random.default_rng(0)
+    Y = rng.normal(size=(10_003, 5))
+    Y[5:9, 1] = np.nan
+    Y[:, 4] = np.nan
+    Y[7777, 2] = -50.0
+    st = run_mod._channel_statistics(Y, rows=1000)
+    for i in range(4):
+        y = Y[:, i]
+        assert st["min"][i] == np.nanmin(y) and st["max"][i] == np.nanmax(y)
+        assert st["mean"][i] == pytest.approx(np.nanmean(y), rel=1e-12)
+        assert st["rms"][i] == pytest.approx(np.sqrt(np.nanmean(y * y)), rel=1e-12)
+        assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
+    assert st["argmax_abs"][2] == 7777
+    assert np.isnan(st["min"][4]) and np.isnan(st["mean"][4]) and st["argmax_abs"][4] == 0
+
+
+def test_a_table_written_in_row_groups_reads_back(tmp_path, monkeypatch):
+    monkeypatch.setattr(io_files, "ROWS_PER_GROUP", 7)
+    t = np.arange(50) * 0.1
+    v = np.random.default_rng(1).normal(size=(50, 3))
+    p = io_files.write_table(tmp_path / "t.parquet", t, ["a", "b", "c"], v)
+    table = pq.read_table(p)
+    assert pq.ParquetFile(p).metadata.num_row_groups == 8
+    assert np.array_equal(table.column("time_s").to_numpy(), t)
+    assert np.array_equal(np.column_stack([table.column(n).to_numpy() for n in "abc"]), v)
+
+
+def test_a_run_on_memory_mapped_buffers_writes_the_same_files(tmp_path, monkeypatch):
+    case = MODELS / "cases" / "seed_grid_fault.yaml"
+    model = model_path("seed_appendix_a_two_mass")
+    run(model, case, tmp_path / "mem", time_step=1e-4, unchecked=True)
+    made = []
+    buffer = loop_mod.sample_buffer
+
+    def mapped(shape):
+        a = buffer(shape)
+        made.append(type(a))
+        return a
+
+    monkeypatch.setattr(loop_mod, "IN_MEMORY_BYTES", 0)
+    monkeypatch.setattr(loop_mod, "sample_buffer", mapped)
+    monkeypatch.setattr(io_files, "ROWS_PER_GROUP", 333)
+    run(model, case, tmp_path / "map", time_step=1e-4, unchecked=True)
+    assert made and all(issubclass(t, np.memmap) for t in made)
+    for name in ("timeseries.parquet", "states.parquet"):
+        a, b = pq.read_table(tmp_path / "mem" / name), pq.read_table(tmp_path / "map" / name)
+        assert a.column_names == b.column_names
+        assert all(np.array_equal(a.column(c).to_numpy(), b.column(c).to_numpy()) for c in a.column_names)
+    assert (tmp_path / "mem" / "summary.json").read_text() == (tmp_path / "map" / "summary.json").read_text()
