@@ -191,8 +191,12 @@ def study(
     speed_range: Optional[tuple[float, float]] = typer.Option(None, help="operating range of the rotor [rpm] (Campbell; default 57-100 % of rated)"),
     fault_ratio: float = typer.Option(2.5, help="grid-fault peak as a multiple of the rated generator torque"),
     one_dof: Optional[Path] = typer.Option(None, help="one-DOF model file to compare with (default: models/nrel_5mw_elastodyn_1dof.yaml beside MODEL)"),
+    aeroelastic: list[Path] = typer.Option([], "--aeroelastic", help="OpenFAST output file (.out/.outb) whose loads drive the model; adds the loads section (L10, T_eq, DELs); repeatable"),
+    aeroelastic_window: Optional[tuple[float, float]] = typer.Option(None, "--aeroelastic-window", help="file time T0 T1 [s] of every --aeroelastic file (default: the whole file)"),
+    aeroelastic_bandwidth: float = typer.Option(200.0, "--aeroelastic-bandwidth", help="bandwidth [Hz] of the aeroelastic runs"),
 ):
-    """The seed's chapter-6 study: modes, FRFs, Campbell, start-up and grid fault, coupling sensitivity, one-DOF comparison."""
+    """The seed's chapter-6 study: modes, FRFs, Campbell, start-up and grid fault, coupling sensitivity, one-DOF
+    comparison; with --aeroelastic, the loads and life of the aeroelastic load cases."""
     import time
 
     from ..io.files import REPORT_MARKER, check_report_target
@@ -210,8 +214,19 @@ def study(
     _finite("--fault-ratio", fault_ratio, above=0)
     if one_dof is not None and not one_dof.exists():
         _fail(f"--one-dof: {one_dof} does not exist")
+    for f in aeroelastic:
+        if not f.is_file():
+            _fail(f"--aeroelastic: {f} is not a file")
+    if aeroelastic_window is not None:
+        _finite("--aeroelastic-window T0", aeroelastic_window[0])
+        _finite("--aeroelastic-window T1", aeroelastic_window[1])
+        if not aeroelastic_window[0] < aeroelastic_window[1]:
+            _fail("--aeroelastic-window: need T0 < T1")
+    _finite("--aeroelastic-bandwidth", aeroelastic_bandwidth, above=0)
     options = StudyOptions(quick=quick, rated_power_W=rated_power, rated_rotor_rpm=rated_rpm,
-                           speed_range_rpm=tuple(speed_range) if speed_range is not None else None, fault_ratio=fault_ratio, one_dof_model=one_dof)
+                           speed_range_rpm=tuple(speed_range) if speed_range is not None else None, fault_ratio=fault_ratio, one_dof_model=one_dof,
+                           aeroelastic=tuple(aeroelastic), aeroelastic_bandwidth_hz=aeroelastic_bandwidth,
+                           aeroelastic_window=tuple(aeroelastic_window) if aeroelastic_window is not None else None)
     t0 = time.time()
     with Interrupts() as ctl:
         try:

@@ -29,7 +29,7 @@ from pathlib import Path
 from ..io.files import atomic_write_text, write_csv, write_json
 from . import loads_compute as lc
 from . import loads_tables as tb
-from .loads_inputs import LoadsReportError, RunData, find_runs, read_run
+from .loads_inputs import LoadsReportError, RunData, RunRef, find_runs, read_run
 from .loads_items import MissingChannel, bearing_items, torque_items
 
 MARK = "mjdrive loads report"
@@ -236,9 +236,11 @@ def _markdown(source: Path, kind: str, runs: list[RunData], res: dict, o: LoadsO
               notes: list[str]) -> str:
     keys = _keys(res)
     total = sum(r.duration for r in runs)
+    what = f"batch `{source}`: {len(runs)} finished rows" if kind == "batch" else \
+        f"{len(runs)} runs in `{source}` ({', '.join(r.ref.name for r in runs)})"
     src = (f"run folder `{source}`" if kind == "run" else
-           f"batch `{source}`: {len(runs)} finished rows" + (" weighted by the index's `weight`" if runs[0].ref.weight
-                                                              is not None else " (no weights: each as recorded)"))
+           what + (" weighted by the index's `weight`" if runs[0].ref.weight is not None
+                   else " (no weights: each as recorded)"))
     wohler = {fam: lc.wohler_exponent(fam, table=o.wohler) for fam in
               ("shaft", "bearing_ball", "bearing_roller", "gear_contact", "gear_bending")}
     source_line = (f"Source: {src}; model `{runs[0].model_path}`; {total:.6g} s recorded, "
@@ -264,7 +266,7 @@ def _markdown(source: Path, kind: str, runs: list[RunData], res: dict, o: LoadsO
     lines += [""] + [f"![{p}]({p})" for p in plots if p.startswith(("del", "rainflow"))]
     lines += ["", "## Statistics and extremes", "", "Time-weighted; every channel in `statistics.csv`.", ""]
     lines += tb.stats_markdown(res["statistics"], keys["meshes"] + keys["torques"] + keys["bearings"],
-                               batch=kind == "batch")
+                               batch=kind != "run")
     lines += ["", "## Notes", ""] + ([f"- {n}" for n in notes] or ["- none"])
     return "\n".join(lines) + "\n"
 
@@ -300,8 +302,19 @@ def loads_report(run_or_batch_dir: str | Path, out_dir: str | Path, *, options: 
                  ) -> LoadsReport:
     """Write the loads report of a run folder or a batch folder into ``out_dir`` (module docstring).
     LoadsReportError (a ValueError) names the folder, file or field of bad input."""
-    source, out = Path(run_or_batch_dir), Path(out_dir)
+    source = Path(run_or_batch_dir)
     kind, refs, notes = find_runs(source)
+    return report_of_runs(refs, out_dir, options=options, source=source, kind=kind, notes=notes)
+
+
+def report_of_runs(refs: list[RunRef], out_dir: str | Path, *, options: LoadsOptions = LoadsOptions(),
+                   source: str | Path | None = None, kind: str = "runs", notes=()) -> LoadsReport:
+    """The loads report of the run folders ``refs`` (pooled as a batch: with their weights, or each as
+    recorded) into ``out_dir``; ``source`` and ``kind`` ("run", "batch" or "runs") name them in the report."""
+    out = Path(out_dir)
+    if not refs:
+        raise LoadsReportError("runs: no run to report on")
+    source = Path(source) if source is not None else refs[0].folder.parent
     old = previous_files(out)
     if old is None:
         raise LoadsReportError(f"--out: {out} is not empty and not a previous loads report (no loads.json of "
@@ -332,13 +345,23 @@ def loads_command(run_or_batch: str | Path, out_dir: str | Path, *, model: str |
 
 
 def study_section(report: LoadsReport, *, link: str = "loads", level: int = 2) -> str:
-    """The loads section of a study report (``mjdrive study`` with aeroelastic inputs): the L10 and T_eq
+    """The loads section of a study report (``mjdrive study`` with aeroelastic inputs): the L10, T_eq and DEL
     tables of a finished ``loads_report`` and a link to it (``link``: its folder relative to the study)."""
     h = "#" * level
     skipped_b = [s for s in report.skipped if s.split(":")[0] not in {t.item.name for t in report.torques}]
     exps = tuple(sorted({p for t in report.torques for p, _ in t.equivalent}))
+    meshes = [t.item.channel for t in report.torques if t.item.kind == "mesh"]
+    others = [t.item.channel for t in report.torques if t.item.kind != "mesh"]
     lines = [f"{h} Loads and life", "", f"From {len(report.runs)} run(s), {report.duration:.6g} s; the full report: "
-             f"[{link}/loads.md]({link}/loads.md).", "", f"{h}# Bearing life (ISO 281 L10)", ""]
+             f"[{link}/loads.md]({link}/loads.md).", "", f"{h}# Bearing life (ISO 281 L10)", "", BEARING_TEXT, ""]
     lines += tb.bearing_markdown(list(report.bearings), skipped_b)
-    lines += ["", f"{h}# Equivalent torque", ""] + tb.torque_markdown(list(report.torques), exps)
+    lines += ["", f"{h}# Equivalent torque", "", TORQUE_TEXT, ""] + tb.torque_markdown(list(report.torques), exps)
+    lines += ["", f"{h}# Damage-equivalent loads (N_ref = {report.reference_cycles:.6g} cycles)"]
+    fatigue = list(report.fatigue)
+    for title, table in (("Gear mesh forces", tb.del_markdown(fatigue, meshes) if meshes else []),
+                         ("Bearing loads", tb.bearing_del_markdown(fatigue, [b.item.name for b in report.bearings])
+                          if report.bearings else []),
+                         ("Coupling and generator torques", tb.del_markdown(fatigue, others) if others else [])):
+        if len(table) > 2:  # a header and rows
+            lines += ["", f"{title}:", ""] + table
     return "\n".join(lines) + "\n"

@@ -13,7 +13,10 @@ model file:
    loads (seed figs 6.17, 6.18);
 5. the flexible-coupling sensitivity at 50, 100 and 1000 % stiffness (seed table 6.10);
 6. the comparison with the design codes' one-DOF drive train: equivalent torsional stiffness (rotor to
-   generator, rotor side) and first drive-train mode, against a one-DOF model file.
+   generator, rotor side) and first drive-train mode, against a one-DOF model file;
+7. with aeroelastic input files (``options.aeroelastic``, ``--aeroelastic FILE``): each run as a load case
+   and the loads report of those runs — L10 per bearing, T_eq per gear mesh, DELs (`study_loads`); the
+   files are checked before any section runs.
 
 ``quick``: coarse grids and one short transient (the test run on every CI).
 A run is a pure function of (model file, options) -> files; the report folder is written in a
@@ -32,6 +35,7 @@ from ..io.files import atomic_write_text, check_report_target, new_folder_beside
 from ..mechanics.beam import chain
 from ..mjcf.builder import CompiledDriveTrain, build
 from .study_context import Study, StudyOptions, kinematic_ratio, md_table, members, rated_generator_torque, resolve_rating
+from .study_loads import aeroelastic_inputs, loads_section
 from .study_sections import campbell_section, coupling_section, frf_section, modes_section, one_dof_section
 from .study_transients import transients_section
 
@@ -83,7 +87,8 @@ def _setup(model_path: Path, out: Path, o: StudyOptions, progress) -> Study:
     ratio = kinematic_ratio(cdt)
     _, rated_gen = rated_generator_torque(o, ratio)
     summary = {"model": dt.name, "dof": cdt.nv, "ratio": ratio, "rated_generator_torque_Nm": rated_gen}
-    return Study(model_path, out, dt, cdt, members(cdt, dt), ratio, rated_gen, o, summary, progress)
+    aero = aeroelastic_inputs(dt, cdt, o)  # checked now: bad input fails before anything runs
+    return Study(model_path, out, dt, cdt, members(cdt, dt), ratio, rated_gen, o, summary, progress, aero)
 
 
 def _header(s: Study) -> list[str]:
@@ -117,8 +122,12 @@ def _study(model_path: Path, out: Path, o: StudyOptions, progress) -> dict:
     md += coupling_section(s)
     progress("one-DOF comparison ...")
     md += one_dof_section(s, res)
+    if s.aeroelastic:
+        progress("aeroelastic load cases and loads ...")
+        md += loads_section(s)
     wall = time.perf_counter() - t0
-    md += ["", f"Computed by mjdrive in {wall:.1f} s (`mjdrive study {model_path.name}{' --quick' if o.quick else ''}`)."]
+    md += ["", f"Computed by mjdrive in {wall:.1f} s (`mjdrive study {model_path.name}{' --quick' if o.quick else ''}"
+           + "".join(f" --aeroelastic {a.file.name}" for a in s.aeroelastic) + "`)."]
     atomic_write_text(out / "report.md", "\n".join(md) + "\n")
     s.summary["wall_s"] = wall
     write_json(out / "summary.json", s.summary)

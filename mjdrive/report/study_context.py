@@ -17,7 +17,9 @@ from ..mjcf.builder import CompiledDriveTrain
 @dataclass(frozen=True)
 class StudyOptions:
     """The study's options. The rating (``rated_power_W``, ``rated_rotor_rpm``, ``speed_range_rpm``) None:
-    taken from the model (``resolve_rating``)."""
+    taken from the model (``resolve_rating``). ``aeroelastic``: OpenFAST output files (.out / .outb) whose
+    loads drive the drive train in section 7 (`mjdrive.report.study_loads`), each over ``aeroelastic_window``
+    (file time [s]; None: the whole file), integrated accurately to ``aeroelastic_bandwidth_hz``."""
 
     quick: bool = False
     rated_power_W: float | None = None
@@ -27,6 +29,9 @@ class StudyOptions:
     fmax_hz: float = 1500.0
     one_dof_model: Path | None = None  # default: models/nrel_5mw_elastodyn_1dof.yaml when present
     one_dof_stiffness: float = 8.67637e8  # N m/rad, ElastoDyn DTTorSpr (low-speed side)
+    aeroelastic: tuple[Path, ...] = ()
+    aeroelastic_window: tuple[float, float] | None = None
+    aeroelastic_bandwidth_hz: float = 200.0
 
 
 @dataclass
@@ -44,6 +49,7 @@ class Study:
     options: StudyOptions
     summary: dict
     progress: Callable[[str], object]
+    aeroelastic: tuple = ()  # `mjdrive.report.study_loads.AeroelasticInput`s, built and checked in the setup
 
 
 def members(cdt: CompiledDriveTrain, dt: DriveTrain) -> dict[str, str | None]:
