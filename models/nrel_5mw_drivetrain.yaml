@@ -33,6 +33,9 @@
 #   5e8 N s/m is not used (implausible; load cases set mesh damping);
 # - bearing stiffness as the tables (full 6x6 diagonal: K_y, K_z radial, K_x axial, K_beta, K_gamma
 #   tilt) with the SIMPACK bearing damping of the notes;
+# - flank: -1 on both planetary stages: the rotor drives the carrier (+z), the planets drive the suns,
+#   so the driving torque compresses the other flank than flank 1's (sun driving); hs keeps flank 1 (the
+#   wheel drives the pinion). Every mesh force is then positive under driving torque (tests/test_nrel_flank.py);
 # - flexible coupling 5e5 N m/rad (no published value: the study varies it 50 / 100 / 1000 %);
 # - generator rotor 534.116 kg m^2 (ElastoDyn), torsional only;
 # - levels: both beam shafts are flexible; `flexible: false` on a shaft gives its rigid level (one body).
@@ -122,6 +125,7 @@ components:
      shape: {cylinder: {outer_radius: 0.45, length: 1.2}}}   # shape: the generator rotor, for the pictures only
 planetary_stages:
   - name: ls
+    flank: -1             # drive torque from the rotor (+z) loads the other flank of the planetary meshes
     sun: sun1
     ring: ring1
     carrier: carrier1
@@ -141,6 +145,7 @@ planetary_stages:
     sun_planet: {stiffness: 8.8807e9}
     ring_planet: {stiffness: 1.006e10}
   - name: ims
+    flank: -1             # drive torque from the rotor (+z) loads the other flank of the planetary meshes
     sun: sun2
     ring: ring2
     carrier: carrier2
