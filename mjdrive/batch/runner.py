@@ -36,7 +36,7 @@ from .plan import PlannedRow, plan
 from .spec import Batch, BatchError, expand, load_batch
 from .store import (FINISHED, check_out_dir, part_path, read_index, read_index_frame, remove_partition,
                     row_files_complete, write_index, write_outcome)
-from .worker import RowOutcome, run_row
+from .worker import SINGLE_THREADED, RowOutcome, run_row
 
 Progress = Callable[[int, int, "dict | None"], None]
 
@@ -93,13 +93,29 @@ def reconcile(planned: list[PlannedRow], old: list[dict], out: Path):
     return records, todo, skipped
 
 
+# Dask's periodic work that a batch of CPU-bound rows does not use: the statistical profiler (a stack sample
+# of the task thread every 10 ms, for the dashboard, which is off), the event-loop tick monitor (20 ms), the
+# system monitor (500 ms) and the memory monitor (100 ms). Measured on this project's 2-core machine with a
+# 6 s task on one worker: the worker's CPU outside the task 0.363 s -> 0.035 s, the client and scheduler's
+# 0.467 s -> 0.063 s (benchmarks.batch prints both for a real batch).
+QUIET_DASK = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+              "distributed.admin.system-monitor.interval": "2s", "distributed.worker.memory.monitor-interval": "1s"}
+
+
 def local_cluster(n_workers: int):
     """A Dask ``LocalCluster`` of ``n_workers`` single-threaded processes, listening on the loopback
-    interface only, without the dashboard (the scheduler's small HTTP server on a free loopback port)."""
+    interface only, without the dashboard (the scheduler's small HTTP server on a free loopback port),
+    without Dask's profiler and with its monitors at 1-2 s (``QUIET_DASK``).
+    The workers start with one BLAS / OpenMP thread (`worker.SINGLE_THREADED` in the environment they are
+    spawned with, whatever the Dask configuration's ``distributed.nanny.pre-spawn-environ`` says; a
+    Nanny's ``env`` would come too late, after NumPy has loaded its BLAS)."""
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
+    environ = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}), **SINGLE_THREADED}
+    with dask.config.set({**QUIET_DASK, "distributed.nanny.pre-spawn-environ": environ}):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
 
 
 @contextmanager

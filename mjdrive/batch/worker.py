@@ -14,6 +14,7 @@ same three columns whatever its model, so the partitions of different models rea
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 import time
 import traceback
@@ -30,6 +31,10 @@ from ..description.loader import parse_model
 from ..transient.run import run_case
 
 PART_FILE = "part.parquet"
+# a row is one core's work: one BLAS / OpenMP thread (a multi-threaded BLAS beside other workers
+# oversubscribes the cores: on a busy 2-core machine its threads made a row's 39 small dense solves of the
+# run summary 20 s instead of 0.2 s) and the same summation order whatever the machine's core count
+SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 RUN_FILES = ("timeseries.parquet", "states.parquet", "summary.json", "run.json", "timeseries.csv", "error.txt")
 
 
@@ -92,12 +97,22 @@ def _run(task: RowTask, out: Path):
                     **extra)
 
 
+def _one_blas_thread():
+    """Limit BLAS / OpenMP to one thread for the row, on any worker (also one started without the nanny's
+    environment); threadpoolctl when it is installed, else the worker's environment (`SINGLE_THREADED`)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1)
+
+
 def run_row(task: RowTask) -> RowOutcome:
     """Run one row; never raises for a bad row (the error is the outcome's status and message)."""
     started, cpu0, wall0 = datetime.now(timezone.utc), time.thread_time(), time.perf_counter()
     files, reached = {}, None
     try:
-        with tempfile.TemporaryDirectory(prefix="mjdrive_row_") as tmp:
+        with tempfile.TemporaryDirectory(prefix="mjdrive_row_") as tmp, _one_blas_thread():
             res = _run(task, Path(tmp))
             for f in sorted(Path(tmp).iterdir()):
                 files[f"runs/{task.row}/{f.name}"] = f.read_bytes()
