@@ -1,7 +1,7 @@
 """Batch throughput: runs per hour of N one-second grid-fault variants of the MW drive train, and the
 scaling from 1 to 2 local Dask workers.
 
-    python -m benchmarks.batch [--n 8] [--out DIR]
+    python -m benchmarks.batch [--n 8] [--repeat 1] [--out DIR]
 
 Each row is models/cases/seed_grid_fault.yaml (1 s, 2 kHz output) on models/mw_three_stage_drivetrain.yaml
 with every bearing's radial stiffness scaled by one of N factors spread geometrically over 0.5 ... 2
@@ -120,15 +120,23 @@ def report(res: list[dict]) -> tuple[float, float]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=8, help="number of variants (bearing-stiffness factors)")
-    ap.add_argument("--out", type=Path, default=None, help="folder for the two batch folders (default: a temporary one)")
+    ap.add_argument("--out", type=Path, default=None, help="folder for the batch folders (default: a temporary one)")
+    ap.add_argument("--repeat", type=int, default=1, help="pairs of batches (1 then 2 workers, alternating: a change "
+                    "of the machine's load between the two shows as a spread of the pairs)")
     a = ap.parse_args(argv)
     folder = a.out or Path(tempfile.mkdtemp(prefix="mjdrive_batch_bench_"))
     folder.mkdir(parents=True, exist_ok=True)
     batch = write_batch(folder, a.n)
     print(f"{a.n} one-second grid-fault runs of {MODEL.name} (bearings.*.radial x 0.5 ... 2); "
           f"{os.cpu_count()} cores; batch folders in {folder}")
-    res = [measure(batch, folder / f"workers_{w}", w) for w in (1, 2)]
-    report(res)
+    effs = []
+    for k in range(a.repeat):
+        res = [measure(batch, folder / f"pair{k}_workers_{w}", w) for w in (1, 2)]
+        effs.append(report(res))
+    if a.repeat > 1:
+        wall, cpu = (sorted(e[i] for e in effs) for i in (0, 1))
+        print(f"{a.repeat} pairs: wall-time efficiency {wall[0]:.3f} ... {wall[-1]:.3f} (median {float(np.median(wall)):.3f}), "
+              f"CPU-time efficiency {cpu[0]:.3f} ... {cpu[-1]:.3f} (median {float(np.median(cpu)):.3f})")
     return 0
 
 

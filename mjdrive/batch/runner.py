@@ -8,9 +8,10 @@ Executors (both Dask's distributed scheduler, so one code path and one environme
 - a ``dask.distributed.Client``: used as it is and left open.
 
 Determinism: a row is a pure function of (model data with its factors, case, options) -> files; it runs
-alone in a single-threaded worker process (Dask's nanny starts workers with OMP_NUM_THREADS,
-MKL_NUM_THREADS and OPENBLAS_NUM_THREADS = 1, so linear algebra does not change its summation order with
-the thread count); the step choice is a fixed rule; nothing is random; the files are encoded by fixed
+alone in a single-threaded worker process with one BLAS thread (``local_cluster`` spawns its workers with
+OMP_NUM_THREADS, MKL_NUM_THREADS and OPENBLAS_NUM_THREADS = 1, as Dask's nanny does by default, and
+``worker.run_row`` limits BLAS to one thread with threadpoolctl when installed), so linear algebra does
+not change its summation order with the thread count; the step choice is a fixed rule; nothing is random; the files are encoded by fixed
 pyarrow settings; the index lists the rows in batch order whatever order they finish in. So a rerun on
 the same machine and software gives bit-identical time series, states, summaries and partitions (run.json
 and the index also hold wall/CPU times and timestamps, which differ). Across machines MuJoCo and

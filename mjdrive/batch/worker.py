@@ -32,8 +32,9 @@ from ..transient.run import run_case
 
 PART_FILE = "part.parquet"
 # a row is one core's work: one BLAS / OpenMP thread (a multi-threaded BLAS beside other workers
-# oversubscribes the cores: on a busy 2-core machine its threads made a row's 39 small dense solves of the
-# run summary 20 s instead of 0.2 s) and the same summation order whatever the machine's core count
+# oversubscribes the cores: on a busy 2-core machine its threads made the 39 small dense solves of a row's
+# run summary take 20.8 s of wall time instead of 0.9 s with one thread), and the same summation order
+# whatever the machine's core count
 SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 RUN_FILES = ("timeseries.parquet", "states.parquet", "summary.json", "run.json", "timeseries.csv", "error.txt")
 

@@ -14,6 +14,7 @@ naming the file and field, and nothing is computed.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -113,7 +114,7 @@ def loads_section(s: Study) -> list[str]:
     s.summary["aeroelastic"] = {
         "runs": {item.case.name: {"file": str(item.file), "cpu_s": r.cpu_s, "dt_s": r.step.dt,
                                   "integrator": r.step.integrator} for item, r in zip(s.aeroelastic, results)},
-        "L10_hours": {b.item.name: b.l10_hours for b in rep.bearings},
+        "L10_hours": {b.item.name: b.l10_hours if math.isfinite(b.l10_hours) else None for b in rep.bearings},
         "equivalent_torque_Nm": {t.item.name: {f"{fl}_p{p:g}": v for (p, fl), v in t.equivalent.items()}
                                  for t in rep.torques}}
     hdr, rows = _run_rows(s, results)
