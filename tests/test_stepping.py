@@ -161,7 +161,9 @@ def test_damped_probe_false_positive_is_gone():
                 unchecked=True)
     c = p.cdt
     old = probe_step(c, h, integrator="implicitfast", damped=True)
-    assert max(q["amplitude_growth_per_step"] for q in old) > 1 + 1e-4  # what made the old choice fall back to RK4
+    # what made the old choice fall back to RK4 (it refused a growth above 1 + 1e-6 per step; 1.0002 with the
+    # first-wave NREL file, 1.00009 with the loaded flanks corrected)
+    assert max(q["amplitude_growth_per_step"] for q in old) > 1 + 1e-5
     r = eigen_probe(c.model, h, "implicitfast", qpos=np.zeros(c.nv), qvel=np.zeros(c.nv), bandwidth_hz=1500.0)
     assert r["max_abs_mu"] < 1.0
     rng = np.random.default_rng(1)
