@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse
 
 from ..mjcf.builder import CompiledDriveTrain
+from .excitation import contact_state
 from .recorder import Recorder
 
 
@@ -90,9 +91,12 @@ def tendon_map(cdt: CompiledDriveTrain) -> TendonMap:
 class BlockRecorder:
     """The recorder's channels on blocks of samples: ``values(Q, V, A, gen_torque, constraint)`` -> (n, channels).
 
-    ``constraint`` (n, nv): qfrc_constraint per sample, for models with rigid ties (None: their torques are NaN)."""
+    ``constraint`` (n, nv): qfrc_constraint per sample, for models with rigid ties (None: their torques are NaN).
+    Springs with a dead band (the compiled ``tendon_lengthspring``, backlash and clearance) give k times the
+    deflection beyond the band; ``ex`` (a ``MeshExcitation``): its meshes' forces are its k(theta) (delta - e)
+    with the band and the gated damping (``MeshExcitation.block``), their contact states its own."""
 
-    def __init__(self, cdt: CompiledDriveTrain, rec: Recorder):
+    def __init__(self, cdt: CompiledDriveTrain, rec: Recorder, ex=None):
         m = cdt.model
         self.rec, self.tmap = rec, tendon_map(cdt)
         self.names = rec.names
@@ -106,17 +110,39 @@ class BlockRecorder:
         self.rows_c = np.array([r[3] for r in rec.tendon_rows], float)
         self.defl_i = np.array([r[0] for r in rec.tendon_defl], int)
         self.defl_t = np.array([r[1] for r in rec.tendon_defl], int)
+        self.band = m.tendon_lengthspring.copy()
+        self.ex = ex if ex is not None and len(ex) else None
+        term = {int(t): j for j, t in enumerate(self.ex.tendon)} if self.ex is not None else {}
+        banded = self.band[:, 1] > self.band[:, 0]
+        self.b_pos = np.array([j for j, t in enumerate(self.rows_t) if banded[t] and t not in term], int)
+        self.x_pos = np.array([j for j, t in enumerate(self.rows_t) if t in term], int)
+        self.x_term = np.array([term[t] for t in self.rows_t[self.x_pos]], int)
+        self.cont_i = np.array([i for i, _ in rec.contact_rows], int)
+        self.cont_t = np.array([t for _, t in rec.contact_rows], int)
+        self.cont_term = np.array([term.get(t, -1) for t in self.cont_t], int)
+        self.e_banded = np.flatnonzero(banded & (self.k_ten != 0) & ~np.isin(np.arange(m.ntendon), list(term)))
 
     def values(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray, gen_torque: np.ndarray | None = None,
                constraint: np.ndarray | None = None) -> np.ndarray:
         rec = self.rec
         Y = np.ascontiguousarray((self.S @ Q.T + self.D @ V.T + self.A @ A.T).T)
-        if len(self.rows_i) or len(self.defl_i):
+        if len(self.rows_i) or len(self.defl_i) or len(self.cont_i):
             L = self.tmap.apply(Q, Q)
             if len(self.rows_i):
                 Ld = self.tmap.apply(Q, V)
                 Y[:, self.rows_i] = self.rows_k * L[:, self.rows_t] + self.rows_c * Ld[:, self.rows_t]
+                if len(self.b_pos):  # a constant spring with a dead band
+                    j = self.b_pos
+                    Y[:, self.rows_i[j]] = self.rows_k[j] * _beyond(L[:, self.rows_t[j]], self.band[self.rows_t[j]]) + \
+                        self.rows_c[j] * Ld[:, self.rows_t[j]]
+                if self.ex is not None:
+                    F, state = self.ex.block(Q, L, Ld)
+                    Y[:, self.rows_i[self.x_pos]] = F[:, self.x_term]
             Y[:, self.defl_i] = L[:, self.defl_t]
+            if len(self.cont_i):
+                state = self.ex.strain(Q, L)[2] if self.ex is not None else None
+                for i, t, j in zip(self.cont_i, self.cont_t, self.cont_term):
+                    Y[:, i] = state[:, j] if j >= 0 else contact_state(L[:, t], self.band[t])
         for i, dof in rec.tie_rows:  # without the constraint forces (a probe): not evaluated
             Y[:, i] = constraint[:, dof] if constraint is not None else np.nan
         if rec.gen_row is not None:
@@ -126,7 +152,22 @@ class BlockRecorder:
     def elastic_energy(self, Q: np.ndarray) -> np.ndarray:
         """(n,) spring energy of the tendons and joint springs (MuJoCo's own springs) per sample."""
         L = self.tmap.apply(Q, Q)
-        return 0.5 * (L * L) @ self.k_ten + 0.5 * (Q * Q) @ self.k_jnt
+        if not len(self.e_banded) and self.ex is None:
+            return 0.5 * (L * L) @ self.k_ten + 0.5 * (Q * Q) @ self.k_jnt
+        k = self.k_ten.copy()
+        X = L.copy()
+        X[:, self.e_banded] = _beyond(L[:, self.e_banded], self.band[self.e_banded])
+        E = 0.5 * (X * X) @ k + 0.5 * (Q * Q) @ self.k_jnt
+        if self.ex is not None:  # the excited meshes: 1/2 k(theta) (beyond the band)^2 in place of 1/2 k L^2
+            kx, over, _ = self.ex.strain(Q, L)
+            t = self.ex.tendon
+            E += 0.5 * (kx * over * over).sum(1) - 0.5 * (X[:, t] * X[:, t]) @ k[t]
+        return E
+
+
+def _beyond(L: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """The deflection beyond a dead band (n, m) for bands (m, 2): L - high above it, L - low below, 0 inside."""
+    return np.where(L > band[:, 1], L - band[:, 1], np.where(L < band[:, 0], L - band[:, 0], 0.0))
 
 
 def kinetic_energy(M: np.ndarray, V: np.ndarray) -> np.ndarray:

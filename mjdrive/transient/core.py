@@ -136,17 +136,19 @@ class CoreStepper:
     ``refresh``: the drive train's refresh of the rotating coefficients (``CompiledDriveTrain.refresh``; it
     gets the positions predicted for the step's load time), ``None`` when nothing turns.
     ``bias_correction``: extrapolate the Coriolis and gyroscopic forces, which MuJoCo evaluates at the
-    substep's start, to its load time from the previous two substeps (spinning runs)."""
+    substep's start, to its load time from the previous two substeps (spinning runs).
+    ``before_step(d)``: called at the start of every step with ``d`` at the step's start state (the gear-mesh
+    excitation, which extrapolates to the load time itself), ``None``: nothing per step."""
 
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, h: float, s: AlphaScheme, *, refresh=None,
-                 bias_correction: bool = False):
+                 bias_correction: bool = False, before_step=None):
         self.m, self.d, self.h, self.s = m, d, h, s
         am, af, g, b = s.alpha_m, s.alpha_f, s.gamma, s.beta
         hs = self.hs = s.substep * h
         self.cv = (1 - af) * h * ((1 - g) - g * am / (1 - am))  # v~ = v0 + cv a0
         self.cqv = (1 - af) * h - hs  # q~ = q0 + cqv v0 + cqa a0
         self.cqa = (1 - af) * h * h * ((0.5 - b) - b * am / (1 - am)) - hs * self.cv
-        self.refresh = refresh
+        self.refresh, self.before_step = refresh, before_step
         self.bias_correction = bias_correction
         self._pred = SimpleNamespace(qpos=np.zeros(m.nq))
         self._w = np.zeros(m.nv)
@@ -189,9 +191,11 @@ class CoreStepper:
             return first, before_last
         m, qpos, qvel, qfrc, w = self.m, d.qpos, d.qvel, d.qfrc_applied, self._w
         step, add_to_scl, scl, copy = mujoco.mj_step, mujoco.mju_addToScl, mujoco.mju_scl, mujoco.mju_copy
-        hh, refresh = 0.5 * self.h, self.refresh
+        hh, refresh, before = 0.5 * self.h, self.refresh, self.before_step
         before_last[:] = qvel
         for j, u in enumerate(U):
+            if before is not None:
+                before(d)
             copy(qfrc, u)
             if refresh is not None and j % refresh_every == 0:
                 self._predict_refresh()
@@ -219,8 +223,10 @@ class CoreStepper:
         d = self.d
         qpos, qvel, qfrc = d.qpos, d.qvel, d.qfrc_applied
         Q[0], V[0] = qpos, qvel
-        mid, h = self.s.is_midpoint, self.h
+        mid, h, before = self.s.is_midpoint, self.h, self.before_step
         for j in range(len(U)):
+            if before is not None:
+                before(d)
             qfrc[:] = U[j]
             if torque is not None:
                 qfrc += torque(j, qvel)
@@ -254,10 +260,10 @@ class CoreStepper:
 
 class MujocoStepper:
     """MuJoCo's own integrator (``use_step`` set on the model) behind the interface of ``CoreStepper``: loads at
-    the step starts, the rotating coefficients refreshed every ``refresh_every`` steps."""
+    the step starts, the rotating coefficients refreshed every ``refresh_every`` steps, ``before_step`` as there."""
 
-    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, h: float, *, refresh=None):
-        self.m, self.d, self.h, self.refresh = m, d, h, refresh
+    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, h: float, *, refresh=None, before_step=None):
+        self.m, self.d, self.h, self.refresh, self.before_step = m, d, h, refresh, before_step
 
     def start(self) -> None:
         pass
@@ -275,6 +281,8 @@ class MujocoStepper:
         qfrc = d.qfrc_applied
         Q[0], V[0] = d.qpos, d.qvel
         for j in range(len(U)):
+            if self.before_step is not None:
+                self.before_step(d)
             if self.refresh is not None and j % refresh_every == 0:
                 self.refresh(d)
             qfrc[:] = U[j]

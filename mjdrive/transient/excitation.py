@@ -150,6 +150,7 @@ class MeshExcitation:
         self.h_rows, self.hA, self.hB, self.h_l = _harmonic_table(T, "harmonics")
         self.e_rows, self.eA, self.eB, self.e_l = _harmonic_table(T, "te")
         self.gated = np.flatnonzero(self.hi > self.lo)  # backlash meshes: damping only in contact
+        self._gmask = self.hi > self.lo
         m = cdt.model
         self.Wq, self.Wv = np.zeros((len(T), m.nq)), np.zeros((len(T), m.nv))  # theta = Wq q + dt/2 Wv v - lag
         for i in range(len(T)):
@@ -158,6 +159,13 @@ class MeshExcitation:
             self.Wv[i, self.va[i]] += self.wa[i]
             self.Wv[i, self.vc[i]] -= self.wc[i]
         self.all_wave = self.w_rows.size == len(T)
+        self._saved = (m.tendon_stiffness.copy(), m.tendon_damping.copy(), m.tendon_lengthspring.copy())
+        gt = self.tendon[self.gated]  # the gated tendons' wrap entries (joint qpos / dof addresses)
+        self._wraps = np.concatenate([np.arange(m.tendon_adr[i], m.tendon_adr[i] + m.tendon_num[i]) for i in gt]
+                                     ).astype(int) if gt.size else np.zeros(0, int)
+        self._wstart = np.concatenate([[0], np.cumsum(m.tendon_num[gt])[:-1]]).astype(int) if gt.size else np.zeros(0, int)
+        jid = m.wrap_objid[self._wraps]
+        self._wq, self._wv = m.jnt_qposadr[jid].astype(int), m.jnt_dofadr[jid].astype(int)
         self.model.tendon_lengthspring[self.tendon, 0] = self.lo
         self.model.tendon_lengthspring[self.tendon, 1] = self.hi
         self.clearances = clearance_bands(cdt, dt)
@@ -176,33 +184,37 @@ class MeshExcitation:
         return th
 
     def stiffness(self, theta: np.ndarray) -> np.ndarray:
-        """k(theta) of every term (N/m): k_mean times the relative wave or series (k_mean where neither)."""
+        """k(theta) of every term (N/m): k_mean times the relative wave or series (k_mean where neither);
+        ``theta`` (..., n): one state or a block of samples."""
         if self.all_wave:  # the common case, without indexing
             f, lo, hi = self.w_tab.T
             return self.k_mean * np.where(theta - np.floor(theta) < f, hi, lo)
-        k = self.k_mean.copy()
+        k = np.broadcast_to(self.k_mean, np.shape(theta)).copy()
         if self.w_rows.size:
-            u = np.mod(theta[self.w_rows], 1.0)
+            u = np.mod(theta[..., self.w_rows], 1.0)
             f, lo, hi = self.w_tab.T
-            k[self.w_rows] *= np.where(u < f, hi, lo)
+            k[..., self.w_rows] *= np.where(u < f, hi, lo)
         if self.h_rows.size:
-            ph = np.multiply.outer(theta[self.h_rows], self.h_l)
-            k[self.h_rows] *= 1.0 + (np.cos(ph) * self.hA).sum(1) + (np.sin(ph) * self.hB).sum(1)
+            ph = np.multiply.outer(theta[..., self.h_rows], self.h_l)
+            k[..., self.h_rows] *= 1.0 + (np.cos(ph) * self.hA).sum(-1) + (np.sin(ph) * self.hB).sum(-1)
         return k
 
     def transmission_error(self, theta: np.ndarray) -> np.ndarray:
-        """e(theta) of every term (m; 0 where none)."""
-        e = np.zeros(len(self.terms))
+        """e(theta) of every term (m; 0 where none); ``theta`` (..., n)."""
+        e = np.zeros(np.shape(theta))
         if self.e_rows.size:
-            ph = np.multiply.outer(theta[self.e_rows], self.e_l)
-            e[self.e_rows] = (np.cos(ph) * self.eA).sum(1) + (np.sin(ph) * self.eB).sum(1)
+            ph = np.multiply.outer(theta[..., self.e_rows], self.e_l)
+            e[..., self.e_rows] = (np.cos(ph) * self.eA).sum(-1) + (np.sin(ph) * self.eB).sum(-1)
         return e
 
-    def update(self, model, data) -> None:
-        """Set k(theta), the TE-shifted dead band and the contact-gated damping from the current state."""
+    def update(self, model, data, ahead: float | None = None) -> None:
+        """Set k(theta), the TE-shifted dead band and the contact-gated damping from the state in ``data``,
+        all at the state extrapolated ``ahead`` seconds (default half of ``model.opt.timestep``: the middle of
+        a step of MuJoCo's own integrators; the time loop passes its load time, ``TimeLoop.load_shift``)."""
         if not self.terms:
             return
-        th = self.angles(data.qpos, data.qvel, 0.5 * model.opt.timestep)
+        ahead = 0.5 * model.opt.timestep if ahead is None else ahead
+        th = self.angles(data.qpos, data.qvel, ahead)
         t = self.tendon
         model.tendon_stiffness[t] = self.stiffness(th)
         lo, hi = self.lo, self.hi
@@ -213,8 +225,47 @@ class MeshExcitation:
             model.tendon_lengthspring[t, 1] = hi
         if self.gated.size:
             g = self.gated
-            d = data.ten_length[t[g]]
+            d = self._gated_deflection(model, data, ahead)
             model.tendon_damping[t[g]] = self.c[g] * ((d > hi[g]) | (d < lo[g]))
+
+    def _gated_deflection(self, model, data, ahead: float) -> np.ndarray:
+        """The deflections of the backlash meshes at the state ``ahead`` seconds on (their tendons' current
+        coefficients, which turn with a carrier, times qpos + ahead qvel)."""
+        w = self._wraps
+        q = data.qpos[self._wq] + ahead * data.qvel[self._wv]
+        return np.add.reduceat(model.wrap_prm[w] * q, self._wstart) if w.size else np.zeros(0)
+
+    def hook(self, ahead: float):
+        """The per-step callable ``before_step(d)`` of the steppers (``core.CoreStepper``): ``update`` at the
+        step's load time ``ahead`` seconds after the step's start."""
+        m = self.model
+        return lambda d: self.update(m, d, ahead)
+
+    def restore(self) -> None:
+        """The model's tendon stiffness, damping and spring lengths as they were before this excitation was
+        built (after a run: the step probes, quasi-static references and the channel catalogue read them)."""
+        k, c, ls = self._saved
+        self.model.tendon_stiffness[:] = k
+        self.model.tendon_damping[:] = c
+        self.model.tendon_lengthspring[:] = ls
+
+    def strain(self, Q: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(k(theta), deflection beyond the TE-shifted dead band, contact state), each (n, terms), at the
+        samples of a block: positions ``Q`` (n, nq), tendon lengths ``L`` (n, ntendon)."""
+        th = Q @ self.Wq.T - self.lag
+        e = self.transmission_error(th)
+        d, lo, hi = L[:, self.tendon], self.lo + e, self.hi + e
+        state = (d > hi).astype(int) - (d < lo).astype(int)
+        over = np.where(state > 0, d - hi, np.where(state < 0, d - lo, 0.0))
+        return self.stiffness(th), over, state
+
+    def block(self, Q: np.ndarray, L: np.ndarray, Ld: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(forces (n, terms) N, contact states (n, terms)) at the samples of a block (``strain``; ``Ld`` the
+        tendon velocities): k(theta) (delta - e -/+ b/2) outside the dead band plus c delta' (a backlash
+        mesh: only in contact), exactly 0 inside it."""
+        k, over, state = self.strain(Q, L)
+        c = np.where(self._gmask, self.c * (state != 0), self.c)
+        return k * over + c * Ld[:, self.tendon], state
 
     def contact(self, model, data) -> np.ndarray:
         """Per term: +1 drive flank, 0 separated (inside the dead band), -1 back flank."""
@@ -244,3 +295,32 @@ def contact_events(times, states, names) -> list[tuple[float, str, int, int]]:
         out.append((float(times[k + 1]), names[j], int(s[k, j]), int(s[k + 1, j])))
     out.sort(key=lambda e: e[0])
     return out
+
+
+def has_excitation(dt) -> bool:
+    """Whether a drive train has an excited mesh (a varying stiffness, a transmission error, backlash) or a
+    bearing with radial clearance: the runs that carry a ``MeshExcitation``."""
+    meshes = [s.mesh for s in dt.parallel_stages] + [m for s in dt.planetary_stages for m in (s.sun_planet, s.ring_planet)]
+    return (any(m.variation is not None or m.transmission_error is not None or m.backlash_um for m in meshes)
+            or any(b.radial_clearance_um for b in dt.bearings))
+
+
+def band_load(cdt, q: np.ndarray) -> np.ndarray | None:
+    """The generalised force (nv,) that moves each loaded spring with a dead band [lo, hi] (the compiled
+    ``tendon_lengthspring``) from the linear deflection L = C q of ``q`` to its band edge plus L: k edge C_t,
+    edge = hi where L > 0, lo where L < 0 (the flank the load presses). Solving the linear statics again with
+    it gives the state in contact with the dead bands (exact while no spring changes flank). None when the
+    model has no dead band or no spring with one is loaded."""
+    m = cdt.model
+    band = m.tendon_lengthspring
+    t = np.flatnonzero(band[:, 1] > band[:, 0])
+    if not t.size:
+        return None
+    C = cdt.tendon_coefficients()[t]
+    L = C @ q
+    F = m.tendon_stiffness[t] * L
+    loaded = np.abs(F) > 1e-9 * max(np.abs(F).max(), 1e-300)
+    if not loaded.any():
+        return None
+    edge = np.where(L > 0, band[t, 1], band[t, 0]) * loaded
+    return (m.tendon_stiffness[t] * edge) @ C

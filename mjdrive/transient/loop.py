@@ -22,6 +22,7 @@ from ..analysis.steady import quasi_static_state
 from .block import BlockRecorder, full_mass, kinetic_energy
 from .core import CoreStepper, MujocoStepper, disable_unused
 from ..analysis.energies import most_strained
+from .excitation import MeshExcitation, band_load, has_excitation
 from .inputs import Loads
 from .recorder import make_recorder
 
@@ -31,9 +32,12 @@ REFRESH_ANGLE_RAD = 2e-4  # the angle a carrier (or a spinning flexible body) ma
 
 class TimeLoop:
     """The integration of a prepared run (``run.Prepared``): samples 0..n_out of positions ``Q`` and channels
-    ``Y``; ``force(k)``: the external generalised force at sample k (quasi-static references)."""
+    ``Y``; ``force(k)``: the external generalised force at sample k (quasi-static references). ``drive_train``:
+    the description the model was built from; with excited meshes (a varying stiffness, a transmission error,
+    backlash) or bearing clearances the run carries their ``MeshExcitation`` (``ex``; else None), updated
+    before every step at the step's load time (``load_shift``)."""
 
-    def __init__(self, p, refresh_every: int):
+    def __init__(self, p, refresh_every: int, drive_train=None):
         self.p, self.cdt, self.m, self.case = p, p.cdt, p.cdt.model, p.case
         m, case, step = self.m, p.case, p.step
         self.refresh_every, self.h = refresh_every, step.dt
@@ -44,8 +48,9 @@ class TimeLoop:
         self.gdof = self.gen.dof if self.gen is not None else None
         self.loads = Loads(p.cdt, p.inputs, p.generator, p.flywheel, p.qvel0, p.rotor_speed, case.duration)
         self.d = mujoco.MjData(m)
+        self.ex = MeshExcitation(p.cdt, drive_train) if drive_train is not None and has_excitation(drive_train) else None
         self.rec = make_recorder(self.cdt, self.gen.component if self.gen is not None else None)
-        self.brec = BlockRecorder(self.cdt, self.rec)
+        self.brec = BlockRecorder(self.cdt, self.rec, self.ex)
         self.Y = np.full((self.n_out + 1, len(self.rec.names)), np.nan)
         self.Q = np.full((self.n_out + 1, m.nq), np.nan)
         self.rotating = self.cdt.has_rotating_coefficients()
@@ -54,11 +59,13 @@ class TimeLoop:
         self.flags = disable_unused(m)
         refresh = self.cdt.refresh if self.rotating else None
         spinning = bool(np.any(p.qvel0))
-        self.stepper = (CoreStepper(m, self.d, self.h, self.scheme, refresh=refresh, bias_correction=spinning)
-                        if self.scheme is not None else MujocoStepper(m, self.d, self.h, refresh=refresh))
         # loads at the core's load time; for MuJoCo's integrators (load constant over a step) at the step's middle:
         # the midpoint rule of the step's impulse (second order; the step's start would be first order)
         self.load_shift = (self.scheme.load_fraction if self.scheme is not None else 0.5) * self.h
+        before = self.ex.hook(self.load_shift) if self.ex is not None and len(self.ex) else None  # k, e at the load time
+        self.stepper = (CoreStepper(m, self.d, self.h, self.scheme, refresh=refresh, bias_correction=spinning,
+                                    before_step=before)
+                        if self.scheme is not None else MujocoStepper(m, self.d, self.h, refresh=refresh, before_step=before))
         self.torque = self._speed_torque if self.gdof is not None and self.gen.speed_dependent else None
         self.e0 = self.work = 0.0
         self._carry = None  # the last sample of a block (q, v, v one step before, acceleration or None, constraint)
@@ -87,6 +94,9 @@ class TimeLoop:
     def start(self) -> None:
         """The initial state (``initial_state`` at t = 0), its sample and the energy the drive train holds."""
         m, d = self.m, self.d
+        if self.ex is not None:  # the excited meshes' k and e at the start's angles (the rigid pose), then the statics
+            d.qpos[:], d.qvel[:] = 0.0, 0.0
+            self.ex.update(m, d, 0.0)
         d.qpos[:], d.qvel[:] = initial_state(self.cdt, self.gen, self.p.qvel0, self.loads, 0.0)
         if self.rotating:
             self.cdt.refresh(d)
@@ -154,6 +164,13 @@ class TimeLoop:
 
     def integrate(self, progress=None, stop_after_s: float | None = None) -> tuple[str, str, int]:
         """(status, message, last sample kept): the samples 1..n_out, stopping at a blow-up or an interrupt."""
+        try:
+            return self._integrate(progress, stop_after_s)
+        finally:
+            if self.ex is not None:  # the mean stiffness, damping and bands back for what reads the model after
+                self.ex.restore()
+
+    def _integrate(self, progress, stop_after_s) -> tuple[str, str, int]:
         per_block = max(1, BLOCK_STEPS // self.sub)
         k, k_done, status, message = 1, 0, "completed", ""
         try:
@@ -262,11 +279,16 @@ def named(cdt, element: str) -> str:
 
 def initial_state(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float) -> tuple[np.ndarray, np.ndarray]:
     """(qpos, qvel) of a run started at ``t``: the rigid spin ``qvel0`` deflected by the loads at t (inertia
-    relief, centrifugal loads), the generator ``gen``'s speed torque and damper at that speed included."""
+    relief, centrifugal loads), the generator ``gen``'s speed torque and damper at that speed included; a
+    loaded spring with a dead band sits at its band edge plus the linear deflection (``band_load``)."""
     f0 = loads(np.array([t]))[0]
     if gen is not None and gen.dof is not None:
         f0[gen.dof] += gen.speed_torque(qvel0[gen.dof]) + gen.damper_torque(qvel0[gen.dof])
-    q = quasi_static_state(cdt, f0, qvel=qvel0 if np.any(qvel0) else None)
+    qv = qvel0 if np.any(qvel0) else None
+    q = quasi_static_state(cdt, f0, qvel=qv)
+    extra = band_load(cdt, q)  # dead bands (backlash, clearance): the loaded flank's offset, then solve again
+    if extra is not None:
+        q = quasi_static_state(cdt, f0 + extra, qvel=qv)
     return q, qvel0.copy()
 
 

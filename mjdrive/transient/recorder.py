@@ -1,7 +1,7 @@
 """The recorder of a transient run: every recorded channel of the catalogue (`mjdrive.analysis.channels`)
 evaluated from MjData at each output sample, as one vectorised map of (qpos, qvel, qacc) plus the direct
 reads that stay exact while carrier-dependent coefficients turn (tendon forces and lengths, rigid-tie
-torques) and the generator's torque."""
+torques), a backlash mesh's contact state and the generator's torque."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import numpy as np
 
 from ..analysis.channels import catalogue
 from ..mjcf import CompiledDriveTrain
+from .excitation import contact_state
 
 
 @dataclass
@@ -27,6 +28,8 @@ class Recorder:
     tie_rows: list[tuple[int, int]]  # (channel, dof): qfrc_constraint
     gen_row: int | None = None
     static_S: dict[int, np.ndarray] = field(default_factory=dict)  # force channels as maps of q (quasi-static)
+    contact_rows: list[tuple[int, int]] = field(default_factory=list)  # (channel, tendon): a mesh's contact state
+    contact_band: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # their compiled dead bands
 
     def read(self, d: mujoco.MjData, gen_torque: float) -> np.ndarray:
         y = self.S @ d.qpos + self.D @ d.qvel + self.A @ d.qacc
@@ -36,6 +39,8 @@ class Recorder:
             y[i] = d.ten_length[t]
         for i, dof in self.tie_rows:
             y[i] = d.qfrc_constraint[dof]
+        for (i, t), band in zip(self.contact_rows, self.contact_band):
+            y[i] = contact_state(d.ten_length[t], band)
         if self.gen_row is not None:
             y[self.gen_row] = gen_torque
         return y
@@ -47,9 +52,11 @@ def make_recorder(cdt: CompiledDriveTrain, generator: str | None) -> Recorder:
     channels = list(catalogue(cdt, recorded_only=True).values())
     n, nv = len(channels) + (1 if generator else 0), cdt.nv
     S, D, A = np.zeros((n, nv)), np.zeros((n, nv)), np.zeros((n, nv))
-    tendon_rows, tendon_defl, tie_rows, static_S = [], [], [], {}
+    tendon_rows, tendon_defl, tie_rows, static_S, contact_rows = [], [], [], {}, []
     for i, ch in enumerate(channels):
-        if ch.tendon is not None:
+        if ch.name.endswith("/contact") and ch.tendon_length is not None:  # +1 / 0 / -1 (mjcf.elements.meshes)
+            contact_rows.append((i, ch.tendon_length))
+        elif ch.tendon is not None:
             tendon_rows.append((i, *ch.tendon))
         elif ch.tendon_length is not None:
             tendon_defl.append((i, ch.tendon_length))
@@ -66,4 +73,5 @@ def make_recorder(cdt: CompiledDriveTrain, generator: str | None) -> Recorder:
     if generator:
         gen_row = len(names)
         names.append(f"generator/{generator}/torque_Nm")
-    return Recorder(names, S, D, A, tendon_rows, tendon_defl, tie_rows, gen_row, static_S)
+    band = cdt.model.tendon_lengthspring[[t for _, t in contact_rows]].reshape(-1, 2).copy()
+    return Recorder(names, S, D, A, tendon_rows, tendon_defl, tie_rows, gen_row, static_S, contact_rows, band)

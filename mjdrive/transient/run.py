@@ -32,6 +32,7 @@ from ..description.loader import load_model, parse_model
 from ..description.model import DriveTrain
 from ..mjcf.builder import CompiledDriveTrain, build
 from .block import BlockRecorder
+from .excitation import contact_events
 from .files import file_sources, memory_sources, run_record, write_run_files
 from .generators import GeneratorModel, generator_model
 from .inputs import Loads, add_polar_armature, case_inputs, polar_only
@@ -232,7 +233,7 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
     p = prepare(drive_train, case, Path(case_dir), unchecked=unchecked)
     cdt, m = p.cdt, p.cdt.model
     set_method(m, p.step.dt, p.step.method)
-    loop = TimeLoop(p, refresh_every)
+    loop = TimeLoop(p, refresh_every, drive_train)
     loop.start()
     wall0, cpu0 = time.perf_counter(), time.process_time()
     status, message, k_done = loop.integrate(progress, stop_after_s)
@@ -292,7 +293,29 @@ def _summary(cdt, rec, times, Y, force, status) -> dict:
             entry["static_at_time_of_max"] = ref
             entry["dynamic_amplification"] = float(abs(y[k]) / abs(ref)) if abs(ref) > 1e-12 * max(abs(y[k]), 1e-300) else None
         out["channels"][name] = entry
+    _contact_summary(out, rec.names, times, Y)
     return out
+
+
+MAX_CONTACT_EVENTS = 1000  # events listed in summary.json (all are counted)
+
+
+def _contact_summary(out: dict, names: list[str], times, Y) -> None:
+    """``contact_events``: every change of a backlash mesh's contact state (``mesh/<mesh>/contact``: +1 drive
+    flank, 0 separated, -1 back flank) as {time_s, mesh, from, to}, the first MAX_CONTACT_EVENTS of them;
+    ``contact_event_counts``: per mesh, the changes and the contact losses (a change from +1 or -1 to 0)."""
+    cols = [i for i, n in enumerate(names) if n.startswith("mesh/") and n.endswith("/contact")]
+    if not cols:
+        return
+    meshes = [names[i].split("/")[1] for i in cols]
+    S = np.nan_to_num(Y[:, cols]).astype(int)
+    events = contact_events(times, S, meshes)
+    out["contact_events"] = [{"time_s": t, "mesh": m, "from": a, "to": b} for t, m, a, b in events[:MAX_CONTACT_EVENTS]]
+    counts = {m: {"changes": 0, "losses": 0} for m in meshes}
+    for _, m, a, b in events:
+        counts[m]["changes"] += 1
+        counts[m]["losses"] += int(a != 0 and b == 0)
+    out["contact_event_counts"] = counts
 
 
 __all__ = ["INTEGRATORS", "RunError", "RunResult", "StepChoice", "case_model", "choose_step", "prepare", "probe_step",

@@ -68,10 +68,16 @@ def collect(col: Collection) -> None:
 
 def mesh_channels(cdt, e, coef: np.ndarray) -> list[Channel]:
     """Contact force along the line of action (N; positive in compression of the drive flank) and the
-    mesh deflection (m)."""
+    mesh deflection (m); a mesh with backlash (a dead band in its tendon's springlength) also its contact
+    state ``mesh/<mesh>/contact``: +1 drive flank, 0 separated, -1 back flank (transient runs; its linear
+    map is zero: frequency responses see a mesh in contact)."""
     t = e.tendons[0]
-    return [tendon_channel(f"mesh/{e.name}/force_N", "N", cdt.model, coef, t),
-            Channel(f"mesh/{e.name}/deflection_m", "m", coef[t], tendon_length=t)]
+    out = [tendon_channel(f"mesh/{e.name}/force_N", "N", cdt.model, coef, t),
+           Channel(f"mesh/{e.name}/deflection_m", "m", coef[t], tendon_length=t)]
+    lo, hi = cdt.model.tendon_lengthspring[t]
+    if hi > lo:
+        out.append(Channel(f"mesh/{e.name}/contact", "1", np.zeros(cdt.nv), tendon_length=t))
+    return out
 
 
 def planet_bearing_channels(cdt, e, coef: np.ndarray) -> list[Channel]:

@@ -1,0 +1,57 @@
+"""Cost of the gear-mesh excitation (issue 15): a grid-fault run of the NREL 5 MW model with every mesh
+excited (rectangular TVMS wave from the contact ratio + 200 um backlash, models/nrel_5mw_drivetrain_excited.yaml)
+against the constant-stiffness model (models/nrel_5mw_drivetrain.yaml), same case and bandwidth
+(models/cases/nrel_grid_fault.yaml), measured side by side in one process.
+
+    PYTHONPATH=$PWD python benchmarks/excitation_cost.py [--repeats 2]
+
+Each model is run once as a case runs (its step chosen by the probes), then ``--repeats - 1`` more times at
+that step; the CPU time of the time loop (``RunResult.cpu_s``, without the step probes) is taken as the
+least over the repeats, alternating the two models so that both see the same machine load. Prints the
+step, the CPU seconds, their ratio (target <= 1.5) and the contact events of the excited run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+from mjdrive.transient import run
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = {"constant": ROOT / "models" / "nrel_5mw_drivetrain.yaml",
+          "excited": ROOT / "models" / "nrel_5mw_drivetrain_excited.yaml"}
+CASE = ROOT / "models" / "cases" / "nrel_grid_fault.yaml"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--case", default=str(CASE))
+    a = ap.parse_args(argv)
+    tmp = Path(tempfile.mkdtemp(prefix="mjdrive_excost_"))
+    cpu, steps = {k: [] for k in MODELS}, {}
+    for rep in range(a.repeats):
+        for name, model in MODELS.items():
+            opts = {} if rep == 0 else {"time_step": steps[name][1], "integrator": steps[name][0], "unchecked": True}
+            r = run(model, a.case, tmp / f"{name}{rep}", **opts)
+            if r.status != "completed":
+                print(f"{name}: {r.status}: {r.message}")
+                return 1
+            steps.setdefault(name, (r.step.integrator, r.step.dt))
+            cpu[name].append(r.cpu_s)
+            print(f"{name:9s} run {rep}: {r.step.integrator} dt = {r.step.dt:.4g} s, time loop {r.cpu_s:.3f} CPU-s "
+                  f"({r.cpu_s_per_dof_per_sim_s:.4g} CPU-s/DOF/sim-s)", flush=True)
+    c, e = min(cpu["constant"]), min(cpu["excited"])
+    print(f"CPU (least of {a.repeats}): constant stiffness {c:.3f} s, excited {e:.3f} s, ratio {e / c:.3f} (target <= 1.5)")
+    summary = json.loads((tmp / "excited0" / "summary.json").read_text())
+    counts = {k: v for k, v in summary.get("contact_event_counts", {}).items() if v["changes"]}
+    print(f"contact events of the excited run: {counts}")
+    return 0 if e / c <= 1.5 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,89 @@
+"""Gear-mesh excitation through the real time loop (``run_case``; issue 15): a backlash mesh whose dead band
+is never reached runs as the linear mesh, a torque reversal separates the flanks and is reported in the
+summary's contact events, and a varying mesh stiffness puts its line at the mesh frequency z f_spin.
+
+References written here: the linear model (the same pair without backlash), the dead band itself
+(|delta| < b/2 <=> separated, force exactly 0), and the mesh frequency of a spinning pair."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+from test_excitation import Z, pair_data
+
+from mjdrive.description.case import load_case
+from mjdrive.description.loader import parse_model
+from mjdrive.transient import load_run
+from mjdrive.transient.run import run_case
+
+K, C, B_UM = 2.0e6, 50.0, 100.0  # a 250 Hz mesh mode, zeta ~ 2 %, 100 um backlash (b/2 = 50 um)
+
+
+def run_pair(tmp_path, name, mesh, torque_pinion, torque_wheel=None, *, duration=0.1, speed_rpm=0.0):
+    case = {"name": name, "duration": duration, "output_rate_hz": 5000, "time_step": 2e-5, "integrator": "midpoint",
+            "initial": {"component": "pinion", "speed_rpm": speed_rpm},
+            "inputs": [{"component": "pinion", "torque": torque_pinion},
+                       {"component": "wheel", "torque": torque_wheel or {"constant": 10.0}}]}
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(yaml.safe_dump(case))
+    c, d = load_case(p)
+    r = run_case(parse_model(pair_data(mesh)), c, case_dir=d, out_dir=tmp_path / name, unchecked=True)
+    assert r.status == "completed", r.message
+    t, ch = load_run(tmp_path / name)
+    return t, ch, json.loads((tmp_path / name / "summary.json").read_text())
+
+
+def test_dead_band_never_reached_is_the_linear_run(tmp_path):
+    """10 N m on both gears (236 N, 118 um) +/- 3 N m at 100 Hz on the pinion: the deflection stays above
+    b/2, so force and speeds equal the linear mesh's to 1e-9 and the deflection is shifted by exactly b/2."""
+    torque = {"sum": [{"constant": 10.0}, {"sine": {"amplitude": 3.0, "frequency_hz": 100.0}}]}
+    _, lin, s_lin = run_pair(tmp_path, "linear", {"stiffness": K, "damping": C}, torque)
+    _, bl, s_bl = run_pair(tmp_path, "backlash", {"stiffness": K, "damping": C, "backlash_um": B_UM}, torque)
+    f_lin, f_bl = lin["mesh/m/force_N"], bl["mesh/m/force_N"]
+    assert np.ptp(f_lin) > 50.0  # the fluctuation is there
+    assert np.abs(f_bl - f_lin).max() <= 1e-9 * np.abs(f_lin).max()
+    for k in ("body/pinion/speed_rad_s", "body/wheel/speed_rad_s"):
+        assert np.abs(bl[k] - lin[k]).max() <= 1e-9 * np.abs(lin[k]).max()
+    d = bl["mesh/m/deflection_m"] - lin["mesh/m/deflection_m"]
+    assert np.allclose(d, 0.5e-6 * B_UM, rtol=0, atol=1e-12)
+    assert bl["mesh/m/deflection_m"].min() > 0.5e-6 * B_UM
+    assert np.all(bl["mesh/m/contact"] == 1) and "mesh/m/contact" not in lin
+    assert s_bl["contact_events"] == [] and "contact_events" not in s_lin
+
+
+def test_torque_reversal_separates_the_flanks(tmp_path):
+    """A grid-fault-like reversal (10 N m, then a -40 N m 20 Hz period): the mesh unloads, crosses the dead
+    band, strikes the back flank and returns. The contact channel is the dead band's own test on the recorded
+    deflection, the force is exactly 0 while separated, and the summary lists the changes."""
+    fault = {"sum": [{"constant": 10.0},
+                     {"grid_fault": {"start": 0.02, "frequency_hz": 20.0, "periods": 1, "peak": -40.0}}]}
+    t, ch, s = run_pair(tmp_path, "fault", {"stiffness": K, "damping": C, "backlash_um": B_UM}, fault,
+                        {"constant": 10.0}, duration=0.12)
+    delta, state, force = ch["mesh/m/deflection_m"], ch["mesh/m/contact"], ch["mesh/m/force_N"]
+    half = 0.5e-6 * B_UM
+    assert np.array_equal(state, (delta > half).astype(int) - (delta < -half).astype(int))
+    assert {-1, 0, 1} <= set(np.unique(state).astype(int))
+    assert np.all(force[state == 0] == 0.0)
+    assert np.all(force[state == 1] > 0) and np.all(force[state == -1] < 0)
+    ev = s["contact_events"]
+    assert ev and ev[0]["from"] == 1 and ev[0]["to"] == 0 and ev[0]["time_s"] > 0.02
+    assert any(e["to"] == -1 for e in ev)
+    changes = int(np.count_nonzero(np.diff(state)))
+    assert s["contact_event_counts"]["m"]["changes"] == changes == len(ev)
+    assert s["contact_event_counts"]["m"]["losses"] == sum(1 for e in ev if e["from"] != 0 and e["to"] == 0)
+
+
+def test_varying_stiffness_line_at_the_mesh_frequency(tmp_path):
+    """A pair spinning at 600 rpm (10 Hz: mesh frequency z f = 300 Hz) under 10 N m, k(theta) = k0 (1 + 0.2
+    cos 2 pi theta): the mesh force carries a line at 300 Hz (and none where the constant mesh has none)."""
+    var = {"stiffness": K, "damping": C, "variation": {"harmonics": [[0.2, 0.0]]}}
+    t, ch, _ = run_pair(tmp_path, "tvms", var, {"constant": 10.0}, duration=0.2, speed_rpm=600.0)
+    _, ch0, _ = run_pair(tmp_path, "const", {"stiffness": K, "damping": C}, {"constant": 10.0}, duration=0.2,
+                         speed_rpm=600.0)
+    n = len(t) // 2  # the second half (the start transient decayed: zeta 2 % at 250 Hz, 50 ms)
+    f = np.fft.rfftfreq(len(t) - n, t[1] - t[0])
+    spec = [np.abs(np.fft.rfft(c["mesh/m/force_N"][n:] - c["mesh/m/force_N"][n:].mean())) for c in (ch, ch0)]
+    line = np.argmin(np.abs(f - Z * 10.0))
+    assert f[np.argmax(spec[0])] == pytest.approx(Z * 10.0, abs=f[1])
+    assert spec[0][line] > 1e3 * max(spec[1][line], 1e-12)
