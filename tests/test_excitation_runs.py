@@ -87,3 +87,50 @@ def test_varying_stiffness_line_at_the_mesh_frequency(tmp_path):
     line = np.argmin(np.abs(f - Z * 10.0))
     assert f[np.argmax(spec[0])] == pytest.approx(Z * 10.0, abs=f[1])
     assert spec[0][line] > 1e3 * max(spec[1][line], 1e-12)
+
+
+def test_planet_phasing_in_a_time_run(tmp_path):
+    """NREL low-speed stage (z_s = 19, z_r = 56, N = 3 equally spaced planets), torsional level, rotor held at
+    12.1 rpm under the rated generator torque: mesh frequency f_m = z_r f_carrier = 11.29 Hz. Its meshes get
+    k(theta) = k0 (1 + 0.05 cos 2 pi theta + 0.04 cos 4 pi theta + 0.03 cos 6 pi theta) (the other stages
+    constant): each ring mesh force carries orders 1, 2, 3; their sum (the ring's reaction torque over the
+    base radius) only order 3, the l with l z_s / N an integer (Parker 2000: the rotational modes). Over the
+    last 1.5 s of 2.5 s (Hann window) orders 1, 2 of the sum are below 1e-3 of its order 3, while in a single
+    mesh they are above 0.1 of it. (The rectangular wave, +/-27 %, drives this lightly damped model into
+    parametric resonances at half orders of the mesh frequency, hundreds of Hz: not a phasing test.)"""
+    from conftest import model_path
+
+    from mjdrive.io.yaml import read_yaml
+
+    data = read_yaml(open(model_path("nrel_5mw_drivetrain_excited")).read())
+    for s in data["planetary_stages"] + data["parallel_stages"]:
+        for key in ("sun_planet", "ring_planet", "mesh"):
+            if key in s:
+                s[key].pop("backlash_um", None)
+                s[key].pop("variation", None)
+                if s["name"] == "ls":
+                    s[key]["variation"] = {"harmonics": [[0.05, 0.0], [0.04, 0.0], [0.03, 0.0]]}
+    case = {"name": "phasing", "duration": 2.5, "output_rate_hz": 1000, "level": "torsional", "bandwidth_hz": 200,
+            "initial": {"component": "@input", "speed_rpm": 12.1}, "rotor": {"component": "@input", "speed_rpm": 12.1},
+            "generator": {"model": "torque", "component": "@output", "torque_signal": {"constant": 43093.55}},
+            "damping": {"modal_ratio": 0.05, "at_hz": 200, "mesh_seed_ratio": True}}
+    p = tmp_path / "phasing.yaml"
+    p.write_text(yaml.safe_dump(case))
+    c, d = load_case(p)
+    r = run_case(parse_model(data), c, case_dir=d, out_dir=tmp_path / "run")
+    assert r.status == "completed", r.message
+    t, ch = load_run(tmp_path / "run")
+    keep = t >= 1.0
+    f_m = 56 * 12.1 / 60.0
+    w = np.hanning(keep.sum())
+
+    def orders(y):
+        spec = np.abs(np.fft.rfft((y[keep] - y[keep].mean()) * w))
+        f = np.fft.rfftfreq(keep.sum(), t[1] - t[0])
+        return {lo: spec[np.abs(f - lo * f_m) <= 0.4].max() for lo in (1, 2, 3)}
+
+    one = orders(ch["mesh/ls_ring_planet1/force_N"])
+    ring = orders(sum(ch[f"mesh/ls_ring_planet{n}/force_N"] for n in (1, 2, 3)))
+    for lo in (1, 2):
+        assert one[lo] > 0.1 * one[3], (lo, one)
+        assert ring[lo] < 1e-3 * ring[3], (lo, ring)

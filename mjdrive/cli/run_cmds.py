@@ -250,3 +250,31 @@ def loads(run_or_batch: Path = typer.Argument(..., help="run folder (simulate --
               highlight=False)
     for note in rep.notes:
         out.print(f"note: {note}", highlight=False)
+
+
+def waterfall(run_dir: Path = typer.Argument(..., help="run folder (simulate --out)"),
+              channel: str = typer.Option(..., "--channel", help="recorded channel, e.g. mesh/hs/force_N"),
+              speed_of: str = typer.Option(..., "--speed-of", help="component whose speed is the x axis (rpm)"),
+              model: Path = typer.Option(..., "--model", help="the run's model file (mesh orders, Campbell crossings)"),
+              out_png: Path = typer.Option(..., "--out", help="PNG to write"),
+              level: Optional[str] = typer.Option(None, help="the run's modelling level (default: the model's)"),
+              harmonics: int = typer.Option(3, help="mesh-order harmonics drawn"),
+              window: Optional[float] = typer.Option(None, help="STFT window [s] (default: a twentieth of the run)"),
+              fmax: Optional[float] = typer.Option(None, help="highest frequency shown [Hz] (default: Nyquist)")):
+    """Waterfall / order plot of a run-up: the spectrum of a channel against a component's speed, with the
+    gear-mesh orders and their harmonics and the Campbell diagram's crossings."""
+    from ..report.waterfall import waterfall_command
+
+    _check_level(level)
+    for opt, v in (("--window", window), ("--fmax", fmax)):
+        if v is not None:
+            _finite(opt, v, above=0)
+    if not model.is_file():
+        _fail(f"--model: {model} does not exist")
+    try:
+        wf = waterfall_command(run_dir, channel, speed_of, model, out_png, level=level, harmonics=harmonics,
+                               window_s=window, fmax_hz=fmax)
+    except (ModelError, BuildError, ValueError, OSError) as exc:
+        _fail(str(exc))
+    out.print(f"wrote {out_png}: {wf.amplitude.shape[1]} spectra over {wf.speeds_rpm.min():.4g}-{wf.speeds_rpm.max():.4g} "
+              f"rpm of {speed_of}, {len(wf.lines)} order lines, {len(wf.crossings)} Campbell crossings", highlight=False)
