@@ -3,7 +3,7 @@ excited (rectangular TVMS wave from the contact ratio + 200 um backlash, models/
 against the constant-stiffness model (models/nrel_5mw_drivetrain.yaml), same case and bandwidth
 (models/cases/nrel_grid_fault.yaml), measured side by side in one process.
 
-    PYTHONPATH=$PWD python benchmarks/excitation_cost.py [--repeats 2]
+    PYTHONPATH=$PWD python benchmarks/excitation_cost.py [--repeats 2] [--integrator midpoint]
 
 Each model is run once as a case runs (its step chosen by the probes), then ``--repeats - 1`` more times at
 that step; the CPU time of the time loop (``RunResult.cpu_s``, without the step probes) is taken as the
@@ -31,12 +31,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--case", default=str(CASE))
+    ap.add_argument("--integrator", default=None, help="force a scheme (default: the probes' choice)")
     a = ap.parse_args(argv)
     tmp = Path(tempfile.mkdtemp(prefix="mjdrive_excost_"))
     cpu, steps = {k: [] for k in MODELS}, {}
     for rep in range(a.repeats):
         for name, model in MODELS.items():
-            opts = {} if rep == 0 else {"time_step": steps[name][1], "integrator": steps[name][0], "unchecked": True}
+            opts = {"integrator": a.integrator} if a.integrator else {}
+            if rep:
+                opts = {"time_step": steps[name][1], "integrator": steps[name][0], "unchecked": True}
             r = run(model, a.case, tmp / f"{name}{rep}", **opts)
             if r.status != "completed":
                 print(f"{name}: {r.status}: {r.message}")

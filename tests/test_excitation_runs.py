@@ -10,7 +10,7 @@ import json
 import numpy as np
 import pytest
 import yaml
-from test_excitation import Z, pair_data
+from test_excitation import MODULE_MM, J, Z, pair_data
 
 from mjdrive.description.case import load_case
 from mjdrive.description.loader import parse_model
@@ -134,3 +134,47 @@ def test_planet_phasing_in_a_time_run(tmp_path):
     for lo in (1, 2):
         assert one[lo] > 0.1 * one[3], (lo, one)
         assert ring[lo] < 1e-3 * ring[3], (lo, ring)
+
+
+def test_waterfall_of_a_runup_follows_the_mesh_order(tmp_path):
+    """A spur pair accelerated from rest by 5 N m on the pinion (k(theta) = k0 (1 + 0.2 cos 2 pi theta)): the
+    waterfall of the mesh force against the pinion's speed has its largest line on the mesh order z = 30
+    (within two frequency bins) at every speed above 1300 rpm (below, the 250 Hz mode rings after its
+    crossing); the order-tracked amplitude peaks at the Campbell crossing of the order with the 250 Hz mode
+    (30 f = f_n: 500 rpm) within the sweep's resolution (the speed change over one window, 165 rpm); the CLI
+    writes the PNG, and bad inputs exit with status 2 naming the option."""
+    from typer.testing import CliRunner
+
+    from mjdrive.cli import app
+    from mjdrive.mjcf import build
+    from mjdrive.report.waterfall import compute
+
+    var = {"stiffness": K, "damping": C, "variation": {"harmonics": [[0.2, 0.0]]}}
+    t, ch, _ = run_pair(tmp_path, "runup", var, {"constant": 5.0}, {"constant": 0.0}, duration=0.4)
+    model = tmp_path / "pair.yaml"
+    model.write_text(yaml.safe_dump(pair_data(var)))
+    wf = compute(t, ch, "mesh/m/force_N", "pinion", build(parse_model(pair_data(var))), window_s=0.02)
+    df = wf.frequencies_hz[1]
+    fast = wf.speeds_rpm > 1300
+    peak = wf.frequencies_hz[np.argmax(wf.amplitude, axis=0)]
+    assert fast.sum() > 10
+    assert np.all(np.abs(peak[fast] - Z * wf.speeds_rpm[fast] / 60) <= 2 * df)
+    assert np.allclose(wf.lines["m x1"], Z * wf.speeds_rpm / 60, rtol=1e-9)
+    f_n = np.sqrt(K * 2 * (0.5 * MODULE_MM * 1e-3 * Z * np.cos(np.radians(20))) ** 2 / J) / (2 * np.pi)
+    (cross,) = [c for c in wf.crossings if c[2] == "m x1"]
+    assert cross[0] == pytest.approx(60 * f_n / Z, rel=1e-3)
+    j = np.clip(np.searchsorted(wf.frequencies_hz, wf.lines["m x1"]), 0, len(wf.frequencies_hz) - 1)
+    tracked = wf.amplitude[j, np.arange(len(j))]
+    resolution = 2 * np.diff(wf.speeds_rpm).mean()  # one window = two hops
+    assert abs(wf.speeds_rpm[np.argmax(tracked)] - cross[0]) <= resolution
+    runner = CliRunner()
+    png = tmp_path / "w.png"
+    base = [str(tmp_path / "runup"), "--speed-of", "pinion", "--model", str(model), "--out", str(png)]
+    res = runner.invoke(app, ["waterfall", *base, "--channel", "mesh/m/force_N", "--window", "0.02"])
+    assert res.exit_code == 0, res.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for extra, field in ((["--channel", "mesh/m/forc_N"], "--channel"), (["--channel", "mesh/m/force_N", "--window", "1"], "--window")):
+        res = runner.invoke(app, ["waterfall", *base, *extra])
+        assert res.exit_code == 2 and field in res.output, res.output
+    res = runner.invoke(app, ["waterfall", *base[:2], "wheel2", *base[3:], "--channel", "mesh/m/force_N"])
+    assert res.exit_code == 2 and "--speed-of" in res.output
