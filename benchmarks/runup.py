@@ -3,7 +3,7 @@ ramp: see the case file) on the excited model (TVMS + backlash on every mesh), a
 docs/images/runup_waterfall.png (mjdrive.report.waterfall; the same as ``mjdrive waterfall RUN --channel
 mesh/hs/force_N --speed-of rotor --model models/nrel_5mw_drivetrain_excited.yaml --out PNG``).
 
-    PYTHONPATH=$PWD python benchmarks/runup.py [--run DIR] [--channel mesh/hs/force_N] [--out PNG]
+    PYTHONPATH=$PWD python benchmarks/runup.py [--run DIR] [--channel mesh/hs/force_N] [--fmax 1000] [--out PNG]
 
 ``--run DIR``: an existing run folder of the case (skips the run; else the run goes to a temporary folder).
 Prints the run's cost, the mesh orders in band, and per Campbell crossing of an order line with a natural
@@ -45,6 +45,7 @@ def main(argv=None) -> int:
     ap.add_argument("--channel", default="mesh/hs/force_N")
     ap.add_argument("--speed-of", default="rotor")
     ap.add_argument("--window", type=float, default=0.4)
+    ap.add_argument("--fmax", type=float, default=1000.0)
     ap.add_argument("--out", default=str(ROOT / "docs" / "images" / "runup_waterfall.png"))
     a = ap.parse_args(argv)
     run_dir = Path(a.run) if a.run else Path(tempfile.mkdtemp(prefix="mjdrive_runup_")) / "run"
@@ -56,7 +57,7 @@ def main(argv=None) -> int:
             return 1
     cdt = build(load_model(MODEL))
     t, ch = load_run(run_dir)
-    wf = compute(t, ch, a.channel, a.speed_of, cdt, harmonics=3, window_s=a.window)
+    wf = compute(t, ch, a.channel, a.speed_of, cdt, harmonics=3, window_s=a.window, fmax_hz=a.fmax)
     title = f"NREL 5 MW run-up 6.9-12.1 rpm in {t[-1]:.0f} s (TVMS + backlash): {a.channel}"
     plot(wf, Path(a.out), title=title)
     print(f"wrote {a.out}: {wf.amplitude.shape[1]} spectra, window {a.window} s, bins {wf.frequencies_hz[1]:.3g} Hz")
