@@ -191,3 +191,38 @@ def test_block_recorder_equals_the_per_sample_reads():
         d.qacc[:] = A[k]
         y = rec.read(d, 0.0)
         np.testing.assert_allclose(Y[k], y, rtol=1e-12, atol=1e-12 * np.abs(y).max())
+
+
+def test_a_core_that_grows_while_spinning_is_retried_with_numerical_damping():
+    """The step search: when the undamped core (and rho_inf 0.8) grow while spinning, generalized-alpha at the next
+    spectral radius of SPIN_RHO_LADDER comes in at its own accuracy step, and the choice records the rho and what
+    failed. (The probes themselves are tested above; here a stand-in prover fails the spin probe above 0.7.)"""
+    from mjdrive.transient import stepping as st
+
+    class Prover:
+        def eigen(self, method, h, n):
+            return {}, None
+
+        def response(self, method, h):
+            return {}, None
+
+        def spin(self, method, h):
+            rho = method.rho_inf if isinstance(method, st.AlphaScheme) else None
+            return {}, ("grows 1e+300 % over the run while spinning" if rho is not None and rho > 0.7 else None)
+
+    bounds = st.AccuracyBounds()
+    queue = st._candidates(["midpoint", "rk4"], wb=2 * np.pi * 100, wmax=2 * np.pi * 22600, fmax=22600,
+                           bandwidth_hz=100.0, output_interval=1 / 250, time_step=None, rho_inf=1.0, bounds=bounds)
+    choice = st._search(queue, Prover(), time_step=None, bandwidth_hz=100.0, bounds=bounds, duration=600.0,
+                        output_interval=1 / 250, damp_spin=True)
+    assert choice.integrator == "generalized-alpha" and choice.rho_inf == 0.6
+    assert [t.get("rho_inf") for t in choice.tried] == [1.0, 0.8]
+    h06 = step_for_accuracy(alpha_scheme(0.6), 100.0, frequency_error=bounds.frequency_error,
+                            amplitude_per_100_periods=bounds.amplitude_per_100_periods)
+    assert choice.dt == pytest.approx((1 / 250) / np.ceil((1 / 250) / h06 - 1e-9), rel=1e-12)  # whole steps per sample
+    # a scheme the user asked for is not switched
+    queue = st._candidates(["midpoint"], wb=2 * np.pi * 100, wmax=2 * np.pi * 22600, fmax=22600, bandwidth_hz=100.0,
+                           output_interval=1 / 250, time_step=None, rho_inf=1.0, bounds=bounds)
+    with pytest.raises(st.RunError, match="spinning"):
+        st._search(queue, Prover(), time_step=None, bandwidth_hz=100.0, bounds=bounds, duration=600.0,
+                   output_interval=1 / 250, damp_spin=False)

@@ -19,7 +19,9 @@ Candidates are tried cheapest first (steps per output sample x cost per step); a
    error (mesh and bearing forces low-passed at the band edge vs RK4 at a quarter step or its stability
    step, whichever is smaller) within ``AccuracyBounds.response_error`` (a model without any damper: reported
    only, since an undamped mode's response error grows with time at any step);
-3. while spinning: a perturbed rigid spin gains less than 1 % energy over the run.
+3. while spinning: a perturbed rigid spin gains less than 1 % energy over the run. The core's Coriolis and
+   gyroscopic forces are explicit inside its substep; when it grows, generalized-alpha with numerical damping
+   of the out-of-band modes (``SPIN_RHO_LADDER``) is tried at its own accuracy step.
 
 A candidate that fails on accuracy comes back at the step its (second-order) error says meets the bound, one
 that is unstable at half its step (up to five times). ``StepChoice``
@@ -57,6 +59,9 @@ CORE_SCHEMES = ("midpoint", "generalized-alpha")
 # NREL 5 MW): discrete half step + extrapolation 1.13 / 0.86 (the small model's, the larger ratio), RK4 2.6 / 2.6
 COST_PER_STEP = {"implicitfast": 1.0, "euler": 1.05, "rk4": 2.6, "midpoint": 1.13, "generalized-alpha": 1.4}
 MUJOCO_LIMITS = {"implicitfast": (0.3, 1.9), "euler": (0.3, 1.9), "rk4": (0.25, 2.5)}  # omega h: in band, stiffest
+# the core's spectral radii tried, in this order, when the core grows while spinning (choose_step without a
+# scheme asked for): the NREL 5 MW model at 12.1 rpm, 100 Hz band, 600 s: midpoint, 0.9 and 0.8 grow, 0.6 passes
+SPIN_RHO_LADDER = (0.8, 0.6, 0.4)
 
 
 class RunError(RuntimeError):
@@ -132,8 +137,25 @@ def _candidates(names, *, wb, wmax, fmax, bandwidth_hz, output_interval, time_st
                    f"{bandwidth_hz:g} Hz)" if acc / wb <= stab / wmax else
                    f"stability: omega*h = {stab} at the stiffest mode {fmax:.1f} Hz")
         n = max(1, int(np.ceil(output_interval / dt - 1e-9)))  # a whole number of steps per output sample
-        out.append((COST_PER_STEP[name] * n, name, n, how, 0))
+        rho = (1.0 if name == "midpoint" else rho_inf) if name in CORE_SCHEMES else None
+        out.append((COST_PER_STEP[name] * n, name, n, how, 0, rho))
     return out
+
+
+def _damped_core(rho: float, *, bandwidth_hz, output_interval, bounds):
+    """The generalized-alpha candidate at the next spectral radius below ``rho`` (``SPIN_RHO_LADDER``) at its
+    accuracy step, or None: while spinning, the Coriolis and gyroscopic forces are explicit inside the core's
+    substep and pump the stiff out-of-band modes; numerical damping of those modes holds them."""
+    lower = [r for r in SPIN_RHO_LADDER if r < rho]
+    if not lower:
+        return None
+    r = lower[0]
+    dt = step_for_accuracy(alpha_scheme(r), bandwidth_hz, frequency_error=bounds.frequency_error,
+                           amplitude_per_100_periods=bounds.amplitude_per_100_periods)
+    n = max(1, int(np.ceil(output_interval / dt - 1e-9)))
+    how = (f"accuracy: omega*h = {2 * np.pi * bandwidth_hz * output_interval / n:.3g} at the band edge {bandwidth_hz:g} "
+           f"Hz, rho_inf {r:g} (numerical damping of the out-of-band modes: the undamped core grew while spinning)")
+    return (COST_PER_STEP["generalized-alpha"] * n, "generalized-alpha", n, how, 0, r)
 
 
 class _Prover:
@@ -244,17 +266,17 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     queue = _candidates(names, wb=wb, wmax=wmax, fmax=wmax / 2 / np.pi, bandwidth_hz=bandwidth_hz,
                         output_interval=output_interval, time_step=time_step, rho_inf=rho_inf, bounds=bounds)
     return _search(queue, prover, time_step=time_step, bandwidth_hz=bandwidth_hz, bounds=bounds, duration=duration,
-                   output_interval=output_interval, rho_inf=rho_inf)
+                   output_interval=output_interval, damp_spin=not integrator)
 
 
-def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_interval, rho_inf) -> StepChoice:
+def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_interval, damp_spin=False) -> StepChoice:
     """Pop the cheapest candidate, probe it, return the first that passes (see the module docstring)."""
     tried = []
     heapq.heapify(queue)
     while queue:
-        cost, name, n, how, attempt = heapq.heappop(queue)
+        cost, name, n, how, attempt, rho = heapq.heappop(queue)
         h = output_interval / n
-        method = _method(name, rho_inf)
+        method = alpha_scheme(rho) if name in CORE_SCHEMES else name
         measured, bad = {}, None
         modes, ratio = [], 4.0
         for probe, args in ((prover.eigen, (method, h, int(duration / h))), (prover.response, (method, h)),
@@ -273,13 +295,17 @@ def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_
                        f"{2 * np.pi * bandwidth_hz * h:.3g} at the band edge {bandwidth_hz:g} Hz")
             return StepChoice(h, name, how,
                               bandwidth_hz, probe_list,
-                              rho_inf if name in CORE_SCHEMES else None, vars(bounds).copy(), measured, tried)
-        tried.append({"scheme": name, "time_step_s": h, "failed": bad})
+                              rho, vars(bounds).copy(), measured, tried)
+        tried.append({"scheme": name, "time_step_s": h, "failed": bad} | ({"rho_inf": rho} if rho is not None else {}))
+        if damp_spin and time_step is None and "spinning" in bad and name in CORE_SCHEMES:
+            damped = _damped_core(rho, bandwidth_hz=bandwidth_hz, output_interval=output_interval, bounds=bounds)
+            if damped is not None:
+                heapq.heappush(queue, damped)
         if time_step is None and attempt < 5 and "spinning" not in bad:
             # accuracy failures: the errors are second order (halve for instability): the step that meets the
             # bound with 5 % to spare, a whole number of steps per sample
             m = max(n + 1, int(np.ceil(n * 1.05 * np.sqrt(ratio))))
-            heapq.heappush(queue, (cost * m / n, name, m, how, attempt + 1))
+            heapq.heappush(queue, (cost * m / n, name, m, how, attempt + 1, rho))
     last = tried[-1]
     raise RunError(f"no time step passed the probes ({last['scheme']} at {last['time_step_s']:g} s: {last['failed']}); "
                    f"try {last['time_step_s'] / 2:.3g} s")
