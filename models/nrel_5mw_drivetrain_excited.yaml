@@ -1,8 +1,8 @@
 # Copy of nrel_5mw_drivetrain.yaml with the mesh excitation of issue 15 on every mesh: the ISO 6336 single/
 # double contact wave about the lumped (Nejad) mean stiffness, and a 200 um backlash along the line of action
-# (an ASSUMED round figure, for demonstration: the reference gives none), and `flank: -1` on both planetary
-# stages: with flank 1 (the base file) the rated rotor torque gives negative mesh forces there (static
-# check in docs/excitation.md). Everything else is unchanged.
+# (an ASSUMED round figure, for demonstration: the reference gives none). `flank: -1` on both planetary
+# stages, as in the base file (with flank 1 the rated rotor torque gives negative mesh forces there: static
+# check in docs/excitation.md, tests/test_nrel_flank.py). Everything else is unchanged.
 # The NREL 5 MW reference drive train (Nejad, Guo, Gao, Moan, Wind Energy 19 (2016) 1089-1106; the
 # data as transcribed in benchmarks/reference/nrel_5mw_gearbox.yaml; turbine: Jonkman et al. 2009).
 # z runs downwind along the drive line from the hub flange (z = 0); the high-speed stage sits
