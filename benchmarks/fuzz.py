@@ -6,10 +6,10 @@ mutating the shipped ones, and the properties every input must have.
 Mutations of a shipped file (one to three at random places): a number perturbed (scaled, negated, zero),
 a field dropped, a value of the wrong type, NaN or inf, a huge or tiny number, an unknown field.
 Properties: no traceback — a rejection is a ModelError whose every line names a field path, or a
-BuildError / GeometryError / FlexError with a message (a named physical reason); every accepted model
-builds and linearises to finite modes; every accepted case gives finite signals over its run. A
-failing example is written to ``tests/regressions/<kind>-<hash>.yaml`` (replayed by
-tests/test_inputs_fuzz.py). Exit status 1 when a property failed.
+BuildError / GeometryError / FlexError / LinearisationError with a message (a named physical reason);
+every accepted model builds and linearises to finite modes; every accepted case gives finite signals
+over its run. A failing example is written to ``tests/regressions/<kind>-<hash>.yaml`` (replayed by
+tests/test_inputs.py). Exit status 1 when a property failed.
 """
 
 from __future__ import annotations
@@ -129,6 +129,7 @@ def _named(message: str) -> bool:
 def check_model(data) -> str:
     """'rejected', 'failed: <reason>' or 'ok'; AssertionError when a property is broken."""
     import mjdrive as md
+    from mjdrive.analysis.linear import LinearisationError
     from mjdrive.description.loader import ModelError, parse_model
     from mjdrive.description.stages import GeometryError
     from mjdrive.mechanics.craig_bampton import FlexError
@@ -142,7 +143,7 @@ def check_model(data) -> str:
     try:
         cdt = md.build(dt)
         modes = md.normal_modes(cdt)
-    except (ModelError, BuildError, GeometryError, FlexError) as exc:
+    except (ModelError, BuildError, GeometryError, FlexError, LinearisationError) as exc:
         assert str(exc).strip(), f"{type(exc).__name__} without a message"
         return f"failed: {type(exc).__name__}"
     f = np.asarray(modes.frequencies_hz, float)
@@ -151,9 +152,11 @@ def check_model(data) -> str:
 
 
 def check_case(data) -> str:
+    """'rejected' or 'ok'; AssertionError when a property is broken: a rejection (schema or signals:
+    files, windows, values that are not finite) names its field, an accepted case's signals are finite."""
     from pydantic import ValidationError
 
-    from mjdrive.description.case import LoadCase
+    from mjdrive.description.case import LoadCase, check_signals, signal_function
     from mjdrive.description.loader import format_validation_error
 
     if not isinstance(data, dict):
@@ -165,14 +168,16 @@ def check_case(data) -> str:
         assert _named("invalid\n" + msg), f"rejection without a field path: {msg}"
         return "rejected"
     case.warnings()
+    base = MODELS / "cases"
+    try:
+        check_signals(case, base)  # what a run checks before it builds the model
+    except ValueError as exc:
+        fields = [f for f, _, _ in case.signals()] + ["hub_loads"]
+        assert any(str(exc).startswith(f) for f in fields), f"signal error without its field: {exc}"
+        return "rejected"
     t = np.linspace(0.0, case.duration, 257)
-    for field, sig, _ in case.signals():
-        try:
-            fn = sig.function(MODELS / "cases", field)
-        except ValueError as exc:  # a table's file
-            assert str(exc).startswith(field), f"signal error without its field: {exc}"
-            continue
-        v = np.asarray(fn(t), float)
+    for field, sig, unit in case.signals():
+        v = np.asarray(signal_function(sig, base, field, unit=unit)(t), float)
         assert v.shape == t.shape and np.all(np.isfinite(v)), f"{field}: non-finite signal values"
     return "ok"
 
@@ -187,8 +192,11 @@ def keep_regression(kind: str, data, error: str) -> Path:
     text = yaml.safe_dump(data, sort_keys=False)
     digest = hashlib.sha1(text.encode()).hexdigest()[:10]
     REGRESSIONS.mkdir(parents=True, exist_ok=True)
+    path = REGRESSIONS / f"{kind}-{digest}.yaml"
+    if path.exists():  # kept already (its header may say how it was fixed): leave it
+        return path
     comment = "".join(f"# {ln}\n" for ln in error.strip().splitlines()[-6:])
-    return atomic_write_text(REGRESSIONS / f"{kind}-{digest}.yaml", comment + text)
+    return atomic_write_text(path, comment + text)
 
 
 def regression_files() -> list[Path]:

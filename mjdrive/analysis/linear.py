@@ -20,6 +20,10 @@ import scipy.linalg
 from ..mjcf.builder import CompiledDriveTrain
 
 
+class LinearisationError(ValueError):
+    """The linearised equations cannot be solved in double precision (names the physical reason)."""
+
+
 @dataclass(frozen=True)
 class LinearModel:
     """Linearised equations M q'' + C q' + K q = f about ``qpos``, plus rigid ties q = T r.
@@ -45,7 +49,7 @@ class LinearModel:
 
     def modes(self, stiffness: str = "K", *, vectors: bool = True) -> "ReducedModes":
         """The tie-reduced undamped eigenproblem of (M, ``stiffness``): see ``reduced_modes``."""
-        return reduced_modes(self.M, getattr(self, stiffness), self.T, vectors=vectors)
+        return reduced_modes(self.M, getattr(self, stiffness), self.T, vectors=vectors, labels=self.labels)
 
 
 def analytic_matrices(cdt: CompiledDriveTrain) -> tuple[np.ndarray, np.ndarray]:
@@ -93,15 +97,45 @@ def mass_matrix(cdt: CompiledDriveTrain, qpos: np.ndarray | None = None) -> np.n
 
 
 def tie_basis(cdt: CompiledDriveTrain) -> np.ndarray:
-    """(nv, n) orthonormal basis T of the motions the rigid ties allow (q_b = ratio q_a): q = T r."""
+    """(nv, n) orthonormal basis T of the motions the rigid ties allow (q_b = ratio q_a): q = T r.
+
+    Built per group of tied DOFs: a DOF in no tie keeps its own unit column and each group its own
+    null space, so a column never mixes DOFs the ties do not connect. (One null space of all ties
+    would rotate freely inside it: a 1e24 kg m^2 rotor beside a tied 0.01 kg m^2 shaft then enters
+    every column, and T^T M T loses its positive definiteness to cancellation.)
+    """
     nv = cdt.model.nv
     if not cdt.ties:
         return np.eye(nv)
-    G = np.zeros((len(cdt.ties), nv))
-    for i, t in enumerate(cdt.ties):
-        G[i, t.dof_b] = 1.0
-        G[i, t.dof_a] -= t.ratio
-    return scipy.linalg.null_space(G)
+    group = list(range(nv))  # union-find over the ties
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            group[i] = group[group[i]]
+            i = group[i]
+        return i
+
+    for t in cdt.ties:
+        group[root(t.dof_a)] = root(t.dof_b)
+    members: dict[int, list[int]] = {}
+    for i in range(nv):
+        members.setdefault(root(i), []).append(i)
+    cols = []
+    for dofs in sorted(members.values()):
+        where = {d: k for k, d in enumerate(dofs)}
+        ties = [t for t in cdt.ties if t.dof_a in where]
+        if not ties:
+            cols.append(np.eye(nv)[:, dofs])
+            continue
+        G = np.zeros((len(ties), len(dofs)))
+        for i, t in enumerate(ties):
+            G[i, where[t.dof_b]] = 1.0
+            G[i, where[t.dof_a]] -= t.ratio
+        N = scipy.linalg.null_space(G)
+        block = np.zeros((nv, N.shape[1]))
+        block[dofs] = N
+        cols.append(block)
+    return np.hstack(cols)
 
 
 @dataclass(frozen=True)
@@ -131,13 +165,14 @@ class ReducedModes:
 
 
 def reduced_modes(M: np.ndarray | None, K: np.ndarray, T: np.ndarray | None = None, *,
-                  vectors: bool = True) -> ReducedModes:
+                  vectors: bool = True, labels: tuple[str, ...] | None = None) -> ReducedModes:
     """Solve the undamped eigenproblem of (M, K) (nv, nv) in the coordinates q = T r the rigid ties
     allow (``T`` (nv, n) with orthonormal columns; None: no reduction). ``M`` None solves the
     standard problem of T^T K T (an orthonormal basis instead of a mass-normalised one).
 
     The one place the tie-reduced eigenproblem is written (normal modes, modal damping, the
-    rigid-body modes, the Craig-Bampton check read it from here).
+    rigid-body modes, the Craig-Bampton check read it from here). A reduced mass matrix that is not
+    positive definite in double precision raises LinearisationError naming the inertias involved.
     """
     if T is None:
         T = np.eye(K.shape[0])
@@ -145,11 +180,30 @@ def reduced_modes(M: np.ndarray | None, K: np.ndarray, T: np.ndarray | None = No
     else:
         Kr = T.T @ K @ T
         Mr = None if M is None else T.T @ M @ T
-    out = scipy.linalg.eigh(Kr, Mr, eigvals_only=not vectors)  # Mr None: the standard problem
+    try:
+        out = scipy.linalg.eigh(Kr, Mr, eigvals_only=not vectors)  # Mr None: the standard problem
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise LinearisationError(_eigen_failure(M, K, labels)) from exc
     w2, v = out if vectors else (out, None)
     zero = np.zeros(len(w2), dtype=bool)
     zero[np.argsort(np.abs(w2))[:null_motions(Kr).shape[1]]] = True
     return ReducedModes(w2, v, zero, T)
+
+
+def _eigen_failure(M: np.ndarray | None, K: np.ndarray, labels: tuple[str, ...] | None) -> str:
+    """Why the eigenproblem of (M, K) failed: non-finite entries or the spread of the inertias."""
+    name = (lambda i: labels[i]) if labels is not None else (lambda i: f"DOF {i}")
+    for what, A in (("mass", M), ("stiffness", K)):
+        if A is not None and not np.all(np.isfinite(A)):
+            return f"the {what} matrix has non-finite entries (at {name(int(np.argwhere(~np.isfinite(A))[0, 0]))})"
+    if M is None:
+        return "the stiffness matrix has no symmetric eigen-solution in double precision"
+    d = np.abs(np.diag(M))
+    big, small = int(np.argmax(d)), int(np.argmin(np.where(d > 0, d, np.inf)))
+    return (f"the mass matrix is not positive definite in double precision: its diagonal spans {d[big]:.3g} "
+            f"({name(big)}) to {d[small]:.3g} ({name(small)}), a ratio of {d[big] / d[small]:.1e} "
+            "that 16 digits cannot resolve (a part meant to stand still is held by a support, not by a huge "
+            "inertia)")
 
 
 def rigid_body_modes(cdt: CompiledDriveTrain, M: np.ndarray | None = None,

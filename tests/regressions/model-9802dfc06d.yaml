@@ -1,5 +1,5 @@
-# open: mjdrive/analysis/linear.py (not description): a polar inertia ~1e24 beside 1 kg parts makes the mass
-# matrix indefinite in double precision; the linearisation must name that (LinAlgError today)
+# fixed in mjdrive/analysis/linear.py tie_basis (a basis per group of tied DOFs): a polar inertia ~1e24
+# beside 1 kg parts made T^T M T indefinite by cancellation in one null space of all ties; was:
 #   File "/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/scipy/_lib/_util.py", line 1181, in wrapper
 #     return f(*arrays, *other_args, **kwargs)
 #            ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^
