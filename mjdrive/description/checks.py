@@ -46,6 +46,13 @@ def placed_components(components: list, shafts: list) -> list:
     return out
 
 
+def _plain(name: str, field: str) -> None:
+    """A name MuJoCo keeps as given: no control characters (it cuts a name at NUL)."""
+    bad = [ch for ch in name if ord(ch) < 32 or ord(ch) == 127]
+    if bad:
+        _fail(field, f"name {name!r} contains the control character {bad[0]!r}: use plain text")
+
+
 class _Names:
     """The names a description defines (bodies, shafts, elements) and the checks of references to them."""
 
@@ -67,9 +74,27 @@ class _Names:
                 _fail(f"shafts[{i}].name", f"name '{s.name}' is already used")
             self.shafts[s.name] = s
         self.bodies = set(self.comps) | planets
+        for kind, items in (("components", dt.components), ("flexible_bodies", dt.flexible_bodies),
+                            ("shafts", dt.shafts)):
+            for i, c in enumerate(items):
+                if c.name == "world":
+                    _fail(f"{kind}[{i}].name", "'world' is MuJoCo's name of the ground body: choose another")
+                self._not_generated(c.name, f"{kind}[{i}].name", dt)
+                _plain(c.name, f"{kind}[{i}].name")
         self.seen: dict[str, str] = {n: "component" for n in self.comps} | {n: "shaft" for n in self.shafts}
 
+    @staticmethod
+    def _not_generated(name: str, field: str, dt) -> None:
+        """A name must not be one the builder gives a body of its own (shaft elements, modal bodies)."""
+        for what, owners, suffix in (("an element of beam shaft", dt.shafts, "_e"),
+                                     ("a modal body of flexible body", dt.flexible_bodies, "_modes")):
+            for o in owners:
+                rest = name.removeprefix(f"{o.name}{suffix}")
+                if rest != name and rest.isdigit() and name != o.name:
+                    _fail(field, f"name '{name}' is the name mjdrive gives {what} '{o.name}': choose another")
+
     def unique(self, name: str, field: str) -> None:
+        _plain(name, field)
         if name in self.seen:
             _fail(field, f"name '{name}' is already used by a {self.seen[name]}")
         self.seen[name] = field

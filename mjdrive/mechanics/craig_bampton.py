@@ -156,12 +156,25 @@ def _read_matrix(path: Path, field_name: str):
     raise FlexError(f"{field_name}: '{path}' is neither .mtx nor .npz")
 
 
+MATRIX_ENTRY_LIMIT = 1e100  # an imported matrix entry beyond this overflows the reduction's products
+
+
 def imported_fe(mass_file: Path, stiffness_file: Path, field_prefix: str) -> FEModel:
     M = _read_matrix(mass_file, f"{field_prefix}.mass")
     K = _read_matrix(stiffness_file, f"{field_prefix}.stiffness")
     if M.shape != K.shape or M.shape[0] != M.shape[1]:
         raise FlexError(f"{field_prefix}: mass {M.shape} and stiffness {K.shape} must be square and equal")
-    for name, A in (("mass", M), ("stiffness", K)):
+    for name, A, path in (("mass", M, mass_file), ("stiffness", K, stiffness_file)):
+        bad = ~np.isfinite(A.data)
+        if bad.any():
+            coo = A.tocoo()
+            i = int(np.flatnonzero(~np.isfinite(coo.data))[0])
+            raise FlexError(f"{field_prefix}.{name}: entry ({coo.row[i]}, {coo.col[i]}) of '{path}' is "
+                            f"{coo.data[i]} ({int(bad.sum())} of {A.nnz} stored entries not finite): every entry must be finite")
+        if A.nnz and abs(A.data).max() > MATRIX_ENTRY_LIMIT:
+            raise FlexError(f"{field_prefix}.{name}: an entry of {abs(A.data).max():.3g} in '{path}' is out of "
+                            f"range (|entries| up to {MATRIX_ENTRY_LIMIT:.0e}: products of two must stay finite in "
+                            "double precision; a unit error?)")
         if abs(A - A.T).max() > 1e-9 * abs(A).max():
             raise FlexError(f"{field_prefix}.{name}: matrix is not symmetric")
     n = M.shape[0]
@@ -258,18 +271,11 @@ def craig_bampton(M, K, boundary: np.ndarray, *, count: int | None = None, cutof
     ni = len(i)
     if count is None and cutoff_hz is None:
         raise FlexError(f"{field_prefix}: give count or cutoff_hz")
-    if ni <= 400:  # small (e.g. an already reduced import): every interior mode, dense
-        w2, Phi = sl.eigh(Kii.toarray(), Mii.toarray())
-        if count is not None:
-            w2, Phi = w2[:count], Phi[:, :count]
-    else:
-        want = count if count is not None else 12
-        while True:
-            k = min(want, ni - 2)
-            w2, Phi = _fixed_modes(Kii, Mii, k)
-            if count is not None or k >= ni - 2 or np.sqrt(max(w2.max(), 0.0)) / (2 * np.pi) > cutoff_hz:
-                break
-            want *= 2
+    try:
+        w2, Phi = _interior_modes(Kii, Mii, count, cutoff_hz)
+    except (sl.LinAlgError, sla.ArpackError, ValueError) as exc:
+        raise FlexError(f"{field_prefix}: the fixed-interface eigenproblem has no solution: the mass matrix of "
+                        f"the {ni} interior DOFs is not positive definite or out of range ({exc})") from None
     if cutoff_hz is not None and count is None:
         keep = np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi) <= cutoff_hz
         w2, Phi = w2[keep], Phi[:, keep]
@@ -285,6 +291,21 @@ def craig_bampton(M, K, boundary: np.ndarray, *, count: int | None = None, cutof
     Kr = T.T @ (K @ T)
     Mr, Kr = 0.5 * (Mr + Mr.T), 0.5 * (Kr + Kr.T)
     return CraigBampton(Mr, Kr, b, T, np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))
+
+
+def _interior_modes(Kii, Mii, count: int | None, cutoff_hz: float | None):
+    """(omega2, Phi): the fixed-interface modes to keep, by ``count`` or up to ``cutoff_hz``."""
+    ni = Kii.shape[0]
+    if ni <= 400:  # small (e.g. an already reduced import): every interior mode, dense
+        w2, Phi = sl.eigh(Kii.toarray(), Mii.toarray())
+        return (w2[:count], Phi[:, :count]) if count is not None else (w2, Phi)
+    want = count if count is not None else 12
+    while True:
+        k = min(want, ni - 2)
+        w2, Phi = _fixed_modes(Kii, Mii, k)
+        if count is not None or k >= ni - 2 or np.sqrt(max(w2.max(), 0.0)) / (2 * np.pi) > cutoff_hz:
+            return w2, Phi
+        want *= 2
 
 
 def _residual_vectors(lu, Kii, Mii, Mib, Psi, Phi, blocks: int):
@@ -378,7 +399,11 @@ def modal_form(cb: CraigBampton, R: np.ndarray, field_prefix: str = "modes") -> 
         raise FlexError(f"{field_prefix}: the rigid-body motions strain the reduced body (check the interface "
                         "positions and DOF directions)")
     N = sl.null_space((Mr @ R).T)
-    w2, V = sl.eigh(N.T @ Kr @ N, N.T @ Mr @ N)
+    try:
+        w2, V = sl.eigh(N.T @ Kr @ N, N.T @ Mr @ N)
+    except (sl.LinAlgError, ValueError) as exc:
+        raise FlexError(f"{field_prefix}: the reduced mass matrix is not positive definite: the elastic modes "
+                        f"have no solution ({exc})") from None
     E = N @ V
     E = E / np.sqrt(np.einsum("ij,ij->j", E, Mr @ E))
     return E, w2

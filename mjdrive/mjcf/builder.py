@@ -15,6 +15,8 @@ coefficients on angles are constants. ``CompiledDriveTrain.refresh`` rewrites on
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import mujoco
 import numpy as np
 
@@ -144,6 +146,20 @@ def _stage_infos(dt: DriveTrain, carriers: dict[str, int]) -> dict[str, StageInf
     return stages
 
 
+@contextmanager
+def _mujoco_errors(dt: DriveTrain, what: str):
+    """MuJoCo's errors while the spec is made or compiled (ValueError 'Error: ... Element name ...') as a
+    BuildError naming the model and the phase."""
+    try:
+        yield
+    except ValueError as exc:
+        if type(exc) is not ValueError or not str(exc).startswith("Error"):
+            raise  # ours (BuildError, GeometryError: they name their field) or not MuJoCo's
+        lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+        text = "; ".join(ln.removeprefix("Error:").strip() for ln in lines) or "no message"
+        raise BuildError(f"model '{dt.name}': MuJoCo cannot build {what}: {text}") from None
+
+
 def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     """Build and compile a drive train. ``level`` overrides the modelling level of every body."""
     if level is not None:
@@ -153,7 +169,8 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     bodies = plan_bodies(dt, geometry, flexible)
 
     # 1. skeleton: bodies and joints only, for the kinematics of the spring coefficients
-    m0 = _new_spec(dt, bodies).compile()
+    with _mujoco_errors(dt, "its bodies and joints"):
+        m0 = _new_spec(dt, bodies).compile()
     d0 = mujoco.MjData(m0)
     body_ids = {n: mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_BODY, n) for n in bodies}
     modal_adr = {n: np.array([int(m0.jnt_dofadr[mujoco.mj_name2id(m0, mujoco.mjtObj.mjOBJ_JOINT, f"{n}:mode{k}")])
@@ -165,11 +182,12 @@ def build(dt: DriveTrain, *, level: str | None = None) -> CompiledDriveTrain:
     plans = coefficient_plans(col.springs, angles, m0, d0)
 
     # 2. the real model: same bodies, joint springs, tendons, rigid ties
-    spec = _new_spec(dt, bodies)
-    dof_name = [m0.joint(int(m0.dof_jntid[i])).name for i in range(m0.nv)]
-    tendon_of, rot_entries = add_tendons(spec, plans, dof_name)
-    tie_list = _add_ties(spec, col, m0)
-    model = spec.compile()
+    with _mujoco_errors(dt, "its springs and ties"):
+        spec = _new_spec(dt, bodies)
+        dof_name = [m0.joint(int(m0.dof_jntid[i])).name for i in range(m0.nv)]
+        tendon_of, rot_entries = add_tendons(spec, plans, dof_name)
+        tie_list = _add_ties(spec, col, m0)
+        model = spec.compile()
     dof_adr = {model.joint(j).name: int(model.jnt_dofadr[j]) for j in range(model.njnt)}
     # the coefficient arrays are indexed by the skeleton's DOF layout, which the model keeps
     assert [dof_adr[n] for n in dof_name] == list(range(m0.nv))

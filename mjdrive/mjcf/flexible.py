@@ -95,9 +95,23 @@ def reduce_body(fb, field_prefix: str = "flexible_bodies[0]") -> ModalBody:
 _REDUCED: dict[tuple, object] = {}
 
 
+def _file_stamps(fb) -> tuple:
+    """(size, mtime) of imported matrix files: a file rewritten between builds is read again."""
+    if fb.matrices is None:
+        return ()
+    out = []
+    for f in (fb.matrices.mass, fb.matrices.stiffness):
+        try:
+            st = os.stat(f)
+            out.append((st.st_size, st.st_mtime_ns))
+        except OSError:
+            out.append(None)
+    return tuple(out)
+
+
 def reduced_body(fb, field_prefix: str):
     """The Craig-Bampton reduction of a flexible body, cached on its description (sweeps rebuild often)."""
-    key = (fb.model_dump_json(), os.getcwd())  # relative matrix paths (a description built without a base dir)
+    key = (fb.model_dump_json(), os.getcwd(), _file_stamps(fb))  # cwd: relative matrix paths
     if key not in _REDUCED:
         if len(_REDUCED) > 32:
             _REDUCED.clear()
