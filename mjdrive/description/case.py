@@ -21,7 +21,7 @@ import numpy as np
 from pydantic import Discriminator, Field, Tag, ValidationError, ValidationInfo, field_validator, model_validator
 
 from . import aeroelastic
-from .schema import FormatVersion, Strict
+from .schema import MAX_MAGNITUDE, FormatVersion, Strict
 from .loader import ModelError, format_validation_error, read_data_file
 
 PosFloat = Annotated[float, Field(gt=0)]
@@ -182,7 +182,9 @@ class Table(_Signal):
             raise ValueError(f"{where}: every time_s and value must be a finite number")
         if len(t_) < 2 or np.any(np.diff(t_) <= 0):
             raise ValueError(f"{where}: time_s must increase (at least two rows)")
-        return lambda t: np.interp(np.asarray(t, float), t_, v_)
+        fn = lambda t: np.interp(np.asarray(t, float), t_, v_)  # noqa: E731
+        fn.time, fn.offset = t_, 0.0  # its own samples (the checks evaluate there)
+        return fn
 
 
 class GridFault(_Signal):
@@ -255,12 +257,23 @@ class OpenFAST(_Signal):
                                             lowpass_hz=o.lowpass_hz, field=f"{field}.openfast")
 
 
+class _SumFunction:
+    """t -> the sum of ``parts`` (functions of t); ``fields``: each part's field (the checks name it)."""
+
+    def __init__(self, parts: list, fields: list[str]):
+        self.parts, self.fields = parts, fields
+
+    def __call__(self, t):
+        return sum(p(t) for p in self.parts)
+
+
 class Sum(_Signal):
     sum: list["Signal"] = Field(min_length=1)
 
     def function(self, base_dir: Path, field: str = "signal", unit: str = "N-m"):
-        parts = [signal_function(s, base_dir, unit=unit, field=f"{field}.sum[{k}]") for k, s in enumerate(self.sum)]
-        return lambda t: sum(p(t) for p in parts)
+        fields = [f"{field}.sum[{k}]" for k in range(len(self.sum))]
+        return _SumFunction([signal_function(s, base_dir, unit=unit, field=f) for s, f in zip(self.sum, fields)],
+                            fields)
 
     def warnings(self, duration: float, field: str = "signal") -> list[str]:
         return [w for k, s in enumerate(self.sum) for w in s.warnings(duration, f"{field}.sum[{k}]")]
@@ -514,14 +527,42 @@ class LoadCase(Strict):
 
 def check_signals(case: LoadCase, base_dir: Path) -> None:
     """Make every signal (and the hub loads) and evaluate it over the run, [0, duration]: a bad file, channel,
-    unit or window fails here, before the model is built (OpenFASTError or ValueError naming the field)."""
+    unit or window fails here, before the model is built (OpenFASTError or ValueError naming the field), and
+    so does a value that is not finite or beyond any physical one (`_check_values`: on the output grid and
+    at every sample of a table or file, so a NaN inside the run is found wherever it is)."""
     t = np.array([0.0, case.duration])
+    grid = np.linspace(0.0, case.duration, int(min(max(round(case.duration * case.output_rate_hz), 1024), 2e6)) + 1)
     for field, sig, unit in case.signals():
-        signal_function(sig, base_dir, unit=unit, field=field)(t)
+        fn = signal_function(sig, base_dir, unit=unit, field=field)
+        fn(t)
+        _check_values(fn, field, grid, case.duration)
     if case.hub_loads is not None:
-        for fn in case.hub_loads.functions(base_dir)[0]:
+        what = ("force x", "force y", "force z", "moment x", "moment y", "moment z")
+        for fn, name in zip(case.hub_loads.functions(base_dir)[0], what):
             if fn is not None:
                 fn(t)
+                _check_values(fn, f"hub_loads ({name})", grid, case.duration)
+
+
+def _check_values(fn, field: str, grid: np.ndarray, duration: float) -> None:
+    """ValueError naming ``field`` (a part of a sum by its own) where the signal is not finite or beyond
+    MAX_MAGNITUDE at the times ``grid`` or at its own samples (a table's or a file's) inside [0, duration]."""
+    for part, part_field in zip(getattr(fn, "parts", ()), getattr(fn, "fields", ())):
+        _check_values(part, part_field, grid, duration)
+    times = [grid]
+    if hasattr(fn, "time") and hasattr(fn, "offset"):  # its own samples first: a bad one is named exactly
+        own = np.asarray(fn.time, float) - fn.offset
+        times.insert(0, own[(own >= 0.0) & (own <= duration)])
+    for t in times:
+        v = np.asarray(fn(t), float)
+        bad = ~np.isfinite(v) | (np.abs(np.nan_to_num(v)) > MAX_MAGNITUDE)
+        if not bad.any():
+            continue
+        i = int(np.argmax(bad))
+        where = f"t = {t[i]:.6g} s" + (f" (file time {t[i] + fn.offset:.6g} s)" if getattr(fn, "offset", 0.0) else "")
+        what = "not a finite number" if not np.isfinite(v[i]) else f"beyond any physical value (at most {MAX_MAGNITUDE:g})"
+        raise ValueError(f"{field}: the value at {where} is {v[i]:.6g}, {what}: a signal must be finite over the "
+                         f"whole run (0 to {duration:g} s; {int(bad.sum())} of {t.size} values checked are not)")
 
 
 def load_case(path: str | Path) -> tuple[LoadCase, Path]:

@@ -23,6 +23,7 @@ from .block import BlockRecorder, full_mass, kinetic_energy
 from .core import CoreStepper, MujocoStepper, disable_unused
 from ..analysis.energies import most_strained
 from .inputs import Loads
+from .limits import excessive_loads
 from .recorder import make_recorder
 
 BLOCK_STEPS = 4000  # steps per recording block (about 20 ms of CPU)
@@ -203,7 +204,7 @@ class TimeLoop:
             finite = np.isfinite(V[j]) & (np.abs(V[j]) < 1e10)
             bad = int(np.flatnonzero(~finite)[0]) if not finite.all() else int(np.argmax(np.abs(A[j])))
             return "unstable", (f"NaN/Inf at t = {self.times[ks[j]]:.6g} s in DOF '{self.cdt.dof_labels[bad]}'; "
-                                f"try a time step of {h / 2:.3g} s"), int(ks[j] - 1)
+                                f"{self._advice(ks[:j + 1])}"), int(ks[j] - 1)
         msg = self._energy(ks, Q[:n], V[:n])
         if msg is not None:
             j, text = msg
@@ -244,7 +245,13 @@ class TimeLoop:
         j = int(np.argmax(over))
         return j, (f"energy blow-up at t = {self.times[ks[j]]:.6g} s: {E[j]:.3g} J held, at most "
                    f"{self.e0 + W[j]:.3g} J put in; largest strain in '{named(self.cdt, most_strained(self.cdt, self.d))}'; "
-                   f"try a time step of {self.h / 2:.3g} s")
+                   f"{self._advice(ks[:j + 1])}")
+
+    def _advice(self, ks) -> str:
+        """The end of a blow-up message: the loads when they alone are beyond simulation (`limits`), else a
+        smaller time step."""
+        why = excessive_loads(self.M, self.loads(self.times[ks]), self.times[ks], self.cdt.dof_labels)
+        return why if why is not None else f"try a time step of {self.h / 2:.3g} s"
 
     def force(self, k: int) -> np.ndarray:
         """The external generalised force at sample k: the loads, the generator's speed torque and damper."""

@@ -35,6 +35,7 @@ from .block import BlockRecorder
 from .files import file_sources, memory_sources, run_record, write_run_files
 from .generators import GeneratorModel, generator_model
 from .inputs import Loads, add_polar_armature, case_inputs, polar_only
+from .limits import excessive_loads
 from .loop import TimeLoop, initial_state, response_window
 from .probes import set_method
 from .recorder import make_recorder
@@ -158,6 +159,15 @@ def _excitation(cdt, inputs, generator, flywheel, qvel0, rotor_speed, duration: 
     return Excitation(loads, lambda t: initial_state(cdt, generator, qvel0, loads, t), channels, t0, length)
 
 
+def _check_loads(cdt: CompiledDriveTrain, case: LoadCase, loads: Loads) -> None:
+    """ValueError before the run when the loads alone accelerate a DOF beyond what MuJoCo simulates
+    (`limits.excessive_loads`, on up to 4097 times of the output grid): no time step could run them."""
+    t = np.linspace(0.0, case.duration, int(min(round(case.duration * case.output_rate_hz), 4096)) + 1)
+    why = excessive_loads(mass_matrix(cdt), loads(t), t, cdt.dof_labels)
+    if why is not None:
+        raise ValueError(f"loads of case '{case.name}': {why}")
+
+
 def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_step: float | None = None,
             bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False,
             rho_inf: float | None = None) -> Prepared:
@@ -187,6 +197,7 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
     rotor_speed = (signal_function(rot.speed, case_dir, unit="rad/s", field="rotor.speed")
                    if rot is not None and rot.speed is not None else None)
     qvel0 = _initial_velocity(cdt, case, drive_train, rot_name, rotor_speed)
+    _check_loads(cdt, case, Loads(cdt, inputs, generator, flywheel, qvel0, rotor_speed, case.duration))
     band = bandwidth_hz or case.bandwidth_hz
     excitation = _excitation(cdt, inputs, generator, flywheel, qvel0, rotor_speed, case.duration, band)
     step = choose_step(cdt, bandwidth_hz=band, qvel0=qvel0 if np.any(qvel0) else None, duration=case.duration,
@@ -249,7 +260,7 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
     record["step_choice"] = p.step.record()
     record["disabled_pipeline_flags"] = int(loop.flags)
     write_run_files(out_dir, times=times, channels=loop.rec.names, values=Y, qpos=loop.Q[:n_keep],
-                    dof_labels=cdt.dof_labels, summary=_summary(cdt, loop.rec, times, Y, loop.force, status),
+                    dof_labels=cdt.dof_labels, summary=_summary(cdt, loop.rec, times, Y, loop.force, status, loop.Q[:n_keep]),
                     record=record, csv=csv)
     return RunResult(status, message, float(sim_time), out_dir, loop.rec.names, wall, cpu, cpu_per, p.step)
 
@@ -271,27 +282,46 @@ def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, c
                     rho_inf=rho_inf)
 
 
-def _summary(cdt, rec, times, Y, force, status) -> dict:
+def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
     """Per channel min, max, mean, RMS, time of max |x|; loads also their dynamic amplification: the
     peak over the quasi-static value of the same channel under the loads of that instant (``force(k)``: the
-    external generalised force at sample k)."""
+    external generalised force at sample k). With carrier-dependent coefficients the quasi-static value is
+    that of the pose at the peak: the model refreshed to ``Q[k]`` (positions (n, nq)), its stiffness, mass
+    and the channel's static map taken there, then the final state's coefficients restored."""
     out = {"status": status, "channels": {}}
     if len(times) == 0:
         return out
-    qs_cache: dict[int, np.ndarray] = {}
+    rotating = Q is not None and cdt.has_rotating_coefficients()
+    qs_cache: dict[int, tuple[np.ndarray, dict] | None] = {}
+
+    def quasi_static(k: int):
+        if k not in qs_cache:
+            if not rotating:
+                qs_cache[k] = (quasi_static_state(cdt, force(k)), rec.static_S)
+            elif not np.all(np.isfinite(Q[k])):
+                qs_cache[k] = None
+            else:
+                cdt.refresh(SimpleNamespace(qpos=Q[k]))
+                try:  # a state of a blown-up run may have no usable mass matrix: no reference then
+                    M = mass_matrix(cdt, Q[k])
+                    qs_cache[k] = (quasi_static_state(cdt, force(k), M=M), make_recorder(cdt, None).static_S)
+                except (ValueError, np.linalg.LinAlgError):
+                    qs_cache[k] = None
+        return qs_cache[k]
+
     for i, name in enumerate(rec.names):
         y = Y[:, i]
         k = int(np.nanargmax(np.abs(y))) if np.any(np.isfinite(y)) else 0
         entry = {"min": float(np.nanmin(y)), "max": float(np.nanmax(y)), "mean": float(np.nanmean(y)),
                  "rms": float(np.sqrt(np.nanmean(y * y))), "time_of_max_abs_s": float(times[k]),
                  "max_abs": float(abs(y[k]))}
-        if i in rec.static_S:
-            if k not in qs_cache:
-                qs_cache[k] = quasi_static_state(cdt, force(k))
-            ref = float(rec.static_S[i] @ qs_cache[k])
+        if i in rec.static_S and (qs := quasi_static(k)) is not None:
+            ref = float(qs[1][i] @ qs[0])
             entry["static_at_time_of_max"] = ref
             entry["dynamic_amplification"] = float(abs(y[k]) / abs(ref)) if abs(ref) > 1e-12 * max(abs(y[k]), 1e-300) else None
         out["channels"][name] = entry
+    if rotating:  # the coefficients of the last state kept, as before the summary
+        cdt.refresh(SimpleNamespace(qpos=Q[len(times) - 1]))
     return out
 
 
