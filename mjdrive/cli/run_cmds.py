@@ -137,6 +137,10 @@ def simulate(
         if v is not None and not (0 < v < float("inf")):
             _fail(f"{name}: must be a positive finite number, got {v:g}")
     _check_simulate(model, case, out_dir, level)
+    from ..description.case import load_case
+    from .common import _warn
+
+    _warn(load_case(case)[0].warnings())  # what of the case the run never reaches (checked above: it loads)
     t0 = time.time()
     with Progress(TextColumn("[bold]simulating[/] {task.fields[t]:.4f} / {task.total:.4f} s"), BarColumn(),
                   TimeRemainingColumn(), console=err, disable=quiet, transient=True) as bar, \
