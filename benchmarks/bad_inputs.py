@@ -115,7 +115,102 @@ def cases() -> list[Case]:
         Case("model is a folder", ["modes", "thesis"], ["thesis"]),
         Case("view --rrd without .rrd", ["view", LP4, "--rrd", "x.txt"], ["--rrd"]),
         Case("view --run of another model", ["view", LP4, "--rrd", "x.rrd", "--run", "other_run"], ["--run"]),
+        *_late_cases(sim),
+        *_field_cases(),
     ]
+
+
+def _late_cases(sim: list[str]) -> list[Case]:
+    """The last items of issue 16: non-finite and absurd loads, names MuJoCo cannot take, imported matrices
+    that are not finite, a case event after the end of the run (a warning, exit 0)."""
+    lp3 = str(MODELS / "lin_parker_1999_n3.yaml")
+    grid_loss = (MODELS / "cases" / "openfast_grid_loss.yaml").read_text().replace("../inputs/DLC2.3_1.out", "x.out")
+    nan_row = _openfast_with_nan()
+    fault = {"grid_fault": {"start": 1.5, "frequency_hz": 20.0, "peak": -10.0}}
+    mtx = "%%MatrixMarket matrix coordinate real general\n8 8 8\n1 1 {}\n" + "".join(f"{i} {i} 1.0\n" for i in range(2, 9))
+    flex = ("name: imported\nflexible_bodies:\n  - name: b\n    matrices: {mass: M.mtx, stiffness: K.mtx}\n"
+            "    interfaces: [{name: A, position: [0, 0, 0], rows: [0, 1, 2, 3, 4, 5]}]\n    modes: {count: 1}\n")
+    return [
+        Case("NaN inside an OpenFAST channel", ["simulate", NREL, "--quiet", "--case", "g.yaml", "--out", "o"],
+             ["generator.torque_signal", "62.3 s", "not a finite number"], files={"g.yaml": grid_loss, "x.out": nan_row}),
+        Case("table value 1e300 inside the run", [*sim, "c.yaml", "--out", "o"], ["inputs[0].torque", "physical"],
+             files={"c.yaml": _case_yaml(inputs=[{"component": "@input", "torque": {"table": {"file": "t.csv"}}}]),
+                    "t.csv": "time_s,value\n0,1\n0.02,1e300\n0.05,1\n"}),
+        Case("torque 1e12 N m on a 6e-4 kg m2 sun", ["simulate", lp3, "--quiet", "--case", "c.yaml", "--out", "o"],
+             ["loads", "sun:spin", "time step does not help"],
+             files={"c.yaml": _case_yaml(inputs=[{"component": "sun", "torque": {"constant": 1e12}}])}),
+        Case("component named world", ["modes", "w.yaml"], ["components[0].name", "world"],
+             files={"w.yaml": _model_with("name: sun\n", "name: world\n").replace("sun: sun", "sun: world")}),
+        Case("component name with NUL", ["modes", "n.yaml"], ["components[0].name", "control character"],
+             files={"n.yaml": _model_with("name: sun\n", 'name: "s\\0"\n').replace("sun: sun", 'sun: "s\\0"')}),
+        Case("imported mass matrix with NaN", ["modes", "f.yaml"], ["matrices.mass", "nan", "finite"],
+             files={"f.yaml": flex, "M.mtx": mtx.format("nan"), "K.mtx": mtx.format("1.0")}),
+        Case("imported stiffness matrix with inf", ["modes", "f.yaml"], ["matrices.stiffness", "inf"],
+             files={"f.yaml": flex, "M.mtx": mtx.format("1.0"), "K.mtx": mtx.format("inf")}),
+        Case("grid fault after the end of the run", [*sim, "c.yaml", "--out", "o"],
+             ["warning", "generator.torque_signal.grid_fault.start", "never happens"], status=0,
+             files={"c.yaml": _case_yaml(inputs=[], generator={"model": "torque", "torque_signal": fault})}),
+    ]
+
+
+def _openfast_with_nan() -> str:
+    """models/inputs/DLC2.3_1.out with GenTq NaN at file time 62.3 s (inside openfast_grid_loss's window)."""
+    lines = (MODELS / "inputs" / "DLC2.3_1.out").read_text(encoding="latin-1").splitlines(True)
+    hdr = next(i for i, ln in enumerate(lines) if ln.split()[:1] == ["Time"])
+    col = lines[hdr].split().index("GenTq")
+    row = next(i for i in range(hdr + 2, len(lines)) if lines[i].split("\t")[0].strip() == "62.3")
+    cells = lines[row].split("\t")
+    cells[col] = "NaN"
+    lines[row] = "\t".join(cells)
+    return "".join(lines)
+
+
+def _leaves(data, path=""):
+    """(field path as the messages write it, value) of every number in a model or case mapping."""
+    if isinstance(data, dict):
+        for k, v in data.items():
+            yield from _leaves(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            yield from _leaves(v, f"{path}[{i}]")
+    elif isinstance(data, (int, float)) and not isinstance(data, bool):
+        yield path, data
+
+
+def _with_value(data, path: str, value):
+    import copy
+    import re
+
+    out = copy.deepcopy(data)
+    keys = [int(k[1:-1]) if k.startswith("[") else k for k in re.findall(r"\[\d+\]|[^.\[\]]+", path)]
+    parent = out
+    for k in keys[:-1]:
+        parent = parent[k]
+    parent[keys[-1]] = value
+    return out
+
+
+def _field_cases() -> list[Case]:
+    """Every number of two shipped models and of a case made NaN, inf, 1e300, true or text: exit 2 naming the field
+    (a list element by its list: a boolean is refused for the whole field)."""
+    import re
+
+    import yaml
+
+    out = []
+    for src, bad in ((LP4, (float("nan"), float("inf"), True)), (str(MODELS / "kahraman_helical_pair.yaml"),
+                                                                 (-float("inf"), "abc"))):
+        data = yaml.safe_load(Path(src).read_text())
+        for path, _ in _leaves(data):
+            for v in bad:
+                out.append(Case(f"{Path(src).stem[:12]} {path} = {v}", ["modes", "m.yaml"], [re.sub(r"(\[\d+\])+$", "", path)],
+                                files={"m.yaml": yaml.safe_dump(_with_value(data, path, v))}))
+    case = yaml.safe_load(_case_yaml())
+    for path, _ in _leaves(case):
+        for v in (float("nan"), 1e300, True, "abc"):
+            out.append(Case(f"case {path} = {v}", ["simulate", LP4, "--quiet", "--case", "c.yaml", "--out", "o"],
+                            [path], files={"c.yaml": yaml.safe_dump(_with_value(case, path, v))}))
+    return out
 
 
 def _user_files(work: Path) -> None:
@@ -195,7 +290,9 @@ def double_ctrl_c() -> dict:
     'interrupted', no claim that nothing was written."""
     work = Path(tempfile.mkdtemp(prefix="mjdrive-ctrlc-"))
     try:
-        (work / "long.yaml").write_text(_case_yaml(duration=60.0))
+        # the output locked (the 100 N m reacted): a free carrier under it spins up to 4800 rpm in 0.5 s and the
+        # run stops (an energy blow-up) before the Ctrl-C comes
+        (work / "long.yaml").write_text(_case_yaml(duration=60.0, generator={"model": "fixed"}))
         env = {**_env(), "TTY_INTERACTIVE": "1", "FORCE_COLOR": "1"}  # the progress bar shows the time loop running
         p = subprocess.Popen([sys.executable, "-m", "mjdrive.cli", "simulate", LP4, "--case", "long.yaml", "--out", "o"],
                              cwd=work, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)

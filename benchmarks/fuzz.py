@@ -221,7 +221,7 @@ def _run(kind: str, strategy, check, examples: int, seed: int | None, failures: 
         except Exception:  # noqa: BLE001 - a property broken: keep the example, go on
             failures.append(keep_regression(kind, data, traceback.format_exc()))
             out = "BROKEN"
-        key = out.split(":")[0]
+        key = out.split(":")[0] if not out.startswith("failed: ") else f"failed ({out[8:]})"  # the named reason's class
         counts[key] = counts.get(key, 0) + 1
 
     prop = settings(max_examples=examples, deadline=None, database=None, derandomize=seed is None,

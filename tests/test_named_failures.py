@@ -249,3 +249,19 @@ def test_simulate_warns_of_a_grid_fault_after_the_end_of_the_run(tmp_path):
     text = " ".join(r.output.split())
     assert ("warning: generator.torque_signal.grid_fault.start: the grid fault starts at 1.5 s, at or after the end "
             "of the run (0.01 s): it never happens") in text
+
+
+def test_a_blow_up_under_loads_beyond_simulation_says_the_loads_not_the_step():
+    """The time loop's blow-up messages (NaN/Inf, energy) end with the loads when they alone exceed MuJoCo's
+    limit at the samples up to the blow-up, else with the step advice."""
+    from types import SimpleNamespace
+
+    from mjdrive.transient.loop import TimeLoop
+
+    def loop(torque):
+        return SimpleNamespace(M=np.diag([1e-3]), h=1e-4, times=np.array([0.0, 0.1]), cdt=SimpleNamespace(
+            dof_labels=("sun:spin",)), loads=lambda t: np.full((len(t), 1), torque))
+
+    assert TimeLoop._advice(loop(1e300), np.array([0, 1])).startswith(
+        "the loads alone accelerate 'sun:spin' at 1e+303 rad/s^2 at t = 0 s")
+    assert TimeLoop._advice(loop(10.0), np.array([0, 1])) == "try a time step of 5e-05 s"

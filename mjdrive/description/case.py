@@ -182,7 +182,7 @@ class Table(_Signal):
             raise ValueError(f"{where}: every time_s and value must be a finite number")
         if len(t_) < 2 or np.any(np.diff(t_) <= 0):
             raise ValueError(f"{where}: time_s must increase (at least two rows)")
-        fn = lambda t: np.interp(np.asarray(t, float), t_, v_)  # noqa: E731
+        fn = lambda t: np.interp(np.asarray(t, float), t_, v_)
         fn.time, fn.offset = t_, 0.0  # its own samples (the checks evaluate there)
         return fn
 
