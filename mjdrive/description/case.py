@@ -14,12 +14,14 @@ discriminated on that key (an unknown type is one error naming it and the known 
 from __future__ import annotations
 
 import csv
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
 import numpy as np
 from pydantic import Discriminator, Field, Tag, ValidationError, ValidationInfo, field_validator, model_validator
 
+from ..io.openfast import OpenFASTError
 from . import aeroelastic
 from .schema import MAX_MAGNITUDE, FormatVersion, Strict
 from .loader import ModelError, format_validation_error, read_data_file
@@ -56,6 +58,18 @@ def _after_start(body, name: str = "end"):
     if value is not None and value <= body.start:
         raise ValueError(f"{name} ({value:g} s) must be after start ({body.start:g} s)")
     return body
+
+
+@contextmanager
+def _file_errors(field: str):
+    """An OpenFAST file's error that does not name its field yet (a missing file, a bad format) as
+    ``<field>.file: ...``."""
+    try:
+        yield
+    except OpenFASTError as exc:
+        if str(exc).startswith(field):
+            raise
+        raise type(exc)(f"{field}.file: {exc}") from None
 
 
 class _FileField(Strict):
@@ -252,9 +266,10 @@ class OpenFAST(_Signal):
 
     def function(self, base_dir: Path, field: str = "signal", unit: str = "N-m"):
         o = self.openfast
-        return aeroelastic.channel_function(file=Path(base_dir) / o.file, channel_name=o.channel, unit=unit,
-                                            scale=o.scale, span=o.window, shift_to_zero=o.shift_to_zero,
-                                            lowpass_hz=o.lowpass_hz, field=f"{field}.openfast")
+        with _file_errors(f"{field}.openfast"):
+            return aeroelastic.channel_function(file=Path(base_dir) / o.file, channel_name=o.channel, unit=unit,
+                                                scale=o.scale, span=o.window, shift_to_zero=o.shift_to_zero,
+                                                lowpass_hz=o.lowpass_hz, field=f"{field}.openfast")
 
 
 class _SumFunction:
@@ -368,10 +383,11 @@ class HubLoads(_FileField):
 
     def functions(self, base_dir: Path, field: str = "hub_loads"):
         """Six functions t -> (n,) or None (force x, y, z [N], moment x, y, z [N m]) and the channels used."""
-        return aeroelastic.hub_load_functions(
-            file=Path(base_dir) / self.file, span=self.window, shift_to_zero=self.shift_to_zero, axes=self.axes,
-            scale=self.scale, forces=self.forces, thrust=self.thrust, moments=self.moments,
-            moments_at=self.moments_at, field=field)
+        with _file_errors(field):
+            return aeroelastic.hub_load_functions(
+                file=Path(base_dir) / self.file, span=self.window, shift_to_zero=self.shift_to_zero, axes=self.axes,
+                scale=self.scale, forces=self.forces, thrust=self.thrust, moments=self.moments,
+                moments_at=self.moments_at, field=field)
 
 
 class Generator(Strict):

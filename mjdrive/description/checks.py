@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .schema import MAX_TEETH
 from .stages import axis_distance, parallel_geometry, planetary_geometry
 
 
@@ -221,12 +222,27 @@ def _check_stage_levels(dt) -> None:
                 stage_level[m] = (s.level, f"{kind}[{i}]")
 
 
+def _check_teeth(dt) -> None:
+    """A stage gear's tooth count within MAX_TEETH (the parts' gear shapes bound it in their schema): a
+    count beyond is a typing error, and its meshes and solids would take gigabytes."""
+    gears = [(f"parallel_stages[{i}].{g}", getattr(s, g)) for i, s in enumerate(dt.parallel_stages)
+             for g in ("pinion_gear", "wheel_gear")]
+    gears += [(f"planetary_stages[{i}].{g}", getattr(s, g)) for i, s in enumerate(dt.planetary_stages)
+              for g in ("sun_gear", "ring_gear")]
+    gears += [(f"planetary_stages[{i}].planets.gear", s.planets.gear) for i, s in enumerate(dt.planetary_stages)]
+    for field, gear in gears:
+        teeth = getattr(gear, "teeth", None)
+        if teeth is not None and teeth > MAX_TEETH:
+            _fail(f"{field}.teeth", f"{teeth} teeth: more than any gear has (at most {MAX_TEETH})")
+
+
 def check_drive_train(dt) -> None:
     """Every cross-reference and cross-field rule of a (placed) `DriveTrain`; raises ValueError naming
     the field of the first violation."""
     if not dt.components and not dt.shafts and not dt.flexible_bodies:
         _fail("components", "a model needs at least one component or shaft")
     names = _Names(dt)
+    _check_teeth(dt)
     _check_parallel_stages(dt, names)
     _check_planetary_stages(dt, names)
     _check_bearings(dt, names)

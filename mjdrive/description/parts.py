@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from ..mechanics.gears import involute_blank, transverse_module, transverse_pressure_angle
-from .schema import (Axis, Dof, InertiaValue, Length, Level, Mass, ModelError, NonNeg, PosFloat, Position, Role, Strict,
+from .schema import (MAX_TEETH, Axis, Dof, InertiaValue, Length, Level, Mass, ModelError, NonNeg, PosFloat, Position, Role, Strict,
                      Vec3, exactly_one, smaller)
 
 
@@ -95,7 +95,7 @@ class CylinderShape(Strict):
 class GearShape(Strict):
     """An involute gear solid (spur, or helical by twisting the section along the face width)."""
 
-    teeth: Annotated[int, Field(ge=3)]
+    teeth: Annotated[int, Field(ge=3, le=MAX_TEETH)]
     normal_module_mm: PosFloat
     normal_pressure_angle_deg: Annotated[float, Field(gt=0, lt=45)] = 20.0
     helix_angle_deg: Annotated[float, Field(gt=-45, lt=45)] = 0.0

@@ -70,6 +70,7 @@ def _holds_bool(value) -> bool:
 
 
 MAX_MAGNITUDE = 1e30  # beyond any SI value of a drive train (stiffnesses ~1e15, inertias ~1e8)
+MAX_TEETH = 1000  # more than any gear has (wind-turbine rings ~100-150): a typing error, and gigabytes of mesh
 
 
 def _largest(value) -> float:
