@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .schema import MAX_TEETH
 from .stages import axis_distance, parallel_geometry, planetary_geometry
 
 
@@ -46,6 +47,13 @@ def placed_components(components: list, shafts: list) -> list:
     return out
 
 
+def _plain(name: str, field: str) -> None:
+    """A name MuJoCo keeps as given: no control characters (it cuts a name at NUL)."""
+    bad = [ch for ch in name if ord(ch) < 32 or ord(ch) == 127]
+    if bad:
+        _fail(field, f"name {name!r} contains the control character {bad[0]!r}: use plain text")
+
+
 class _Names:
     """The names a description defines (bodies, shafts, elements) and the checks of references to them."""
 
@@ -67,9 +75,27 @@ class _Names:
                 _fail(f"shafts[{i}].name", f"name '{s.name}' is already used")
             self.shafts[s.name] = s
         self.bodies = set(self.comps) | planets
+        for kind, items in (("components", dt.components), ("flexible_bodies", dt.flexible_bodies),
+                            ("shafts", dt.shafts)):
+            for i, c in enumerate(items):
+                if c.name == "world":
+                    _fail(f"{kind}[{i}].name", "'world' is MuJoCo's name of the ground body: choose another")
+                self._not_generated(c.name, f"{kind}[{i}].name", dt)
+                _plain(c.name, f"{kind}[{i}].name")
         self.seen: dict[str, str] = {n: "component" for n in self.comps} | {n: "shaft" for n in self.shafts}
 
+    @staticmethod
+    def _not_generated(name: str, field: str, dt) -> None:
+        """A name must not be one the builder gives a body of its own (shaft elements, modal bodies)."""
+        for what, owners, suffix in (("an element of beam shaft", dt.shafts, "_e"),
+                                     ("a modal body of flexible body", dt.flexible_bodies, "_modes")):
+            for o in owners:
+                rest = name.removeprefix(f"{o.name}{suffix}")
+                if rest != name and rest.isdigit() and name != o.name:
+                    _fail(field, f"name '{name}' is the name mjdrive gives {what} '{o.name}': choose another")
+
     def unique(self, name: str, field: str) -> None:
+        _plain(name, field)
         if name in self.seen:
             _fail(field, f"name '{name}' is already used by a {self.seen[name]}")
         self.seen[name] = field
@@ -196,12 +222,27 @@ def _check_stage_levels(dt) -> None:
                 stage_level[m] = (s.level, f"{kind}[{i}]")
 
 
+def _check_teeth(dt) -> None:
+    """A stage gear's tooth count within MAX_TEETH (the parts' gear shapes bound it in their schema): a
+    count beyond is a typing error, and its meshes and solids would take gigabytes."""
+    gears = [(f"parallel_stages[{i}].{g}", getattr(s, g)) for i, s in enumerate(dt.parallel_stages)
+             for g in ("pinion_gear", "wheel_gear")]
+    gears += [(f"planetary_stages[{i}].{g}", getattr(s, g)) for i, s in enumerate(dt.planetary_stages)
+              for g in ("sun_gear", "ring_gear")]
+    gears += [(f"planetary_stages[{i}].planets.gear", s.planets.gear) for i, s in enumerate(dt.planetary_stages)]
+    for field, gear in gears:
+        teeth = getattr(gear, "teeth", None)
+        if teeth is not None and teeth > MAX_TEETH:
+            _fail(f"{field}.teeth", f"{teeth} teeth: more than any gear has (at most {MAX_TEETH})")
+
+
 def check_drive_train(dt) -> None:
     """Every cross-reference and cross-field rule of a (placed) `DriveTrain`; raises ValueError naming
     the field of the first violation."""
     if not dt.components and not dt.shafts and not dt.flexible_bodies:
         _fail("components", "a model needs at least one component or shaft")
     names = _Names(dt)
+    _check_teeth(dt)
     _check_parallel_stages(dt, names)
     _check_planetary_stages(dt, names)
     _check_bearings(dt, names)
