@@ -265,3 +265,20 @@ def test_a_blow_up_under_loads_beyond_simulation_says_the_loads_not_the_step():
     assert TimeLoop._advice(loop(1e300), np.array([0, 1])).startswith(
         "the loads alone accelerate 'sun:spin' at 1e+303 rad/s^2 at t = 0 s")
     assert TimeLoop._advice(loop(10.0), np.array([0, 1])) == "try a time step of 5e-05 s"
+
+
+def test_loads_that_blow_up_even_the_reference_are_named_not_a_scipy_error(tmp_path):
+    """5e6 N m on the Lin & Parker N = 3 sun (below MuJoCo's 1e10 acceleration limit, so `limits` passes it): the
+    step probe's converged RK4 reference turns non-finite; that is the case's loads, said as such (it was scipy's
+    "`y` must contain only finite values")."""
+    import yaml
+
+    from mjdrive.transient.run import run
+    from mjdrive.transient.stepping import RunError
+
+    case = {"name": "big", "duration": 0.05, "output_rate_hz": 2000,
+            "inputs": [{"component": "sun", "torque": {"constant": 5e6}}]}
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(case))
+    with pytest.raises(RunError, match="non-finite state .* even with RK4"):
+        run(MODELS / "lin_parker_1999_n3.yaml", tmp_path / "c.yaml", tmp_path / "o")
+    assert not (tmp_path / "o").exists()

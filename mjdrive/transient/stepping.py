@@ -213,7 +213,14 @@ class _Prover:
         if self.ex is None:
             return {}, None
         (t_ref, Y_ref), h_ref = self.reference(h)
+        if not np.all(np.isfinite(Y_ref)):  # the case's loads blow up even the converged reference
+            raise RunError(f"the case's loads drive the model to a non-finite state within "
+                           f"[{self.ex.t0:.6g}, {self.ex.t0 + self.ex.duration:.6g}] s even with RK4 at {h_ref:.3g} s: "
+                           "check the load magnitudes and the model's supports (a free body under a load accelerates "
+                           "without bound)")
         t, Y = self._run(method, h)
+        if not np.all(np.isfinite(Y)):
+            return {"response_error": float("inf")}, f"the response blows up at {h:.3g} s"
         err, k = inband_error(t, Y, t_ref, Y_ref, self.band)
         r = {"response_error": err, "response_window_s": [self.ex.t0, self.ex.t0 + self.ex.duration],
              "response_reference": f"rk4 at {h_ref:.4g} s", "response_worst_channel": int(k),
