@@ -302,3 +302,31 @@ def test_bearing_radial_clearance_is_a_dead_band_on_x_and_y():
         assert -d.qfrc_spring[x] == pytest.approx(expect, abs=1e-9)  # exactly zero inside [-20, 20] um
     with pytest.raises(ModelError, match="radial_clearance_um"):
         parse_model(data | {"bearings": [{"name": "pb", "component": "pinion", "radial": 1e8, "radial_clearance_um": -1}]})
+
+
+def test_a_recorded_bearing_force_has_the_clearance_in_it():
+    """The run's recorded bearing/<b>/Fx_N of a bearing with radial clearance is the dead-band spring's force
+    (0 inside +/- c/2, k (x -/+ c/2) outside), not the linear k x (block recorder, as in a run)."""
+    from mjdrive.transient.block import BlockRecorder
+    from mjdrive.transient.recorder import make_recorder
+
+    data = pair_data({"stiffness": K0})
+    data["level"] = "planar"
+    data["bearings"] = [{"name": "pb", "component": "pinion", "radial": 1e8, "radial_clearance_um": 40.0},
+                        {"name": "wb", "component": "wheel", "radial": 1e8}]
+    dt = parse_model(data)
+    cdt = build(dt)
+    ex = MeshExcitation(cdt, dt)
+    rec = make_recorder(cdt, None)
+    brec = BlockRecorder(cdt, rec, ex)
+    m = cdt.model
+    x = m.jnt_qposadr[m.dof_jntid[cdt.components["pinion"].dofs["x"]]]
+    shifts = np.array([15e-6, -19e-6, 30e-6, -25e-6])
+    Q = np.zeros((len(shifts), m.nq))
+    Q[:, x] = shifts
+    Y = brec.values(Q, np.zeros((len(shifts), m.nv)), np.zeros((len(shifts), m.nv)))
+    fx, fy = Y[:, rec.names.index("bearing/pb/Fx_N")], Y[:, rec.names.index("bearing/pb/Fy_N")]
+    assert np.allclose(fx, [0.0, 0.0, 1e8 * 10e-6, -1e8 * 5e-6], rtol=1e-9, atol=1e-12)
+    assert np.all(fy == 0.0)
+    wb = Y[:, rec.names.index("bearing/wb/Fx_N")]  # no clearance: linear
+    assert np.allclose(wb, 0.0)

@@ -12,12 +12,14 @@ import numpy as np
 
 from .base import (
     DOF6,
+    FORCES6,
     Channel,
     Collection,
     ElementKind,
     axial_point,
     relative_rows,
     support_channels,
+    tendon_channel,
 )
 
 
@@ -45,5 +47,20 @@ def collect(col: Collection) -> None:
 
 
 def bearing_channels(cdt, e, coef: np.ndarray) -> list[Channel]:
-    """Forces and moments (N, N m) and relative motions (m, rad) in the body's frame, per modelled direction."""
-    return support_channels("bearing", e)
+    """Forces and moments (N, N m) and relative motions (m, rad) in the body's frame, per modelled direction.
+    A direction that has a tendon of its own (coefficients = the direction's relative-motion row, a diagonal
+    stiffness: always so for a bearing with a radial clearance) reads that tendon's spring (``tendon_channel``),
+    so its dead band is in the recorded force (zero inside the clearance, k (x -/+ c/2) outside)."""
+    out = support_channels("bearing", e)
+    if e.rows is None or not e.tendons:
+        return out
+    m, R, K6 = cdt.model, e.rows, e.stiffness6
+    for k, f_name in enumerate(FORCES6):
+        diagonal = np.count_nonzero(K6[k]) == 1 and K6[k, k] != 0
+        own = [t for t in e.tendons if diagonal and np.any(R[k]) and m.tendon_stiffness[t] == K6[k, k]
+               and np.allclose(coef[t], R[k], rtol=0, atol=1e-12 * np.abs(R[k]).max())]
+        if own:
+            name = f"bearing/{e.name}/{f_name}"
+            i = next(j for j, ch in enumerate(out) if ch.name == name)
+            out[i] = tendon_channel(name, out[i].unit, m, coef, own[0])
+    return out
