@@ -283,14 +283,19 @@ def test_planet_phasing_cancels_harmonics_by_parkers_rules():
 
 
 # ----------------------------------------------------------------------------- bearing clearance
-def test_bearing_radial_clearance_is_a_dead_band_on_x_and_y():
+def _clearance_pair():
+    """A planar spur pair whose pinion bearing has a 40 um radial clearance (the wheel's has none)."""
     data = pair_data({"stiffness": K0})
     data["level"] = "planar"
     data["bearings"] = [{"name": "pb", "component": "pinion", "radial": 1e8, "radial_clearance_um": 40.0},
                         {"name": "wb", "component": "wheel", "radial": 1e8}]
     dt = parse_model(data)
     cdt = build(dt)
-    ex = MeshExcitation(cdt, dt)
+    return data, cdt, MeshExcitation(cdt, dt)
+
+
+def test_bearing_radial_clearance_is_a_dead_band_on_x_and_y():
+    data, cdt, ex = _clearance_pair()
     assert [c[0] for c in ex.clearances] == ["pb", "pb"]
     m, d = cdt.model, mujoco.MjData(cdt.model)
     m.tendon_stiffness[ex.tendon if len(ex) else cdt.elements["m"].tendons[0]] = 0.0  # the bearing alone
@@ -310,13 +315,7 @@ def test_a_recorded_bearing_force_has_the_clearance_in_it():
     from mjdrive.transient.block import BlockRecorder
     from mjdrive.transient.recorder import make_recorder
 
-    data = pair_data({"stiffness": K0})
-    data["level"] = "planar"
-    data["bearings"] = [{"name": "pb", "component": "pinion", "radial": 1e8, "radial_clearance_um": 40.0},
-                        {"name": "wb", "component": "wheel", "radial": 1e8}]
-    dt = parse_model(data)
-    cdt = build(dt)
-    ex = MeshExcitation(cdt, dt)
+    _, cdt, ex = _clearance_pair()
     rec = make_recorder(cdt, None)
     brec = BlockRecorder(cdt, rec, ex)
     m = cdt.model
