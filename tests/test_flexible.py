@@ -3,8 +3,8 @@ matrices and the full FE model, the modal joint chain in MuJoCo, attachments and
 
 import numpy as np
 import pytest
-import scipy.io
 import scipy.linalg as sl
+from conftest import write_imported_tube
 
 import mjdrive as md
 from benchmarks.flex_convergence import beam_rows
@@ -56,18 +56,7 @@ def tube():
 
 def test_imported_matrices_give_the_same_body(tube, tmp_path):
     _, body = tube
-    scipy.io.mmwrite(str(tmp_path / "M.mtx"), body.reduced_M)
-    scipy.io.mmwrite(str(tmp_path / "K.mtx"), body.reduced_K)
-    (tmp_path / "m.yaml").write_text(f"""
-name: imported
-flexible_bodies:
-  - name: tube
-    matrices: {{mass: M.mtx, stiffness: K.mtx}}
-    interfaces:
-      - {{name: A, position: [0, 0, 0], rows: [0, 1, 2, 3, 4, 5]}}
-      - {{name: B, position: [0, 0, 0.6], rows: [6, 7, 8, 9, 10, 11]}}
-    modes: {{count: {body.reduced_M.shape[0] - 12}}}
-""")
+    write_imported_tube(tmp_path, body, body.reduced_M, body.reduced_K)
     c2 = md.build(md.load_model(tmp_path / "m.yaml"))
     b2 = c2.flexible["tube"]
     np.testing.assert_allclose(b2.elastic_hz, body.elastic_hz, rtol=1e-8)

@@ -10,12 +10,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-import scipy.io
 import yaml
 from typer.testing import CliRunner
 
 import mjdrive as md
-from conftest import MODELS, model_path
+from conftest import MODELS, model_path, write_imported_tube
 from mjdrive.analysis import flex_check
 from mjdrive.analysis.linear import LinearisationError, linearise, reduced_modes
 from mjdrive.cli import app
@@ -59,19 +58,7 @@ def tube_body():
 
 
 def _imported(folder: Path, body, M, K) -> Path:
-    scipy.io.mmwrite(str(folder / "M.mtx"), M)
-    scipy.io.mmwrite(str(folder / "K.mtx"), K)
-    (folder / "m.yaml").write_text(f"""
-name: imported
-flexible_bodies:
-  - name: tube
-    matrices: {{mass: M.mtx, stiffness: K.mtx}}
-    interfaces:
-      - {{name: A, position: [0, 0, 0], rows: [0, 1, 2, 3, 4, 5]}}
-      - {{name: B, position: [0, 0, 0.6], rows: [6, 7, 8, 9, 10, 11]}}
-    modes: {{count: {body.reduced_M.shape[0] - 12}}}
-""")
-    return folder / "m.yaml"
+    return write_imported_tube(folder, body, M, K)
 
 
 @pytest.mark.parametrize("which,value,words", [
