@@ -316,7 +316,11 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
                 cdt.refresh(SimpleNamespace(qpos=Q[k]))
                 try:  # a state of a blown-up run may have no usable mass matrix: no reference then
                     M = mass_matrix(cdt, Q[k])
-                    qs_cache[k] = (quasi_static_state(cdt, force(k), M=M), make_recorder(cdt, None).static_S)
+                    pose = make_recorder(cdt, None)  # the static maps in this pose, by channel name (the run's
+                    # recorder may hold channels this one has not, e.g. a backlash mesh's contact state)
+                    by_name = {pose.names[j]: row for j, row in pose.static_S.items()}
+                    static = {i: by_name[n] for i, n in enumerate(rec.names) if n in by_name}
+                    qs_cache[k] = (quasi_static_state(cdt, force(k), M=M), static)
                 except (ValueError, np.linalg.LinAlgError):
                     qs_cache[k] = None
         return qs_cache[k]
@@ -327,7 +331,7 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
         y_k = float(Y[k, i])
         entry = {"min": float(st["min"][i]), "max": float(st["max"][i]), "mean": float(st["mean"][i]),
                  "rms": float(st["rms"][i]), "time_of_max_abs_s": float(times[k]), "max_abs": abs(y_k)}
-        if i in rec.static_S and (qs := quasi_static(k)) is not None:
+        if i in rec.static_S and (qs := quasi_static(k)) is not None and i in qs[1]:
             ref = float(qs[1][i] @ qs[0])
             entry["static_at_time_of_max"] = ref
             entry["dynamic_amplification"] = abs(y_k) / abs(ref) if abs(ref) > 1e-12 * max(abs(y_k), 1e-300) else None
