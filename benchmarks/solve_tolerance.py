@@ -5,7 +5,9 @@
 MuJoCo 4.0's ``discrete`` substep solves M + h'D + h'^2 K by conjugate gradients to ``opt.tolerance``; the stiff
 out-of-band modes cost the iterations. The seed grid-fault case on the model (``benchmarks.transient_perf``'s
 set-up) runs with the midpoint rule at its chosen step, the metric solved to each tolerance, against RK4 at
-2.5e-6 s; printed: CPU-s per DOF per simulated second and the in-band error (transient_perf's metric).
+2.5e-6 s; printed: CPU-s per DOF per simulated second and the in-band error (transient_perf's metric). The
+probes run with the same tolerance: where the solve's error breaks the bounds they choose a smaller step, or
+none.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from threadpoolctl import threadpool_limits
 
 from benchmarks.transient_perf import MODELS, ROOT, case_for, channel_matrix, error
 from mjdrive.description.loader import load_model
-from mjdrive.transient import load_run, run_case
+from mjdrive.transient import RunError, load_run, run_case
 
 TOLERANCES = (1e-8, 1e-6, 1e-5, 1e-4)
 
@@ -46,7 +48,11 @@ def main(argv=None) -> int:
     print(f"{'tolerance':>10s} {'h [s]':>9s} {'CPU-s/DOF/s':>12s} {'in-band error':>14s}")
     for tol in TOLERANCES:
         core.CORE_SOLVE_TOLERANCE = tol  # read by core.use_core at every (re)setting of the model
-        r = run_case(dt, case, case_dir=cases, out_dir=tmp / f"tol{tol:g}", integrator="midpoint")
+        try:
+            r = run_case(dt, case, case_dir=cases, out_dir=tmp / f"tol{tol:g}", integrator="midpoint")
+        except RunError as exc:  # the probes see the solve's error: no step of the scheme passes
+            print(f"{tol:10.0e} {'-':>9s} {'-':>12s} {'-':>14s}  ({exc})", flush=True)
+            continue
         t, c = load_run(tmp / f"tol{tol:g}")
         print(f"{tol:10.0e} {r.step.dt:9.3g} {r.cpu_s_per_dof_per_sim_s:12.4g} "
               f"{error(t, channel_matrix(c, names), t_ref, Y_ref, names, a.band):14.3g}", flush=True)
