@@ -109,9 +109,10 @@ def step_for_accuracy(s: AlphaScheme, f_hz: float, *, frequency_error: float = 5
 
 # MuJoCo 4.0's ``discrete`` substep solves M + h'D + h'^2 K by conjugate gradients preconditioned with M to
 # ``opt.tolerance`` (relative residual): the stiff out-of-band modes cost the iterations. Measured on the NREL
-# 5 MW model, 100 Hz band (h = 2.5e-4 s, seed grid fault, 1 s; docs/transient.md): 1e-8 (MuJoCo's default)
-# 0.0062 CPU-s/DOF/s, in-band error 0.781 %; 1e-6: 0.0042, 0.783 %; 1e-5: 0.0034, 1.87 %. The probes run
-# with the same tolerance, so the error it leaves is inside what they prove.
+# 5 MW model, 100 Hz band (seed grid fault, 1 s; python -m benchmarks.solve_tolerance): 1e-8 (MuJoCo's default)
+# 0.0079 CPU-s/DOF/s, in-band error 0.781 %; 1e-6: 0.0042, 0.786 % at the same step; at 1e-5 the probes see the
+# solve's error and cut the step twentyfold. The probes run with the same tolerance: what it leaves is inside
+# what they prove.
 CORE_SOLVE_TOLERANCE = 1e-6
 
 
