@@ -8,7 +8,8 @@ Rule (OpenFAST's r-test): a value x passes against its baseline x_ref when
 the larger of the channel's range ``max(x_ref) - min(x_ref)`` and the largest range of the run's channels in
 the same unit (a channel that does not move counts with ``max |x_ref|``; at least 1e-12): a channel that
 should be zero by symmetry holds round-off, which is compared at the scale of its quantity, not its own;
-accelerations have an absolute noise floor ``NOISE_FLOOR`` (1e-4 rad/s2, m/s2); every sample must be finite; the channel set, the sample times and each mode table's size
+accelerations have an absolute noise floor ``NOISE_FLOOR`` (1e-4 rad/s2, m/s2); a flexible body's modal
+coordinates are not compared (their basis is the eigensolver's choice), the physical channels are; every sample must be finite; the channel set, the sample times and each mode table's size
 and families must match exactly. Mode tables compare natural frequencies with the same rtol and
 ``atol = ATOL_RANGE * the largest frequency``. Time series are stored decimated (at most
 ``SAMPLES`` samples per channel, 7 significant digits) in ``benchmarks/baselines/<name>.json``;
@@ -134,7 +135,10 @@ def compare(result: dict, base: dict) -> list[str]:
         out.append(f"channels: missing {sorted(set(base['channels']) - set(result['channels']))[:5]}, "
                    f"new {sorted(set(result['channels']) - set(base['channels']))[:5]}")
     out += _close("time_s", _values(result["time_s"]), _values(base["time_s"]), 1e-12)
-    common = sorted(set(result["channels"]) & set(base["channels"]))
+    # a flexible body's modal coordinates depend on the eigensolver's basis (sign, and any rotation within a
+    # repeated frequency: the pinion shaft's bending pairs swap between BLAS builds and thread counts); the
+    # physical channels that carry them (bearing, mesh, coupling forces, body motions) are compared
+    common = sorted(n for n in set(result["channels"]) & set(base["channels"]) if not _basis_dependent(n))
     spans = {name: _span(_values(base["channels"][name])) for name in common}
     unit_span: dict[str, float] = {}
     for name, span in spans.items():
@@ -144,6 +148,11 @@ def compare(result: dict, base: dict) -> list[str]:
         atol = max(ATOL_RANGE * max(spans[name], unit_span[_unit(name)]), NOISE_FLOOR.get(_unit(name), 0.0)) or 1e-12
         out += _close(name, _values(result["channels"][name]), ref, atol)
     return out
+
+
+def _basis_dependent(name: str) -> bool:
+    """A flexible body's modal coordinate ``flex/<body>/mode<k>_sqrtkg_m`` (not compared: see ``compare``)."""
+    return name.startswith("flex/") and "/mode" in name
 
 
 def _span(ref: np.ndarray) -> float:
