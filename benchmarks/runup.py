@@ -39,6 +39,31 @@ def order_track(wf, key: str) -> np.ndarray:
     return np.where(line <= f.max(), out, np.nan)
 
 
+def _peaks_to_crossings(wf, dspeed: float) -> None:
+    """The other way round, for dense crossings (the hs mesh order crosses a mode every ~10 Hz, so the largest
+    response near a crossing may be the next one's): each resonance peak of an order track (a local maximum
+    standing out by 3 dB, scipy.signal.find_peaks) and its distance to the nearest Campbell crossing of that
+    line; the count within the sweep's resolution."""
+    import scipy.signal
+
+    rows, near = [], 0
+    for key in sorted({k for _, _, k in wf.crossings if k.endswith("x1")}):
+        A = order_track(wf, key)
+        ok = np.isfinite(A)
+        if ok.sum() < 3:
+            continue
+        cross = np.array([sp for sp, _, k in wf.crossings if k == key])
+        idx, _ = scipy.signal.find_peaks(np.where(ok, 20 * np.log10(np.maximum(A, 1e-300)), -1e9), prominence=3.0)
+        for k in idx:
+            d = float(np.min(np.abs(cross - wf.speeds_rpm[k])))
+            near += d <= dspeed
+            rows.append((key, wf.speeds_rpm[k], d))
+    print(f"resonance peaks of the order tracks (3 dB prominence) and the nearest crossing of their line: "
+          f"{near} of {len(rows)} within {dspeed:.3f} rpm")
+    for key, sp, d in rows:
+        print(f"  {key:10s} peak {sp:7.3f} rpm  nearest crossing {d:6.3f} rpm away")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--run", default=None)
@@ -78,6 +103,7 @@ def main(argv=None) -> int:
             continue
         k = np.flatnonzero(win)[int(np.nanargmax(A[win]))]
         print(f"  {key:10s} {sp:12.3f} {fr:8.1f} {s[k]:9.3f} {s[k] - sp:9.3f} {A[k] / np.nanmedian(A):11.2f}")
+    _peaks_to_crossings(wf, dspeed)
     return 0
 
 
