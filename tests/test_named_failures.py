@@ -14,6 +14,7 @@ import yaml
 from typer.testing import CliRunner
 
 import mjdrive as md
+from benchmarks.bad_inputs import _openfast_with_nan
 from conftest import MODELS, model_path, write_imported_tube
 from mjdrive.analysis import flex_check
 from mjdrive.analysis.linear import LinearisationError, linearise, reduced_modes
@@ -176,14 +177,7 @@ def test_dynamic_amplification_of_a_spinning_carrier_uses_the_pose_of_the_peak(t
 # --- loads that are not finite or beyond simulation ---------------------------------------------------
 def _grid_loss_with_nan(tmp_path: Path) -> Path:
     """openfast_grid_loss with GenTq NaN at file time 62.3 s (run time 7.3 s, inside the run)."""
-    lines = (MODELS / "inputs" / "DLC2.3_1.out").read_text(errors="surrogateescape").splitlines(True)
-    hdr = next(i for i, ln in enumerate(lines) if ln.split()[:1] == ["Time"])
-    col = lines[hdr].split().index("GenTq")
-    row = next(i for i in range(hdr + 2, len(lines)) if lines[i].split("\t")[0].strip() == "62.3")
-    cells = lines[row].split("\t")
-    cells[col] = "NaN"
-    lines[row] = "\t".join(cells)
-    (tmp_path / "x.out").write_text("".join(lines), errors="surrogateescape")
+    (tmp_path / "x.out").write_text(_openfast_with_nan(), encoding="latin-1")  # the one NaN-file maker
     text = (MODELS / "cases" / "openfast_grid_loss.yaml").read_text().replace("../inputs/DLC2.3_1.out", "x.out")
     (tmp_path / "case.yaml").write_text(text)
     return tmp_path / "case.yaml"

@@ -71,12 +71,15 @@ class TimeLoop:
                                     before_step=before)
                         if self.scheme is not None else MujocoStepper(m, self.d, self.h, refresh=refresh, before_step=before))
         self.torque = self._speed_torque if self.gdof is not None and self.gen.speed_dependent else None
+        self._speed_f = np.zeros(m.nv)
         self.e0 = self.work = 0.0
         self._carry = None  # the last sample of a block (q, v, v one step before, acceleration or None, constraint)
 
     # ---- generator
     def _speed_torque(self, j: int, qvel) -> np.ndarray:
-        f = np.zeros(self.m.nv)
+        """The induction machine's torque at step j as a generalised force (one buffer, no per-step allocation:
+        the steppers add it to qfrc_applied at once)."""
+        f = self._speed_f
         f[self.gdof] = self.gen.speed_torque(qvel[self.gdof])
         return f
 
