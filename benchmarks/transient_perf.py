@@ -7,10 +7,10 @@ The seed grid-fault case (``models/cases/seed_grid_fault.yaml``: start-up ramp, 
 on Lin & Parker's N = 4 stage (rigid level, 42 DOF) and the NREL 5 MW drive train (247 DOF), per band
 (``bandwidth_hz``; output at max(2 kHz, 4 x band) so that the band edge is below Nyquist):
 
-- mjdrive: ``transient.run`` with the step it chooses and proves; CPU-s per DOF per simulated second of the
-  time loop (the probes of the preparation are printed apart, ``prep CPU-s``), its CPU per step (``us/step``)
-  beside one bare ``mj_step`` of the same kind measured in this process (``mj_step``: the floor of any scheme
-  calling MuJoCo once per step);
+- mjdrive: ``transient.run`` with the scheme and step it chooses and proves; CPU-s per DOF per simulated second
+  of the time loop (the probes of the preparation are printed apart, ``prep CPU-s``), its CPU per step
+  (``us/step``) beside one bare ``mj_step`` of the same kind measured in this process (``mj_step``: the floor of
+  any scheme calling MuJoCo once per step; nan for the linear map, which does not call MuJoCo per step);
 - in-band error: against a converged reference of the same case, RK4 at min(a quarter of the 1.5 kHz band's
   chosen step, omega h = 2 for the stiffest mode), both low-passed at the band edge (zero-phase 4th-order
   Butterworth): max over every mesh and bearing force channel of max|x - x_ref| / max|x_ref| (channels
@@ -155,8 +155,12 @@ def at_equal_error(err: float, runs: list[tuple]) -> tuple[float, str]:
     order = np.argsort(e)
     e, c = e[order], c[order]
     if err < e[0]:
-        slope = np.log(c[1] / c[0]) / np.log(e[1] / e[0]) if len(e) > 1 and e[1] > e[0] else 0.0
-        if not slope < -0.1:  # no convergence left at its smallest steps: an error floor (its linear model)
+        # extrapolate along its last clear convergence (errors at least 1.5x apart); none: an error floor (its
+        # linear model's own: the soft ties, the frozen coefficients)
+        far = np.flatnonzero(e >= 1.5 * e[0])
+        slope = np.log(c[far[0]] / c[0]) / np.log(e[far[0]] / e[0]) if len(far) else 0.0
+        floor = len(e) < 2 or e[1] < 1.5 * e[0]  # its two smallest errors alike: no convergence left
+        if floor or not slope < -0.1:
             return float("inf"), f"not reached: its smallest error is {e[0]:.2g}"
         return float(c[0] * (err / e[0]) ** slope), "extrapolated"
     if err > e[-1]:
@@ -227,11 +231,12 @@ def _model_rows(key, label, model, level, bands, duration, tmp, have_exudyn):
         ex = "skipped (not installed)"
         pe = prepare(dt_model, case, ROOT / "models" / "cases", integrator="rk4", time_step=1e-9, unchecked=True)
         per_step = r.cpu_s / (duration / r.step.dt)
-        bare = bare_step_cpu(pe.cdt.model, r.step)
+        bare = bare_step_cpu(pe.cdt.model, r.step) if r.step.integrator != "linear" else float("nan")  # MuJoCo does not step
         if have_exudyn:
             loads = Loads(pe.cdt, pe.inputs, pe.generator, pe.flywheel, pe.qvel0, pe.rotor_speed, duration)
             k0 = max(1, int(round(1.0 / case.output_rate_hz / r.step.dt)))
-            ks = sorted({max(1, k0 // 4), max(1, k0 // 2), k0, 2 * k0})
+            # the linear map's step is the output interval: Exudyn needs smaller steps to reach its error
+            ks = [1, 2, 4, 8, 16] if r.step.integrator == "linear" else sorted({max(1, k0 // 4), max(1, k0 // 2), k0, 2 * k0})
             xr = exudyn_runs(pe, loads, duration, case.output_rate_hz, ks)
             pts = [(error(tx, Yx, t_ref, Y_ref, names, band), cpu) for h, cpu, tx, Yx in xr]
             cpu_x, how = at_equal_error(err, pts)

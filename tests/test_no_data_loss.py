@@ -203,7 +203,9 @@ def test_second_ctrl_c_loses_nothing(tmp_path, monkeypatch):
     monkeypatch.setattr(run_mod, "_summary", summary_with_ctrl_c)
     monkeypatch.setattr("mjdrive.transient.files.write_table", table_with_ctrl_c)
     out = tmp_path / "o"
-    r = runner.invoke(app, ["simulate", LP4, "--case", _case(tmp_path, 0.1), "--out", str(out), "--quiet"])
+    # the core steps one output sample per call (the linear map a block of them: its Ctrl-C keeps whole blocks)
+    r = runner.invoke(app, ["simulate", LP4, "--case", _case(tmp_path, 0.1), "--out", str(out), "--quiet",
+                            "--integrator", "midpoint"])
     assert r.exit_code == 130, r.output
     assert "nothing written" not in r.output
     rec = json.loads((out / "run.json").read_text())

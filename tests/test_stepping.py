@@ -141,9 +141,14 @@ def test_a_rigid_ties_soft_constraint_is_not_an_in_band_mode():
     from mjdrive.transient.run import prepare
 
     case, cdir = load_case(model_path("seed_two_stage_gearbox").parent / "cases" / "seed_grid_fault.yaml")
-    p = prepare(md.load_model(model_path("seed_two_stage_gearbox")), case.with_options(bandwidth_hz=500.0), cdir)
+    dt = md.load_model(model_path("seed_two_stage_gearbox"))
+    p = prepare(dt, case.with_options(bandwidth_hz=500.0, integrator="midpoint"), cdir)
     assert p.cdt.model.neq == 1
     assert p.step.integrator == "midpoint" and p.step.tried == []
+    assert p.step.measured["response_error"] < 0.01
+    # left to choose, the linear map (exact ties) passes the same response probe at the output interval
+    p = prepare(dt, case.with_options(bandwidth_hz=500.0), cdir)
+    assert p.step.integrator == "linear" and p.step.dt == pytest.approx(1 / case.output_rate_hz)
     assert p.step.measured["response_error"] < 0.01
 
 

@@ -115,7 +115,8 @@ def test_undamped_free_vibration_energy_drift(tmp_path):
     case = write_case(tmp_path, name="release", duration=1.0, output_rate_hz=1000,
                       inputs=[{"component": "ring", "torque": {"sum": [{"constant": 50.0},
                                                                        {"ramp": {"slope": -50.0 / 1e-9, "start": 0.0, "end": 1e-9}}]}}])
-    r = run(model_path("lin_parker_1999_n4"), case, tmp_path / "out")
+    # one of MuJoCo's integrators, re-run below (the linear map keeps the energy exactly: tests/test_linear_map.py)
+    r = run(model_path("lin_parker_1999_n4"), case, tmp_path / "out", integrator="implicitfast")
     assert r.status == "completed"
     c = md.build(md.load_model(model_path("lin_parker_1999_n4")))
     m = c.model

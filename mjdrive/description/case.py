@@ -470,7 +470,8 @@ class Initial(Strict):
     speed_rpm: float = 0.0
 
 
-SCHEMES = ("midpoint", "generalized-alpha", "implicitfast", "euler", "rk4")  # the time-stepping schemes a case may ask for
+# the time-stepping schemes a case may ask for: "linear" is the exact map of the linearised equations
+SCHEMES = ("linear", "midpoint", "generalized-alpha", "implicitfast", "euler", "rk4")
 
 
 class LoadCase(Strict):
@@ -481,7 +482,8 @@ class LoadCase(Strict):
     output_rate_hz: PosFloat = 2000.0
     bandwidth_hz: PosFloat = 1500.0
     time_step: PosFloat | None = None  # s; None: chosen from the bandwidth and proved by a probe
-    # None: the cheapest that passes the probes; midpoint and generalized-alpha are mjdrive's core (docs/transient.md)
+    # None: the cheapest that passes the probes; linear (the linearised equations' exact map), midpoint and
+    # generalized-alpha are mjdrive's (docs/transient.md)
     integrator: Literal[SCHEMES] | None = None
     rho_inf: float = Field(1.0, ge=0.0, le=1.0)  # the core's damping of out-of-band modes (1: none, 0: strongest)
     level: Literal["torsional", "planar", "rigid"] | None = None

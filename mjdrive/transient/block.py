@@ -123,13 +123,16 @@ class BlockRecorder:
         self.e_banded = np.flatnonzero(banded & (self.k_ten != 0) & ~np.isin(np.arange(m.ntendon), list(term)))
 
     def values(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray, gen_torque: np.ndarray | None = None,
-               constraint: np.ndarray | None = None) -> np.ndarray:
+               constraint: np.ndarray | None = None, pose: np.ndarray | None = None) -> np.ndarray:
+        """``pose``: the positions at which the carrier-dependent entries are taken (default Q; the linear map's
+        states: its frozen pose, ``linear_map.LinearEquations.frozen``)."""
         rec = self.rec
+        P = Q if pose is None else pose
         Y = np.ascontiguousarray((self.S @ Q.T + self.D @ V.T + self.A @ A.T).T)
         if len(self.rows_i) or len(self.defl_i) or len(self.cont_i):
-            L = self.tmap.apply(Q, Q)
+            L = self.tmap.apply(P, Q)
             if len(self.rows_i):
-                Ld = self.tmap.apply(Q, V)
+                Ld = self.tmap.apply(P, V)
                 Y[:, self.rows_i] = self.rows_k * L[:, self.rows_t] + self.rows_c * Ld[:, self.rows_t]
                 if len(self.b_pos):  # a constant spring with a dead band
                     j = self.b_pos
@@ -149,9 +152,10 @@ class BlockRecorder:
             Y[:, rec.gen_row] = gen_torque if gen_torque is not None else 0.0
         return Y
 
-    def elastic_energy(self, Q: np.ndarray) -> np.ndarray:
-        """(n,) spring energy of the tendons and joint springs (MuJoCo's own springs) per sample."""
-        L = self.tmap.apply(Q, Q)
+    def elastic_energy(self, Q: np.ndarray, pose: np.ndarray | None = None) -> np.ndarray:
+        """(n,) spring energy of the tendons and joint springs (MuJoCo's own springs) per sample (``pose``: as in
+        ``values``)."""
+        L = self.tmap.apply(Q if pose is None else pose, Q)
         if not len(self.e_banded) and self.ex is None:
             return 0.5 * (L * L) @ self.k_ten + 0.5 * (Q * Q) @ self.k_jnt
         k = self.k_ten.copy()

@@ -27,6 +27,7 @@ from ..analysis.energies import most_strained
 from .excitation import MeshExcitation, band_load, has_excitation
 from .inputs import Loads
 from .limits import excessive_loads
+from .linear_map import LinearEquations, LinearStepper
 from .recorder import make_recorder
 
 BLOCK_STEPS = 4000  # steps per recording block (about 20 ms of CPU)
@@ -60,16 +61,22 @@ class TimeLoop:
         self.rotating = self.cdt.has_rotating_coefficients()
         self.angle_dofs = self.cdt.turning_angles() if self.rotating else None
         self.scheme = step.scheme
+        self.linear = step.integrator == "linear"  # the exact map of the linearised equations (linear_map.py)
         self.flags = disable_unused(m)
         refresh = self.cdt.refresh if self.rotating else None
         spinning = bool(np.any(p.qvel0))
         # loads at the core's load time; for MuJoCo's integrators (load constant over a step) at the step's middle:
         # the midpoint rule of the step's impulse (second order; the step's start would be first order)
-        self.load_shift = (self.scheme.load_fraction if self.scheme is not None else 0.5) * self.h
+        # (the linear map holds the loads linear between steps: taken at the steps)
+        self.load_shift = 0.0 if self.linear else (self.scheme.load_fraction if self.scheme is not None else 0.5) * self.h
         before = self.ex.hook(self.load_shift) if self.ex is not None and len(self.ex) else None  # k, e at the load time
-        self.stepper = (CoreStepper(m, self.d, self.h, self.scheme, refresh=refresh, bias_correction=spinning,
-                                    before_step=before)
-                        if self.scheme is not None else MujocoStepper(m, self.d, self.h, refresh=refresh, before_step=before))
+        if self.linear:  # built at the start state in ``start`` when the step choice has not built it (unchecked)
+            self.stepper = LinearStepper(step.linear_model, self.h, ties=bool(m.neq)) if step.linear_model else None
+        elif self.scheme is not None:
+            self.stepper = CoreStepper(m, self.d, self.h, self.scheme, refresh=refresh, bias_correction=spinning,
+                                       before_step=before)
+        else:
+            self.stepper = MujocoStepper(m, self.d, self.h, refresh=refresh, before_step=before)
         self.torque = self._speed_torque if self.gdof is not None and self.gen.speed_dependent else None
         self._speed_f = np.zeros(m.nv)
         self.e0 = self.work = 0.0
@@ -115,10 +122,22 @@ class TimeLoop:
         m.opt.integrator = integ
         self.M = full_mass(m, d)
         self._speeds = np.zeros(self.n_out + 1)
-        self._carry = (d.qpos.copy(), d.qvel.copy(), None, d.qacc.copy(), self._constraint())
+        if self.linear:  # the first sample's acceleration and tie forces those of the linear map
+            if self.stepper is None:
+                self.stepper = LinearStepper(LinearEquations(self.cdt, d.qpos.copy(), d.qvel.copy()), self.h,
+                                             ties=bool(m.neq))
+            acc, con = self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy())
+        else:
+            self.stepper.start()
+            acc, con = d.qacc.copy(), self._constraint()
+        self._carry = (d.qpos.copy(), d.qvel.copy(), None, acc, con)
         self._f_prev, self._q_prev = None, None
-        self.e0 = float(self.brec.elastic_energy(d.qpos[None, :])[0] + kinetic_energy(self.M, d.qvel[None, :])[0])
-        self.stepper.start()
+        self.e0 = float(self.brec.elastic_energy(d.qpos[None, :], self._pose(d.qpos[None, :]))[0]
+                        + kinetic_energy(self.M, d.qvel[None, :])[0])
+
+    def _pose(self, Q: np.ndarray) -> np.ndarray | None:
+        """Where the channel maps take their carrier-dependent entries: the linear map's frozen pose (else Q)."""
+        return self.stepper.lm.frozen(Q) if self.linear else None
 
     def _constraint(self):
         if not self.m.neq:
@@ -137,7 +156,7 @@ class TimeLoop:
         """The block's state buffer: row 0 the carried sample, rows 1..nb the new ones (q, v, v one step before
         the sample, v one step after the previous sample, constraint forces)."""
         nv = self.m.nv
-        buf = {key: np.empty((nb + 1, nv)) for key in ("Q", "V", "Vpre", "Vfirst")}
+        buf = {key: np.empty((nb + 1, nv)) for key in ("Q", "V", "Vpre", "Vfirst") + (("A",) if self.linear else ())}
         buf["C"] = np.empty((nb + 1, nv)) if self.m.neq else None
         cq, cv, cvpre, cacc, ccon = self._carry
         buf["Q"][0], buf["V"][0] = cq, cv
@@ -147,9 +166,30 @@ class TimeLoop:
             buf["C"][0] = ccon
         return buf
 
+    def _advance_linear(self, k0: int, nb: int, stop_after_s, buf: dict) -> int:
+        """``_advance`` of the linear map: the block's samples at once (their exact accelerations in ``buf['A']``)."""
+        Q, V, A, C = self.stepper.block(self.times[k0 - 1], nb, self.sub, self.loads)
+        n = nb
+        if stop_after_s is not None:
+            past = np.flatnonzero(self.times[k0:k0 + nb] >= stop_after_s)
+            n = int(past[0]) + 1 if len(past) else nb
+        bad = np.flatnonzero(~np.isfinite(V[:n]).all(axis=1))
+        n = int(bad[0]) + 1 if len(bad) else n
+        for key, X in (("Q", Q), ("V", V), ("Vpre", V), ("Vfirst", V), ("A", A), ("C", C)):
+            if X is not None:
+                buf[key][1:n + 1] = X[:n]
+        buf["n"] = n
+        if len(bad):
+            return n
+        if n < nb:
+            raise KeyboardInterrupt
+        return nb
+
     def _advance(self, k0: int, nb: int, stop_after_s, buf: dict) -> int:
         """Step samples k0 .. k0 + nb - 1 into rows 1.. of ``buf``; the number of rows filled (all of them
         unless the state blew up; an interrupt leaves ``buf['n']`` at the rows completed)."""
+        if self.linear:
+            return self._advance_linear(k0, nb, stop_after_s, buf)
         sub, h, d = self.sub, self.h, self.d
         t = self.times[k0 - 1] + h * np.arange(nb * sub) + self.load_shift
         U = self.loads(t)
@@ -209,16 +249,20 @@ class TimeLoop:
         h = self.h
         Q, V, Vpre, Vfirst = (buf[key][:m + 1] for key in ("Q", "V", "Vpre", "Vfirst"))
         C = buf["C"][:m + 1] if buf["C"] is not None else None
-        A = np.empty_like(V)
-        A[:m] = (Vfirst[1:] - Vpre[:-1]) / (2 * h)  # central: (v_{k+1} - v_{k-1}) / 2h
-        A[m] = (V[m] - Vpre[m]) / h  # the last row: one-sided (a carried row gets its central value next block)
+        if "A" in buf:  # the linear map's exact accelerations
+            A = buf["A"][:m + 1].copy()
+        else:
+            A = np.empty_like(V)
+            A[:m] = (Vfirst[1:] - Vpre[:-1]) / (2 * h)  # central: (v_{k+1} - v_{k-1}) / 2h
+            A[m] = (V[m] - Vpre[m]) / h  # the last row: one-sided (a carried row gets its central value next block)
         if buf["A0"] is not None:
             A[0] = buf["A0"]
         bad = ~np.isfinite(A).all(axis=1)  # before a blow-up the central difference is not finite: one-sided
         A[bad] = ((V - Vpre) / h)[bad]
         n = m + 1 if final or m == 0 else m
         if m and not final:
-            self._carry = (Q[m].copy(), V[m].copy(), Vpre[m].copy(), None, None if C is None else C[m].copy())
+            self._carry = (Q[m].copy(), V[m].copy(), Vpre[m].copy(), A[m].copy() if "A" in buf else None,
+                           None if C is None else C[m].copy())
         ks = np.arange(k - 1, k - 1 + n)
         ok = np.isfinite(Q[:n]).all(axis=1) & np.isfinite(V[:n]).all(axis=1)
         if not ok.all():
@@ -241,7 +285,7 @@ class TimeLoop:
         if not len(ks):
             return
         t = self.times[ks]
-        self.Y[ks] = self.brec.values(Q, V, A, self.gen_torque(t, V), C)
+        self.Y[ks] = self.brec.values(Q, V, A, self.gen_torque(t, V), C, pose=self._pose(Q))
         self.Q[ks] = Q
         if self.gdof is not None:
             self._speeds[ks] = V[:, self.gdof]
@@ -260,7 +304,7 @@ class TimeLoop:
         # so the bound is the gross energy put in, not the net work
         dW = np.maximum(0.5 * np.einsum("ni,ni->n", Fp[:-1] + Fp[1:], Qp[1:] - Qp[:-1]), 0.0)
         W = self.work + np.cumsum(dW)
-        E = self.brec.elastic_energy(Q) + kinetic_energy(self.M, V)
+        E = self.brec.elastic_energy(Q, self._pose(Q)) + kinetic_energy(self.M, V)
         over = (E > self.case.stop_on_energy_factor * (self.e0 + W) + 1e-9) & (ks > 1)
         self._f_prev, self._q_prev, self.work = F[-1], Q[-1], float(W[-1])
         if not over.any():

@@ -59,6 +59,9 @@ class model_state:
 def set_method(m: mujoco.MjModel, h: float, method: str | AlphaScheme) -> None:
     """The model integrated by ``method`` (an ``AlphaScheme``: the core; else a MuJoCo integrator) at step h,
     rigid ties stiffened to the step, no automatic reset."""
+    if method == "linear":  # the exact map of the linearised equations (linear_map.py): MuJoCo does not step
+        m.opt.timestep = h
+        return
     if isinstance(method, AlphaScheme):
         use_core(m, h, method)
         dt = h * method.substep
@@ -263,6 +266,9 @@ def inband_error(t: np.ndarray, Y: np.ndarray, t_ref: np.ndarray, Y_ref: np.ndar
         inner[:] = True
     a, b = a[inner], b[inner]
     scale = np.abs(b).max(axis=0)
+    if not scale.max() > 0:  # a reference at rest: any motion of the run is all error
+        d = float(np.abs(a - b).max())
+        return (0.0 if d == 0 else float("inf")), 0
     keep = scale >= floor * scale.max()
     err = np.where(keep, np.abs(a - b).max(axis=0) / np.where(keep, scale, 1.0), 0.0)
     if not np.all(np.isfinite(a)):

@@ -33,7 +33,7 @@ from ..description.loader import load_model, parse_model
 from ..description.model import DriveTrain
 from ..mjcf.builder import CompiledDriveTrain, build
 from .block import BlockRecorder
-from .excitation import contact_events
+from .excitation import contact_events, has_excitation
 from .files import file_sources, memory_sources, run_record, write_run_files
 from .generators import GeneratorModel, generator_model
 from .inputs import Loads, add_polar_armature, case_inputs, polar_only
@@ -156,10 +156,22 @@ def _excitation(cdt, inputs, generator, flywheel, qvel0, rotor_speed, duration: 
     brec = BlockRecorder(cdt, rec)
     forces = [i for i, n in enumerate(rec.names) if n.startswith(("mesh/", "bearing/")) and n.endswith("_N")]
 
-    def channels(Q, V):  # the forces [N] (the moments' floor would need their own largest channel)
-        return brec.values(Q, V, np.zeros_like(V))[:, forces]
+    def channels(Q, V, pose=None):  # the forces [N] (the moments' floor would need their own largest channel)
+        return brec.values(Q, V, np.zeros_like(V), pose=pose)[:, forces]
 
     return Excitation(loads, lambda t: initial_state(cdt, generator, qvel0, loads, t), channels, t0, length)
+
+
+def _nonlinear(cdt: CompiledDriveTrain, drive_train: DriveTrain, generator: GeneratorModel | None) -> str | None:
+    """Why the run's equations are not linear (the linear scheme then does not apply), or None."""
+    if generator is not None and generator.speed_dependent:
+        return f"the generator's torque depends on its speed ({type(generator).__name__})"
+    if has_excitation(drive_train):
+        return "the model has excited meshes or bearing clearances (a varying stiffness, a transmission error, dead bands)"
+    band = cdt.model.tendon_lengthspring
+    if cdt.model.ntendon and np.any(band[:, 1] > band[:, 0]):
+        return "a spring of the model has a dead band"
+    return None
 
 
 def _check_loads(cdt: CompiledDriveTrain, case: LoadCase, loads: Loads) -> None:
@@ -207,7 +219,7 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
                        output_interval=1.0 / case.output_rate_hz, time_step=time_step or case.time_step,
                        integrator=integrator or case.integrator, unchecked=unchecked,
                        rho_inf=case.rho_inf if rho_inf is None else rho_inf,
-                       excitation=excitation)
+                       excitation=excitation, nonlinear=_nonlinear(cdt, drive_train, generator))
     f, z = modal_damping_ratios(linearise(cdt))
     damping_report = [{"frequency_hz": float(a), "damping_ratio": (None if np.isnan(b) else float(b))}
                       for a, b in zip(f, z)]

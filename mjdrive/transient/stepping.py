@@ -1,7 +1,12 @@
 """Step choice: the scheme and time step of a run, chosen from the accuracy asked for inside the band and
 proved by probes on the run's own model. The one module that chooses.
 
-Schemes: the core (``core.py``: generalized-alpha on one MuJoCo ``discrete`` substep; ``rho_inf`` = 1,
+Schemes: first the linear map (``linear_map.py``: the exact discrete map of the run's linearised equations, no
+frequency or amplitude error at any step, its step the output interval), where the run is linear (no
+speed-dependent generator, no excited mesh, no dead band) and its response does not depend on the angle its
+carriers turn through (the angle probe, ``_Prover.angle_probe``); proved like the others by the response probe
+(which also measures its linearisation), a failing step retried once smaller. Then the core (``core.py``:
+generalized-alpha on one MuJoCo ``discrete`` substep; ``rho_inf`` = 1,
 the default, is the implicit midpoint rule) is A-stable, so its step follows from the band alone: the
 largest step at which an undamped mode at the band edge keeps the frequency bound and a damped one the
 amplitude bound (midpoint: omega h = 0.2 at the band edge, where the damping rate is (omega h)^2 / 4 low
@@ -32,12 +37,14 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
-from ..analysis.linear import LinearModel
+from ..analysis.linear import LinearisationError, LinearModel
 from ..mjcf.builder import CompiledDriveTrain
 from .core import AlphaScheme, alpha_scheme, step_for_accuracy
+from .linear_map import LinearEquations, LinearMap, NotLinear
 from .modal_probe import (
     INTEGRATORS,
     probe_settings,
@@ -55,13 +62,18 @@ from .probes import (
 )
 
 CORE_SCHEMES = ("midpoint", "generalized-alpha")
+LINEAR = "linear"  # the exact map of the linearised equations (linear_map.py)
 # cost per step relative to implicitfast, measured on the seed grid-fault case (Lin & Parker N = 4 rigid,
 # NREL 5 MW): discrete half step + extrapolation 1.13 / 0.86 (the small model's, the larger ratio), RK4 2.6 / 2.6
-COST_PER_STEP = {"implicitfast": 1.0, "euler": 1.05, "rk4": 2.6, "midpoint": 1.13, "generalized-alpha": 1.4}
+# the linear map: its recursion and the block's projections, 0.05 (Lin & Parker) to 0.2 (NREL) of an implicitfast step
+COST_PER_STEP = {"linear": 0.2, "implicitfast": 1.0, "euler": 1.05, "rk4": 2.6, "midpoint": 1.13, "generalized-alpha": 1.4}
 MUJOCO_LIMITS = {"implicitfast": (0.3, 1.9), "euler": (0.3, 1.9), "rk4": (0.25, 2.5)}  # omega h: in band, stiffest
 # the core's spectral radii tried, in this order, when the core grows while spinning (choose_step without a
 # scheme asked for): the NREL 5 MW model at 12.1 rpm, 100 Hz band, 600 s: midpoint, 0.9 and 0.8 grow, 0.6 passes
 SPIN_RHO_LADDER = (0.8, 0.6, 0.4)
+ANGLE_FRACTIONS = (0.25, 0.5, 0.75, 1.0)  # the linear scheme's angle probe: these fractions of the angle a run turns
+ANGLE_GRID = 4096  # steps of the linear map over the whole run that give the angles it reaches
+ANGLE_NEGLIGIBLE_RAD = 1e-3  # a run whose parts turn less than this needs no angle probe
 
 
 class RunError(RuntimeError):
@@ -80,8 +92,8 @@ class AccuracyBounds:
 @dataclass(frozen=True)
 class Excitation:
     """The response probe's window of the case: ``loads(t)`` (n,) -> (n, nv) applied generalised forces,
-    ``state(t)`` -> (qpos, qvel) the run's starting state at t (quasi-static), ``channels(Q, V)`` -> (n, k)
-    the mesh and bearing forces, the window [t0, t0 + duration]."""
+    ``state(t)`` -> (qpos, qvel) the run's starting state at t (quasi-static), ``channels(Q, V, pose=None)`` ->
+    (n, k) the mesh and bearing forces (``pose``: ``BlockRecorder.values``), the window [t0, t0 + duration]."""
 
     loads: object
     state: object
@@ -101,6 +113,7 @@ class StepChoice:
     bounds: dict = field(default_factory=dict)
     measured: dict = field(default_factory=dict)
     tried: list[dict] = field(default_factory=list)
+    linear_model: object = field(default=None, compare=False, repr=False)  # the linear scheme's LinearEquations
 
     @property
     def scheme(self) -> AlphaScheme | None:
@@ -124,7 +137,11 @@ def _method(name: str, rho_inf: float):
 def _candidates(names, *, wb, wmax, fmax, bandwidth_hz, output_interval, time_step, rho_inf, bounds):
     out = []
     for name in names:
-        if name in CORE_SCHEMES:
+        if name == LINEAR:
+            dt = time_step or output_interval
+            how = "given" if time_step else ("exact map of the linearised equations (no frequency or amplitude error at "
+                                             "any step), the loads linear over the output interval")
+        elif name in CORE_SCHEMES:
             s = _method(name, rho_inf)
             dt = time_step or step_for_accuracy(s, bandwidth_hz, frequency_error=bounds.frequency_error,
                                                 amplitude_per_100_periods=bounds.amplitude_per_100_periods)
@@ -161,9 +178,10 @@ def _damped_core(rho: float, *, bandwidth_hz, output_interval, bounds):
 class _Prover:
     """The probes of one choice, sharing the continuous eigenvalues and the response reference."""
 
-    def __init__(self, cdt, *, bandwidth_hz, bounds, qvel0, duration, excitation):
+    def __init__(self, cdt, *, bandwidth_hz, bounds, qvel0, duration, excitation, nonlinear=None):
         m = cdt.model
         self.cdt, self.band, self.bounds, self.duration, self.ex = cdt, bandwidth_hz, bounds, duration, excitation
+        self.nonlinear, self._lm = nonlinear, None
         self.qvel0 = qvel0 if qvel0 is not None else np.zeros(m.nv)
         self.spinning = qvel0 is not None and bool(np.any(qvel0))
         # an undamped model's response error grows with time at any step (a phase error per period): there the
@@ -178,7 +196,109 @@ class _Prover:
         self.w_band = float(inside.max()) if len(inside) else 2 * np.pi * bandwidth_hz
         self._ref = {}
 
+    # ---- the linear scheme
+    def start(self) -> tuple[np.ndarray, np.ndarray]:
+        """The run's starting state (the response probe's quasi-static state at t = 0; at rest without one)."""
+        if self.ex is not None:
+            return self.ex.state(0.0)
+        return np.zeros(self.cdt.model.nq), self.qvel0.copy()
+
+    def linear_model(self) -> LinearEquations:
+        """The run's linearised equations about its starting state (built once; NotLinear, LinearisationError)."""
+        if self.nonlinear:
+            raise NotLinear(self.nonlinear)
+        if self.ex is None:
+            raise NotLinear("no response window of the case to prove the linearised equations on")
+        if self._lm is None:
+            q, v = self.start()
+            self._lm = LinearEquations(self.cdt, q, v)
+        return self._lm
+
+    def linear_eigen(self, h, n_run) -> tuple[dict, str | None]:
+        """The in-band roots of the linearised equations: the map is exact, so no frequency or amplitude error;
+        growth only where the linearised model itself grows."""
+        try:
+            lm = self.linear_model()
+        except (NotLinear, LinearisationError) as exc:
+            return {}, f"not linear: {exc}"
+        f, z = lm.frequencies()
+        inside = f <= self.band
+        modes = [{"frequency_hz": float(a), "damping_ratio": float(b), "omega_h": float(2 * np.pi * a * h),
+                  "frequency_error": 0.0, "amplitude_change_per_100_periods": 0.0} for a, b in zip(f[inside], z[inside])]
+        mu = float(np.abs(np.exp(lm.s * h)).max(initial=0.0))
+        tol = max(1e-8, min(1e-6, 0.01 / max(n_run, 1)))
+        r = {"modes": modes, "max_abs_mu": mu, "max_frequency_error": 0.0, "max_amplitude_change": 0.0,
+             "growth_tolerance_per_step": tol, "rigid_block": int(lm.r)}
+        if not mu <= 1 + tol:
+            return r, f"unstable: the linearised equations grow, |mu| = {mu:.9g} per step > 1 + {tol:.2g}"
+        return r, None
+
+    def linear_window(self, lm: LinearEquations, h: float, turn: np.ndarray | None = None):
+        """(t, channels) of the response window stepped by the linear map of ``lm``; ``turn``: the window's start
+        state turned rigidly by these positions (the angle probe)."""
+        ex = self.ex
+        q, v = ex.state(ex.t0)
+        if turn is not None:
+            q = q + turn
+        n = int(round(ex.duration / h))
+        t = h * np.arange(n + 1)
+        W = LinearMap(lm, h).run(lm.to_w(q, v, 0.0), ex.loads(ex.t0 + t), np.arange(n + 1))
+        Q, V = lm.physical(W, t)
+        return ex.t0 + t, ex.channels(Q, V, lm.frozen(Q))
+
+    def turns(self) -> list[np.ndarray]:
+        """The rigid turns at ``ANGLE_FRACTIONS`` of the largest angle the run reaches (the linear map over the
+        whole run, ``ANGLE_GRID`` steps), at most one revolution of the slowest turning part; [] when nothing turns
+        more than ``ANGLE_NEGLIGIBLE_RAD``."""
+        lm = self.linear_model()
+        q_start, turning = lm.q0, self.cdt.turning_angles()
+        t = np.linspace(0.0, self.duration, ANGLE_GRID + 1)
+        W = LinearMap(lm, t[1]).run(lm.to_w(q_start, lm.v0, 0.0), self.ex.loads(t), np.arange(len(t)))
+        Q, _ = lm.physical(W, t)
+        R = np.outer(t, lm.v0) + lm.rigid_part(Q - q_start - np.outer(t, lm.v0))  # the rigid turn at each time
+        reach = np.abs(R[:, turning]).max(axis=1)
+        self.reached = float(reach.max())
+        if reach.max() < ANGLE_NEGLIGIBLE_RAD:
+            return []
+        rates = np.abs(R[-1, turning]) / max(float(reach.max()), 1e-300)
+        slow = float(rates[rates > 1e-9].min()) if np.any(rates > 1e-9) else 1.0
+        top = min(reach.max(), 2 * np.pi / slow)  # the slowest part at most once round
+        return [R[int(np.argmax(reach >= f * top))] for f in ANGLE_FRACTIONS]
+
+    def angle_probe(self, h) -> tuple[dict, str | None]:
+        """With carrier-dependent coefficients: the map is frozen at the start pose, so the run's response must not
+        depend on the angle its parts turn through (``turns``): at each turn the response window of the map frozen
+        there against the one at the start pose."""
+        cdt = self.cdt
+        if not cdt.has_rotating_coefficients() or self.ex is None:
+            return {}, None
+        lm = self.linear_model()
+        q_start, turning = lm.q0, cdt.turning_angles()
+        turns = self.turns()
+        r = {"angle_reached_rad": self.reached}
+        if not turns:
+            return r, None
+        _, Y0 = self.linear_window(lm, h)
+        spread, worst = 0.0, 0.0
+        try:
+            for turn in turns:
+                cdt.refresh(SimpleNamespace(qpos=q_start + turn))
+                lk = LinearEquations(cdt, q_start + turn, lm.v0)
+                tw, Yk = self.linear_window(lk, h, turn)
+                e, _ = inband_error(tw, Yk, tw, Y0, self.band)
+                if e > spread:
+                    spread, worst = e, float(np.abs(turn[turning]).max())
+        finally:
+            cdt.refresh(SimpleNamespace(qpos=q_start))
+        r.update(angle_spread=spread, angle_probe_turns_rad=[float(np.abs(x[turning]).max()) for x in turns])
+        if not spread <= self.bounds.response_error:
+            return r, (f"not linear: the response depends on the carrier angle (turned {worst:.3g} rad: in-band "
+                       f"difference {spread:.3g} > {self.bounds.response_error:g}); the map is frozen at the start")
+        return r, None
+
     def eigen(self, method, h, n_run) -> tuple[dict, str | None]:
+        if method == LINEAR:
+            return self.linear_eigen(h, n_run)
         m, rest = self.cdt.model, np.zeros(self.cdt.nv)
         # rigid ties are soft constraints stiffened to the step: the continuous system is that of this step
         s = np.linalg.eigvals(continuous_jacobian(m, self.q0, rest, ties_like=(h, method))) if m.neq else self.s
@@ -204,6 +324,8 @@ class _Prover:
 
     def _run(self, method, h):
         ex = self.ex
+        if method == LINEAR:
+            return self.linear_window(self.linear_model(), h)
         q, v = ex.state(ex.t0)
         n = int(round(ex.duration / h))
         Q, V = simulate(self.cdt, method, h, n, q, v, ex.loads, ex.t0, bias_correction=self.spinning)
@@ -231,6 +353,8 @@ class _Prover:
         return r, None
 
     def spin(self, method, h) -> tuple[dict, str | None]:
+        if method == LINEAR:
+            return self.angle_probe(h)
         if not self.spinning:
             return {}, None
         g = spin_growth(self.cdt, method, h, qvel0=self.qvel0, duration=self.duration)
@@ -243,14 +367,18 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
                 time_step: float | None = None, integrator: str | None = None, unchecked: bool = False,
                 qvel0: np.ndarray | None = None, duration: float = 1.0, rho_inf: float = 1.0,
                 excitation: Excitation | None = None, bounds: AccuracyBounds = AccuracyBounds(),
-                candidates: tuple[str, ...] | None = None) -> StepChoice:
+                candidates: tuple[str, ...] | None = None, nonlinear: str | None = None) -> StepChoice:
     """The cheapest scheme and whole-number-of-steps-per-sample step that pass the probes (module docstring).
     ``time_step`` given: probed, not chosen (MuJoCo's integrators also checked against their stability
     limit); ``unchecked``: taken as given. ``qvel0``: the run's initial spin; ``excitation``: the response
     probe's window (None: no response probe); ``rho_inf``: the core's numerical damping (1: none);
-    ``candidates``: the schemes to choose from (default: the core and MuJoCo's integrators)."""
-    names = [integrator] if integrator else list(candidates or ("midpoint" if rho_inf == 1.0 else "generalized-alpha",
+    ``candidates``: the schemes to choose from (default: the linear map, the core and MuJoCo's integrators);
+    ``nonlinear``: why the run is not linear (a speed-dependent generator, excited meshes; None: it may be), so
+    that the linear map is not a candidate."""
+    names = [integrator] if integrator else list(candidates or (LINEAR, "midpoint" if rho_inf == 1.0 else "generalized-alpha",
                                                                 "implicitfast", "euler", "rk4"))
+    if nonlinear and integrator == LINEAR:
+        raise RunError(f"integrator linear: {nonlinear}")
     if unchecked:
         if time_step is None:
             raise ValueError("an unchecked run needs an explicit time step")
@@ -264,7 +392,7 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
         # nothing (benchmarks.flex_spin: RMS doubling within 3 s at 1500 rpm)
         names = [n for n in names if n not in ("implicitfast", "euler")]
     prover = _Prover(cdt, bandwidth_hz=bandwidth_hz, bounds=bounds, qvel0=qvel0, duration=duration,
-                     excitation=excitation)
+                     excitation=excitation, nonlinear=nonlinear)
     wmax, wb = prover.wmax, prover.w_band
     for name in names:
         if time_step is not None and name in MUJOCO_LIMITS and wmax * time_step > MUJOCO_LIMITS[name][1] * 1.1:
@@ -302,13 +430,17 @@ def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_
                        f"{2 * np.pi * bandwidth_hz * h:.3g} at the band edge {bandwidth_hz:g} Hz")
             return StepChoice(h, name, how,
                               bandwidth_hz, probe_list,
-                              rho, vars(bounds).copy(), measured, tried)
+                              rho, vars(bounds).copy(), measured, tried,
+                              prover.linear_model() if name == LINEAR else None)
         tried.append({"scheme": name, "time_step_s": h, "failed": bad} | ({"rho_inf": rho} if rho is not None else {}))
         if damp_spin and time_step is None and "spinning" in bad and name in CORE_SCHEMES:
             damped = _damped_core(rho, bandwidth_hz=bandwidth_hz, output_interval=output_interval, bounds=bounds)
             if damped is not None:
                 heapq.heappush(queue, damped)
-        if time_step is None and attempt < 5 and "spinning" not in bad:
+        # the linear map's step error is the loads' hold (second order): one smaller step meets the bound, or what is
+        # left is the linearisation's error, which no step removes
+        retries = 1 if name == LINEAR else 5
+        if time_step is None and attempt < retries and "spinning" not in bad and not bad.startswith("not linear"):
             # accuracy failures: the errors are second order (halve for instability): the step that meets the
             # bound with 5 % to spare, a whole number of steps per sample
             m = max(n + 1, int(np.ceil(n * 1.05 * np.sqrt(ratio))))

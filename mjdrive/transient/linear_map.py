@@ -1,0 +1,243 @@
+"""The ``linear`` scheme: the exact discrete map of the run's linearised equations, the loads held first-order
+(linear between steps), so that no mode has a frequency or amplitude error at any step and the step follows
+from the loads, not from the modes.
+
+The drive train's springs are exact linear springs and its joints scalar, so about the start of a run (pose q0,
+rigid spin v0) MuJoCo's generalised force is F(q, v) = F0 - K e - C e' with e = q - q0 - v0 t: ``K`` and ``C``
+are minus the central-difference derivatives of ``qfrc_passive - qfrc_bias`` (``analysis.linear.force_derivatives``;
+at speed ``K`` holds the centrifugal and ``C`` the Coriolis and gyroscopic terms) and F0 the force of the steady
+spin. In the coordinates of the rigid ties (q = T r, exact ties) and of the undamped modes of (M, K)
+(mass-normalised, so the stiff and the rigid ones are equally well scaled) the state x = (eta, eta') obeys
+x' = A x + B f(t). A is put in block-diagonal form once (real Schur form with the eigenvalues near zero, the
+rigid-body roots and their Jordan blocks, sorted first, decoupled by a Sylvester equation; the rest diagonalised),
+and one step of size h is x_{k+1} = exp(A h) x_k + h (phi1 - phi2)(A h) B f_k + h phi2(A h) B f_{k+1} with
+phi1(z) = (e^z - 1)/z, phi2(z) = (e^z - 1 - z)/z^2 (exact when f is linear over the step): per step one
+complex multiply per mode.
+
+What it is not: the carrier-angle-dependent coefficients are frozen at the start (the map is that of the pose
+q0), and a speed-dependent generator or an excited mesh (varying stiffness, dead bands) is not linear. The step
+choice (``stepping.py``) admits the scheme only where the response probe shows it within the bound against
+MuJoCo's own integration, and, while carriers turn, only where the response does not depend on the carrier
+angle (``angle_spread``).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import scipy.linalg
+
+from ..analysis.linear import force_derivatives, mass_matrix, reduced_modes, tie_basis
+from ..mjcf.builder import CompiledDriveTrain
+
+H_Q, H_V = 1e-5, 1e-3  # central-difference steps in position (m, rad) and velocity (m/s, rad/s); the springs are linear
+CLUSTER = 1e-6  # eigenvalues below this fraction of the largest |s| (and below 1e-3 rad/s) form the rigid block
+MAX_CONDITION = 1e10  # the diagonalising basis of the rest must be at least this well conditioned
+SERIES = 1e-4  # |z| below which phi1, phi2 take their Taylor series
+
+
+class NotLinear(ValueError):
+    """The linear scheme does not apply to this run (the reason names the part of the model or case)."""
+
+
+def _phi(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """phi1(z) = (e^z - 1)/z, phi2(z) = (e^z - 1 - z)/z^2 elementwise, by series near zero."""
+    z = np.asarray(z, complex)
+    small = np.abs(z) < SERIES
+    zs = np.where(small, 1.0, z)
+    e = np.exp(z)
+    p1 = np.where(small, 1 + z / 2 + z * z / 6, (e - 1) / zs)
+    p2 = np.where(small, 0.5 + z / 6 + z * z / 24, (e - 1 - z) / (zs * zs))
+    return p1, p2
+
+
+def _dense_phi(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(e^Z, phi1(Z), phi2(Z)) of a small square matrix, from one exponential of the block [[Z, I, 0], [0, 0, I], [0, 0, 0]]."""
+    r = len(Z)
+    big = np.zeros((3 * r, 3 * r))
+    big[:r, :r], big[:r, r:2 * r], big[r:2 * r, 2 * r:] = Z, np.eye(r), np.eye(r)
+    E = scipy.linalg.expm(big)
+    return E[:r, :r], E[:r, r:2 * r], E[:r, 2 * r:]
+
+
+class LinearEquations:
+    """The continuous linearised equations of ``cdt`` about (``q0``, ``v0``), in block-diagonal form.
+
+    ``P`` (2n, 2n) complex: x = P w with w = (y, z), y (``r``,) the rigid block (real, ``A1``), z the modes
+    (``s`` their eigenvalues); ``P_inv``; ``B_w`` (2n, nv) the generalised force into w; ``F0`` (nv,) MuJoCo's
+    generalised force at the start state (the deflected springs, the steady spin's centrifugal terms); ``Phi``
+    (nv, n) the mass-normalised modes in which x = (eta, eta'), e = Phi eta; ``r`` the size of the rigid block."""
+
+    def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray):
+        m = cdt.model
+        if m.nq != m.nv:
+            raise NotLinear("the linear scheme needs scalar joints only (nq = nv)")
+        self.q0, self.v0 = np.array(q0, float), np.array(v0, float)
+        self.turning = cdt.turning_angles() if cdt.has_rotating_coefficients() else np.zeros(0, int)
+        d = mujoco.MjData(m)
+        d.qpos[:], d.qvel[:] = self.q0, self.v0
+        if cdt.has_rotating_coefficients():
+            cdt.refresh(d)
+        mujoco.mj_forward(m, d)
+        self.F0 = d.qfrc_passive - d.qfrc_bias
+        M = mass_matrix(cdt, self.q0)
+        M = 0.5 * (M + M.T)
+        K, C = force_derivatives(m, self.q0, self.v0, h_q=H_Q, h_v=H_V)
+        scale = max(np.abs(K).max(), 1e-300)
+        if np.abs(K @ self.v0).max() > 1e-6 * scale * max(np.abs(self.v0).max(), 1e-300):
+            raise NotLinear("the start spin strains the springs (K v0 != 0): it is not a rigid rotation")
+        T = tie_basis(cdt)
+        modes = reduced_modes(M, 0.5 * (K + K.T), T, labels=cdt.dof_labels)
+        Phi = T @ modes.vectors  # (nv, n): e = Phi eta, Phi^T M Phi = I
+        n = Phi.shape[1]
+        Km, Cm = Phi.T @ K @ Phi, Phi.T @ C @ Phi
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Km, -Cm]])
+        self.M, self.K, self.C, self.Phi, self.n = M, K, C, Phi, n
+        self.rigid = Phi[:, modes.zero]  # the zero-strain motions (mass-normalised)
+        self.Km, self.Cm = Km, Cm
+        self._block_form(A)
+        B = np.vstack([np.zeros((n, m.nv)), Phi.T])
+        self.B_w = self.P_inv @ B
+
+    def _block_form(self, A: np.ndarray) -> None:
+        smax = max(float(np.abs(np.linalg.eigvals(A)).max()), 1e-300)
+        tol = min(CLUSTER * smax, 1e-3)
+        Tm, Z, r = scipy.linalg.schur(A, output="real", sort=lambda re, im: abs(complex(re, im)) < tol)
+        T11, T12, T22 = Tm[:r, :r], Tm[:r, r:], Tm[r:, r:]
+        X = scipy.linalg.solve_sylvester(T11, -T22, -T12) if r and len(T22) else np.zeros((r, len(T22)))
+        s, V2 = scipy.linalg.eig(T22)
+        cond = np.linalg.cond(V2) if len(V2) else 1.0
+        if not cond < MAX_CONDITION:
+            raise NotLinear(f"the linearised equations are not diagonalisable in double precision (condition "
+                            f"{cond:.3g}): repeated damped roots")
+        N = len(A)
+        S = np.eye(N, dtype=complex)
+        S[:r, r:] = X
+        D = np.eye(N, dtype=complex)
+        D[r:, r:] = V2
+        Si = np.eye(N)
+        Si[:r, r:] = -X
+        Di = np.eye(N, dtype=complex)
+        Di[r:, r:] = np.linalg.inv(V2)
+        self.P = Z @ S @ D
+        self.P_inv = Di @ Si @ Z.T
+        self.A1, self.s, self.r = T11, s, r
+
+    # ---- state <-> block coordinates
+    def to_w(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """w of the state (q, v) at time t (least squares onto the tie-allowed motions)."""
+        e = q - self.q0 - self.v0 * t
+        de = v - self.v0
+        Mphi = self.M @ self.Phi  # Phi^T M Phi = I: eta = Phi^T M e
+        return self.P_inv @ np.concatenate([Mphi.T @ e, Mphi.T @ de])
+
+    def physical(self, W: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Q, V) (k, nv) of the block coordinates W (k, 2n) at the times t (k,)."""
+        X = (W @ self.P.T).real
+        n = self.n
+        Q = self.q0 + np.outer(t, self.v0) + X[:, :n] @ self.Phi.T
+        V = self.v0 + X[:, n:] @ self.Phi.T
+        return Q, V
+
+    def rigid_part(self, E: np.ndarray) -> np.ndarray:
+        """(k, nv) the rigid-body (zero-strain) part of the displacements E (k, nv)."""
+        return (E @ self.M @ self.rigid) @ self.rigid.T
+
+    def frozen(self, Q: np.ndarray) -> np.ndarray:
+        """The positions Q (k, nq) with the turning angles at the start pose's: what the channel maps (whose
+        carrier-dependent entries follow those angles) must see of a state of this map, frozen at that pose."""
+        if not len(self.turning):
+            return Q
+        out = np.array(Q, float)
+        out[:, self.turning] = self.q0[self.turning]
+        return out
+
+    def acceleration(self, W: np.ndarray, F: np.ndarray) -> np.ndarray:
+        """(k, nv) the accelerations of the states W under the generalised forces F (k, nv) (F0 not included)."""
+        X = (W @ self.P.T).real
+        n = self.n
+        eta_dd = -X[:, :n] @ self.Km.T - X[:, n:] @ self.Cm.T + (F + self.F0) @ self.Phi
+        return eta_dd @ self.Phi.T
+
+    def constraint(self, W: np.ndarray, A: np.ndarray, F: np.ndarray) -> np.ndarray:
+        """(k, nv) the generalised forces of the rigid ties at the states W: M a + C e' + K e - F0 - F (zero along
+        the tie-allowed motions; e from the modal coordinates, so the spin's growing angle v0 t never meets K)."""
+        X = (W @ self.P.T).real
+        n = self.n
+        return A @ self.M.T + (X[:, n:] @ self.Phi.T) @ self.C.T + (X[:, :n] @ self.Phi.T) @ self.K.T - self.F0 - F
+
+    def frequencies(self) -> tuple[np.ndarray, np.ndarray]:
+        """(f_hz, damping ratio) of the oscillating roots (one per conjugate pair), ascending."""
+        s = self.s[self.s.imag > 0]
+        w = np.abs(s)
+        order = np.argsort(s.imag)
+        return s.imag[order] / (2 * np.pi), (-s.real / np.maximum(w, 1e-300))[order]
+
+
+class LinearMap:
+    """One step h of ``LinearEquations`` ``lm``: w_{k+1} = E w_k + Ga f_k + Gb f_{k+1}."""
+
+    def __init__(self, lm: LinearEquations, h: float):
+        self.lm, self.h = lm, h
+        r = lm.r
+        p1, p2 = _phi(lm.s * h)
+        self.mu = np.exp(lm.s * h)
+        E1, P1, P2 = _dense_phi(lm.A1 * h) if r else (np.zeros((0, 0)),) * 3
+        self.E1 = E1
+        Ga, Gb = np.empty_like(lm.B_w), np.empty_like(lm.B_w)
+        Ga[:r], Gb[:r] = h * (P1 - P2) @ lm.B_w[:r].real, h * P2 @ lm.B_w[:r].real
+        Ga[r:], Gb[r:] = h * (p1 - p2)[:, None] * lm.B_w[r:], h * p2[:, None] * lm.B_w[r:]
+        self.Ga, self.Gb = Ga, Gb
+        self.const = (Ga + Gb) @ lm.F0  # the steady spin's force, every step
+
+    def run(self, w0: np.ndarray, F: np.ndarray, keep: np.ndarray) -> np.ndarray:
+        """W (len(keep), 2n) at the step indices ``keep`` (ascending, 0 = the start w0) of len(F) - 1 steps
+        under the generalised forces F (steps + 1, nv) at the step times."""
+        cols = np.flatnonzero(np.any(F != 0, axis=0))
+        Fc = F[:, cols]
+        drive = Fc[:-1] @ self.Ga[:, cols].T + Fc[1:] @ self.Gb[:, cols].T + self.const
+        r, mu, E1 = self.lm.r, self.mu, self.E1
+        out = np.empty((len(keep), len(w0)), complex)
+        w = np.array(w0, complex)
+        j = 0
+        if len(keep) and keep[0] == 0:
+            out[0], j = w, 1
+        y, z = w[:r].real.copy(), w[r:].copy()
+        dy, dz = drive[:, :r].real, drive[:, r:]
+        for k in range(len(drive)):
+            z = mu * z + dz[k]
+            if r:
+                y = E1 @ y + dy[k]
+            if j < len(keep) and keep[j] == k + 1:
+                out[j, :r], out[j, r:] = y, z
+                j += 1
+        return out
+
+
+class LinearStepper:
+    """The time loop's stepper for the linear scheme: blocks of output samples at once."""
+
+    def __init__(self, lm: LinearEquations, h: float, ties: bool):
+        self.lm, self.map, self.h, self.ties, self.w = lm, LinearMap(lm, h), h, ties, None
+
+    def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Start at (q, v) at t = 0 under the loads f (nv,): (acceleration, tie forces or None) of that sample."""
+        self.w = self.lm.to_w(q, v, 0.0)
+        W, F = self.w[None], f[None]
+        A = self.lm.acceleration(W, F)
+        return A[0], (self.lm.constraint(W, A, F)[0] if self.ties else None)
+
+    def block(self, t0: float, samples: int, sub: int, loads):
+        """(Q, V, A, C) (samples, nv) at the output samples after t0, ``sub`` steps each, under ``loads(t)``
+        (C None without ties); the state moves on to the last sample."""
+        t = t0 + self.h * np.arange(samples * sub + 1)
+        F = loads(t)
+        keep = np.arange(sub, samples * sub + 1, sub)
+        W = self.map.run(self.w, F, keep)
+        self.w = W[-1]
+        Q, V = self.lm.physical(W, t[keep])
+        A = self.lm.acceleration(W, F[keep])
+        return Q, V, A, (self.lm.constraint(W, A, F[keep]) if self.ties else None)
+
+
+__all__ = ["LinearMap", "LinearEquations", "LinearStepper", "NotLinear"]

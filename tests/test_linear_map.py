@@ -1,0 +1,138 @@
+"""The linear scheme (mjdrive.transient.linear_map): the exact discrete map of the linearised equations.
+
+Claims checked against analytic numbers: an undamped mode turns by exactly omega h per step and keeps its
+amplitude at any step (omega h = 2.5, far beyond the core's accuracy bound, and 50, far beyond any explicit
+scheme's stability); under a load linear in time (held first-order: exact) the free-free torsional pair follows
+the closed-form solution (rigid acceleration plus the elastic mode's ramp response) at steps of a third of its
+period, rigid-body (Jordan) block included; where the response depends on the carrier angle (a ground-fixed
+side load shared by turning planets) or the model is not linear (backlash), the scheme is not chosen.
+"""
+
+import numpy as np
+import pytest
+import yaml
+from conftest import MODELS, model_path
+
+import mjdrive as md
+from mjdrive.analysis.linear import linearise
+from mjdrive.transient import run
+from mjdrive.transient.linear_map import LinearEquations, LinearMap
+from mjdrive.transient.stepping import RunError
+
+F_KAHRAMAN = 2955.433098  # Hz, the torsional mesh mode of the Kahraman pair (tests/test_kahraman.py)
+
+
+@pytest.fixture(scope="module")
+def pair():
+    cdt = md.build(md.load_model(model_path("kahraman_helical_pair")), level="torsional")
+    return cdt, LinearEquations(cdt, np.zeros(cdt.nv), np.zeros(cdt.nv))
+
+
+@pytest.mark.parametrize("wh", [0.3, 2.5, 50.0])
+def test_an_undamped_mode_keeps_frequency_and_amplitude_at_any_step(pair, wh):
+    cdt, lm = pair
+    assert lm.r == 2 and len(lm.s) == 2  # the rigid rotation (a Jordan block) apart, one oscillating pair
+    f, z = lm.frequencies()
+    assert f[0] == pytest.approx(F_KAHRAMAN, rel=1e-9)
+    w = 2 * np.pi * F_KAHRAMAN
+    h = wh / w
+    lin = linearise(cdt)
+    vals, vecs = np.linalg.eig(np.linalg.solve(lin.M, lin.K))
+    q0 = 1e-6 * vecs[:, int(np.argmax(vals.real))].real  # the elastic mode's shape (M-orthogonal to the rigid turn)
+    n = 400
+    W = LinearMap(lm, h).run(lm.to_w(q0, np.zeros(2)), np.zeros((n + 1, 2)), np.arange(n + 1))
+    Q, V = lm.physical(W, h * np.arange(n + 1))
+    E = 0.5 * np.einsum("ni,ij,nj->n", V, lin.M, V) + 0.5 * np.einsum("ni,ij,nj->n", Q, lin.K, Q)
+    assert np.abs(E / E[0] - 1).max() < 1e-9  # amplitude kept to roundoff at any step
+    x = Q @ (lin.K @ q0)  # the elastic coordinate: cos(omega t) exactly
+    assert np.abs(x / x[0] - np.cos(wh * np.arange(n + 1))).max() < 1e-8
+
+
+def test_a_ramp_load_is_followed_exactly_with_the_rigid_body_block(pair):
+    """Torque T(t) = c t on the pinion of the free pair: the rigid rotation accelerates as c t / J_total
+    (angle c t^3 / (6 J_total)), the elastic mode answers (b c / omega^2) (t - sin(omega t) / omega)."""
+    cdt, lm = pair
+    lin = linearise(cdt)
+    M, K = lin.M, lin.K
+    vals, vecs = np.linalg.eig(np.linalg.solve(M, K))
+    order = np.argsort(vals.real)
+    P = vecs[:, order].real
+    P = P / np.sqrt(np.einsum("ij,ik,kj->j", P, M, P))  # mass-normalised: rigid, elastic
+    w = np.sqrt(vals.real[order][1])
+    c = 5.0e3  # N m / s
+    h = (2 * np.pi / w) / 3  # three steps per period
+    n = 60
+    t = h * np.arange(n + 1)
+    F = np.zeros((n + 1, 2))
+    F[:, 0] = c * t
+    W = LinearMap(lm, h).run(lm.to_w(np.zeros(2), np.zeros(2)), F, np.arange(n + 1))
+    Q, _ = lm.physical(W, t)
+    b = P[0]  # the modal participation of a unit pinion torque
+    eta_rigid = b[0] * c * t**3 / 6
+    eta_el = b[1] * c / w**2 * (t - np.sin(w * t) / w)
+    exact = np.outer(eta_rigid, P[:, 0]) + np.outer(eta_el, P[:, 1])
+    strain = (Q - exact) @ K  # the elastic part (the rigid angle grows as t^3: compared apart)
+    assert np.abs(strain).max() < 1e-8 * np.abs(exact @ K).max()
+    assert np.abs(Q[:, 0] - exact[:, 0]).max() < 1e-9 * np.abs(exact[:, 0]).max()
+
+
+def test_lin_parker_grid_fault_chooses_the_linear_map_within_the_response_bound(tmp_path):
+    r = run(model_path("lin_parker_1999_n4"), MODELS / "cases" / "seed_grid_fault.yaml", tmp_path / "out",
+            level="rigid")
+    assert r.status == "completed" and r.step.integrator == "linear"
+    assert r.step.dt == pytest.approx(1 / 2000.0)  # the output interval: the step follows from the loads
+    m = r.step.measured
+    assert m["response_error"] < 0.01 and m["max_frequency_error"] == 0.0
+    assert m["angle_reached_rad"] < 1e-6  # the rotor held by its flywheel: nothing turns, no angle probe needed
+
+
+def test_a_spinning_symmetric_stage_is_angle_independent():
+    """Lin & Parker's stage at 60 rpm of the carrier for 10 s: equal, equally spaced planets under torques only,
+    so the response does not depend on the carrier angle (the angle probe measures it over ten revolutions)."""
+    from mjdrive.description.case import load_case
+    from mjdrive.transient.run import prepare
+
+    case, cdir = load_case(MODELS / "cases" / "carrier_spin_60rpm.yaml")
+    p = prepare(md.load_model(model_path("lin_parker_1999_n4")), case.with_options(level="rigid"), cdir)
+    m = p.step.measured
+    assert p.step.integrator == "linear"
+    assert m["angle_reached_rad"] / (2 * np.pi) == pytest.approx(10.0, rel=1e-3)  # ten carrier revolutions
+    assert m["angle_spread"] < 1e-6 and m["response_error"] < 0.01
+
+
+def _write(tmp_path, name, data):
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_a_side_load_shared_by_turning_planets_keeps_the_linear_map_out(tmp_path):
+    """A ground-fixed side force on the carrier: the planets that carry it change as the carrier turns (each
+    planet bearing's share follows its angle to the force), which a map frozen at the start pose misses; the
+    probes see it (the response probe already: the planet bearings' side forces ~100 % off within 20 ms), and a
+    scheme that refreshes the coefficients runs instead."""
+    case = yaml.safe_load((MODELS / "cases" / "seed_grid_fault.yaml").read_text())
+    case.update(level="rigid", duration=0.2)
+    case["generator"]["torque_signal"] = {"constant": -5.0}
+    case["loads"] = [{"component": "carrier", "force": [{"constant": 2000.0}, None, None]}]
+    case["initial"] = {"component": "@input", "speed_rpm": 60.0}
+    case["rotor"] = {"component": "@input", "speed_rpm": 60.0}
+    r = run(model_path("lin_parker_1999_n4"), _write(tmp_path, "case", case), tmp_path / "out")
+    assert r.status == "completed" and r.step.integrator != "linear"
+    why = [x["failed"] for x in r.step.tried if x["scheme"] == "linear"]
+    assert why and all("response error" in w or "carrier angle" in w for w in why)  # measured, not assumed
+
+
+def test_backlash_is_not_linear(tmp_path):
+    case = MODELS / "cases" / "seed_grid_fault.yaml"
+    excited = model_path("nrel_5mw_drivetrain_excited")
+    dt = md.load_model(excited)
+    from mjdrive.description.case import load_case
+    from mjdrive.transient.run import _nonlinear
+
+    cdt = md.build(dt)
+    assert "excited meshes" in _nonlinear(cdt, dt, None)
+    c, cdir = load_case(case)
+    with pytest.raises(RunError, match="integrator linear: the model has excited meshes"):
+        md.transient.run_case(dt, c.with_options(integrator="linear"), case_dir=cdir, out_dir=tmp_path / "o")
+    assert not (tmp_path / "o").exists()
