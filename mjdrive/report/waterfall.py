@@ -7,6 +7,12 @@ placed at the component's mean speed over it (|speed|, rpm). The mesh lines and 
 `mjdrive.analysis.campbell.campbell` of the model over the run's speed range, with the chosen component as
 the reference: a crossing is a speed where an order line meets a natural frequency (constant-speed modes,
 no gyroscopic terms), which is where a run-up shows a resonance.
+
+The order tracks (``Waterfall.orders``) are computed order tracking on the same Hann segments: the channel
+demodulated by the phase of each order line, phi(t) = 2 pi h n_stage times the integral of |speed| dt, so a constant-amplitude
+order gives a constant track however fast it sweeps. Picking the STFT bin nearest the line instead rises and
+falls as the line moves across the bins (the line sweeps several bins within one window in a fast run-up),
+which shows as spurious peaks.
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.campbell import campbell
+from ..analysis.campbell import campbell, mesh_frequency_per_rad_s
 from ..description.loader import load_model
 from ..io.files import atomic_write_bytes
 from ..mjcf.builder import build
@@ -34,6 +40,8 @@ class Waterfall:
     crossings: list[tuple[float, float, str]]  # (speed rpm, frequency Hz, "stage xh")
     channel: str
     component: str
+    orders: dict[str, np.ndarray] | None = None  # "stage xh" -> (ns,) order-tracked amplitude (channel's unit)
+    times_s: np.ndarray | None = None  # (ns,) segment centres from the run's start, in the order of speeds_rpm
 
 
 def _channel(channels: dict, name: str, field: str) -> np.ndarray:
@@ -82,7 +90,31 @@ def compute(times: np.ndarray, channels: dict, channel: str, component: str, cdt
     lines = {f"{st} x{h}": h * np.interp(ws, res.speeds, line) for st, line in res.mesh_lines.items()
              for h in range(1, harmonics + 1)}
     cross = [(c.speed, c.frequency_hz, f"{c.stage} x{c.order}") for c in res.crossings if c.frequency_hz <= fmax]
-    return Waterfall(ws, f[keep], A[keep], lines, cross, channel, component)
+    per, _ = mesh_frequency_per_rad_s(cdt, component)
+    tracks = order_tracks(times, y, w, {f"{st} x{h}": h * p for st, p in per.items() for h in range(1, harmonics + 1)},
+                          nper)
+    return Waterfall(ws, f[keep], A[keep], lines, cross, channel, component,
+                     {k: v[order] for k, v in tracks.items()}, tc[order])
+
+
+def order_tracks(times: np.ndarray, y: np.ndarray, speed: np.ndarray, orders: dict[str, float],
+                 nper: int) -> dict[str, np.ndarray]:
+    """Amplitude of each order of ``y`` per Hann segment (``nper`` samples, half overlap, as the STFT): order
+    ``k`` has the frequency ``orders[k]`` x |speed| (Hz per rad/s) and the phase 2 pi times its time integral (trapezoid);
+    the amplitude is 2 |sum w y e^{-i phi}| / sum w, the STFT's scaling, without its mean."""
+    import scipy.signal
+
+    win = scipy.signal.get_window("hann", nper)
+    hop = nper - nper // 2
+    starts = np.arange(0, len(y) - nper + 1, hop)
+    idx = starts[:, None] + np.arange(nper)[None, :]
+    turn = np.concatenate([[0.0], np.cumsum(0.5 * (np.abs(speed[1:]) + np.abs(speed[:-1])) * np.diff(times))])
+    yc = (y - y.mean())[idx]
+    out = {}
+    for key, per in orders.items():
+        ph = 2 * np.pi * per * turn[idx]
+        out[key] = 2 * np.abs(np.sum(win * yc * np.exp(-1j * ph), axis=1)) / win.sum()
+    return out
 
 
 def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0) -> Path:
