@@ -26,13 +26,14 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import scipy.signal
 from threadpoolctl import threadpool_limits
 
-from mjdrive.analysis.campbell import campbell
+from mjdrive.analysis.campbell import campbell, held_basis
 from mjdrive.analysis.damping import add_stiffness_proportional_damping, beta_for_ratio
 from mjdrive.analysis.frf import analytic_frf
 from mjdrive.analysis.linear import linearise, mass_matrix
@@ -41,7 +42,7 @@ from mjdrive.analysis.steady import rigid_rotation
 from mjdrive.description.case import load_case
 from mjdrive.description.loader import load_model
 from mjdrive.mjcf.builder import build
-from mjdrive.report.waterfall import compute, plot
+from mjdrive.report.waterfall import compute, held_of_run, plot
 from mjdrive.transient import load_run, run
 from mjdrive.transient.excitation import mesh_terms
 
@@ -96,9 +97,15 @@ def peaks(track: np.ndarray) -> np.ndarray:
     return idx
 
 
-def mesh_shares(cdt) -> np.ndarray:
+def held_modes(cdt, held):
+    """The normal modes with the spins of ``held`` fixed, as `campbell(held=...)` has them."""
+    lin = linearise(cdt)
+    return normal_modes(cdt, linear=replace(lin, T=lin.T @ held_basis(cdt, held)))
+
+
+def mesh_shares(cdt, held) -> np.ndarray:
     """Share of each mode's strain energy in the hs mesh, per branch (a repeated root counted per shape)."""
-    return np.concatenate([[m.strain_energy.get(STAGE, 0.0)] * m.multiplicity for m in normal_modes(cdt).modes])
+    return np.concatenate([[m.strain_energy.get(STAGE, 0.0)] * m.multiplicity for m in held_modes(cdt, held).modes])
 
 
 def contact_loss(t, ch, s_of_t) -> str:
@@ -135,9 +142,10 @@ def order_rows(h, crossings, share, pred, meas, s, dspeed, lossy):
     return rows, extra
 
 
-def acceptance(wf, t, ch, cdt, lin, dt, nper: int, fmax: float) -> tuple[int, int]:
+def acceptance(wf, t, ch, cdt, lin, dt, nper: int, fmax: float, held: list[str]) -> tuple[int, int, list]:
     """Print the predicted resonance crossings of the hs orders in band with the measured peak nearest each and
-    its offset, the other crossings and the unexplained measured peaks; return (predicted, within resolution)."""
+    its offset, the other crossings and the unexplained measured peaks; return (predicted, within resolution,
+    [(speed, frequency)] of the predicted crossings)."""
     w = np.asarray(ch[f"body/{wf.component}/speed_rad_s"])
     s_of_t = np.abs(w) * 60 / (2 * np.pi)
     F = np.asarray(ch[f"mesh/{STAGE}/force_N"])
@@ -150,14 +158,16 @@ def acceptance(wf, t, ch, cdt, lin, dt, nper: int, fmax: float) -> tuple[int, in
     s = wf.speeds_rpm
     dspeed = float(np.ptp(s)) / max(len(s) - 1, 1) * 2  # one window = two hops
     free = build(dt)
-    res = campbell(free, speed_range=(s.min(), s.max()), unit="rpm", harmonics=3, reference=wf.component, points=201)
-    share = mesh_shares(free)
+    res = campbell(free, speed_range=(s.min(), s.max()), unit="rpm", harmonics=3, reference=wf.component, points=201,
+                   held=held)
+    share = mesh_shares(free, held)
     print(contact_loss(t, ch, s_of_t))
     print(f"resonance crossings of the {STAGE} orders in band (<= {fmax:.0f} Hz), sweep resolution {dspeed:.3f} rpm "
           f"(share: the crossed mode's strain energy in the {STAGE} mesh)")
     print(f"  {'order':5s} {'predicted peak':>14s} {'crossing rpm':>12s} {'f Hz':>7s} {'share':>7s} "
           f"{'measured peak':>13s} {'offset rpm':>10s}")
     n_pred = n_hit = 0
+    marks = []
     for h in range(1, 4):
         cr = [c for c in res.crossings if c.stage == STAGE and c.order == h and c.frequency_hz <= fmax]
         meas = wf.orders[f"{STAGE} x{h}"] / Fm
@@ -169,6 +179,7 @@ def acceptance(wf, t, ch, cdt, lin, dt, nper: int, fmax: float) -> tuple[int, in
                 continue
             off = s[m] - c.speed if m is not None else np.nan
             n_hit += bool(abs(off) <= dspeed)
+            marks.append((c.speed, c.frequency_hz))
             print(f"  x{h:<4d} {sp:14.3f} {c.speed:12.3f} {c.frequency_hz:7.1f} {share[c.mode_index - 1]:7.4f} "
                   f"{s[m] if m is not None else np.nan:13.3f} {off:+10.3f}{'  within' if abs(off) <= dspeed else ''}")
         named = {id(c) for _, c, _, _ in rows}
@@ -177,20 +188,22 @@ def acceptance(wf, t, ch, cdt, lin, dt, nper: int, fmax: float) -> tuple[int, in
         print(f"  x{h}: {len(rest)} other crossings, share <= {max(rest, default=0):.4f}, no predicted peak; measured "
               f"peaks without one: {', '.join(f'{v:.3f}' + (' (contact loss)' if lo else '') for v, lo in extra) or 'none'};"
               f" measured / predicted track: median {np.median(meas / pred[h]):.2f}; nearest-bin track: {len(old)} peaks")
-    return n_pred, n_hit
+    return n_pred, n_hit, marks
 
 
-def evidence(dt, cdt) -> None:
-    """The checks of the suspects: the stiffness wave's mean, and the run's modes (rotor held) against campbell's
-    (free drive train)."""
+def evidence(dt, cdt, held) -> None:
+    """The checks of the suspects: the stiffness wave's mean, and the modes of the run's system (the flywheel on
+    the rotor) against campbell's, free (before) and with the rotor held (the waterfall of a held-rotor run)."""
     (term,) = [t for t in mesh_terms(cdt, dt) if t.name == STAGE]
     frac, lo, hi = term.wave
     print(f"{STAGE} stiffness wave: mean k(theta) / k = {(1 - frac) * lo + frac * hi:.6f} (k = {term.k_mean:.4g} N/m, "
           "the lumped stiffness campbell uses)")
-    held, free = normal_modes(cdt).frequencies_hz, normal_modes(build(dt)).frequencies_hz
+    fly, free = normal_modes(cdt).frequencies_hz, normal_modes(build(dt)).frequencies_hz
+    hold = held_modes(build(dt), held).frequencies_hz
     band = (free > 200) & (free < 1400)
-    print(f"natural frequencies, rotor held (the run) vs free (campbell): max |df| {np.abs(held - free)[band].max():.2g} Hz "
-          f"in 200-1400 Hz; lowest elastic {free[free > 0.1][:4].round(3)} vs {held[held > 0.1][:4].round(3)} Hz")
+    print(f"natural frequencies of the run (flywheel on the rotor) vs the free drive train: max |df| "
+          f"{np.abs(fly - free)[band].max():.2g} Hz in 200-1400 Hz; lowest elastic: run {fly[fly > 0.1][:3].round(3)}, "
+          f"free {free[free > 0.1][:3].round(3)}, held {held} {hold[hold > 0.1][:3].round(3)} Hz")
 
 
 def main(argv=None) -> int:
@@ -210,18 +223,26 @@ def main(argv=None) -> int:
     dt = load_model(MODEL)
     case, _ = load_case(CASE)
     t, ch = load_run(run_dir)
-    wf = compute(t, ch, f"mesh/{STAGE}/force_N", "rotor", build(dt), harmonics=3, window_s=a.window, fmax_hz=a.fmax)
-    title = f"NREL 5 MW run-up 6.9-12.1 rpm in {t[-1]:.0f} s (TVMS + backlash): mesh/{STAGE}/force_N"
-    plot(wf, Path(a.out), title=title)
+    held = held_of_run(run_dir)
+    wf = compute(t, ch, f"mesh/{STAGE}/force_N", "rotor", build(dt), harmonics=3, window_s=a.window, fmax_hz=a.fmax,
+                 held=held)
     nper = max(16, round(a.window / float(np.median(np.diff(t)))))
-    print(f"wrote {a.out}: {wf.amplitude.shape[1]} spectra, window {a.window} s, bins {wf.frequencies_hz[1]:.3g} Hz")
+    print(f"{wf.amplitude.shape[1]} spectra, window {a.window} s, bins {wf.frequencies_hz[1]:.3g} Hz; held in the "
+          f"modes: {held or 'none'}")
     for key, line in wf.lines.items():
         if key.startswith(STAGE) and line.min() <= wf.frequencies_hz.max():
             print(f"  order line {key}: {line.min():.1f} -> {line.max():.1f} Hz")
     cdt = run_system(dt, case)
-    evidence(dt, cdt)
+    evidence(dt, cdt, held)
     with threadpool_limits(1):  # ~250-DOF solves: threads only contend
-        n_pred, n_hit = acceptance(wf, t, ch, cdt, linearise(cdt), dt, nper, float(wf.frequencies_hz.max()))
+        n_pred, n_hit, marks = acceptance(wf, t, ch, cdt, linearise(cdt), dt, nper, float(wf.frequencies_hz.max()),
+                                          held)
+    lost = np.asarray(ch.get(f"mesh/{STAGE}/contact", np.ones_like(t))) != 1
+    rpm = np.abs(np.asarray(ch["body/rotor/speed_rad_s"])) * 60 / (2 * np.pi)
+    spans = [(rpm[lost].min(), rpm[lost].max(), f"{STAGE} mesh loses contact")] if lost.any() else []
+    title = f"NREL 5 MW run-up 6.9-12.1 rpm in {t[-1]:.0f} s (TVMS + backlash): mesh/{STAGE}/force_N"
+    plot(wf, Path(a.out), title=title, marks=(f"predicted {STAGE} resonances (linear model)", marks), spans=spans)
+    print(f"wrote {a.out}")
     print(f"ACCEPTANCE: {n_hit} of {n_pred} predicted resonance crossings of the {STAGE} orders have a measured peak "
           "within the sweep's resolution")
     return 0

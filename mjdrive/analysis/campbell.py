@@ -14,20 +14,31 @@ and tilts rotated by the carrier angle phi = Omega t),
 where G and K are MuJoCo's velocity and position derivatives of (qfrc_passive - qfrc_bias) at the
 steady motion (Coriolis, centrifugal and elastic terms) and T', T'' the derivatives of T at phi = 0.
 This is Lin & Parker's rotating-frame model, obtained from MuJoCo's own dynamics.
+
+``held``: components whose spin is prescribed (a run's speed-held rotor is a kinematic drive: its spin takes
+no part in the vibration). Their spin DOFs are removed from the eigenproblem (q = T N s, N the null space
+of the held spins' rows of the tie basis T), so the diagram shows the modes of the system the run simulates;
+the mesh lines still follow the rigid rotation from ``reference``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
 
 from ..mjcf.builder import CompiledDriveTrain
-from .linear import force_derivatives, mass_matrix, operating_point, tie_basis
+from .linear import (
+    force_derivatives,
+    linearise,
+    mass_matrix,
+    operating_point,
+    tie_basis,
+)
 from .modes import classify, normal_modes
-from .sweep import track
 from .steady import rigid_rotation
+from .sweep import track
 
 
 @dataclass(frozen=True)
@@ -156,15 +167,30 @@ def quadratic_frequencies(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[
     return f, shapes
 
 
+def held_basis(cdt: CompiledDriveTrain, held: list[str] | None) -> np.ndarray:
+    """(n, n - k) orthonormal basis N of the tie-reduced coordinates r (q = T r) with the spins of the ``held``
+    components fixed (T N s has zero spin there); the identity when none is held."""
+    T = tie_basis(cdt)
+    if not held:
+        return np.eye(T.shape[1])
+    rows = []
+    for name in held:
+        if name not in cdt.components or "spin" not in cdt.components[name].dofs:
+            raise ValueError(f"--held: '{name}' is not a component with a spin DOF")
+        rows.append(T[cdt.components[name].dofs["spin"]])
+    return scipy.linalg.null_space(np.array(rows))
+
+
 def campbell(cdt: CompiledDriveTrain, *, speed_range: tuple[float, float], unit: str = "rpm", harmonics: int = 1,
              reference: str | None = None, gyroscopic: bool = False, points: int = 41,
-             modes: list[int] | None = None) -> CampbellResult:
+             modes: list[int] | None = None, held: list[str] | None = None) -> CampbellResult:
     """Campbell diagram over ``speed_range`` of ``reference`` (default: the model's drive input).
 
     ``modes``: 1-based indices of the branches to keep, numbered by rank at the first speed (e.g. the
     modes an FRF shows as dominant). With ``gyroscopic`` each branch is followed from speed to speed
     by MAC (``sweep.track``) and classified at every speed (``branch_families``), so a crossing carries
-    the family of the root it crosses even after branches have crossed each other.
+    the family of the root it crosses even after branches have crossed each other. ``held``: components
+    whose spin is prescribed, removed from the modes (module docstring).
     """
     if unit not in UNITS:
         raise ValueError(f"--unit: '{unit}' is not one of {', '.join(UNITS)}")
@@ -180,10 +206,15 @@ def campbell(cdt: CompiledDriveTrain, *, speed_range: tuple[float, float], unit:
     per, warnings = mesh_frequency_per_rad_s(cdt, reference)
     speeds = np.linspace(lo, hi, points)
     rad = speeds * UNITS[unit]
-    base = normal_modes(cdt)
+    N = held_basis(cdt, held)
+    if held:
+        lin = linearise(cdt)
+        base = normal_modes(cdt, linear=replace(lin, T=lin.T @ N))
+    else:
+        base = normal_modes(cdt)
     n = base.n_dof
     if gyroscopic:
-        F, fams = _tracked_branches(cdt, reference, rad, n)
+        F, fams = _tracked_branches(cdt, reference, rad, n, N)
     else:
         F = np.repeat(base.frequencies_hz[:, None], points, axis=1)
         fams = [[mo.family] * points for mo in base.modes for _ in range(mo.multiplicity)]
@@ -194,15 +225,16 @@ def campbell(cdt: CompiledDriveTrain, *, speed_range: tuple[float, float], unit:
     return CampbellResult(reference, unit, speeds, F, families, lines, harmonics, crossings, warnings, fams)
 
 
-def _tracked_branches(cdt: CompiledDriveTrain, reference: str, rad: np.ndarray, n: int
+def _tracked_branches(cdt: CompiledDriveTrain, reference: str, rad: np.ndarray, n: int, N: np.ndarray
                       ) -> tuple[np.ndarray, list[list[str]]]:
     """Frequencies (n, ns) of the gyroscopic roots at the speeds ``rad`` (rad/s), each branch followed by
-    MAC from speed to speed (``sweep.track``), and each branch's family classified at every speed."""
-    T = tie_basis(cdt)
+    MAC from speed to speed (``sweep.track``), and each branch's family classified at every speed; in the
+    coordinates ``N`` of the tie-reduced ones (`held_basis`)."""
+    T = tie_basis(cdt) @ N
     M = mass_matrix(cdt)
     freqs, shapes, masses = [], [], []
     for w in rad:
-        Mr, Gr, Kr = linearise_at_speed(cdt, reference=reference, speed=w)
+        Mr, Gr, Kr = (N.T @ X @ N for X in linearise_at_speed(cdt, reference=reference, speed=w))
         f, v = quadratic_frequencies(Mr, Gr, Kr)
         freqs.append(f[:n])
         shapes.append(v[:, :n])
@@ -255,5 +287,6 @@ def _crossings(speeds: np.ndarray, F: np.ndarray, families: list[list[str]], lin
     crossings.sort(key=lambda c: (c.speed, c.frequency_hz))
     return crossings
 
-__all__ = ["CampbellResult", "Crossing", "campbell", "campbell_table", "linearise_at_speed", "mesh_frequency_per_rad_s",
+__all__ = ["CampbellResult", "Crossing", "campbell", "campbell_table", "held_basis", "linearise_at_speed",
+           "mesh_frequency_per_rad_s",
            "quadratic_frequencies"]

@@ -6,7 +6,8 @@ The spectrum is scipy's STFT (Hann window, half overlap) of the channel without 
 placed at the component's mean speed over it (|speed|, rpm). The mesh lines and crossings are
 `mjdrive.analysis.campbell.campbell` of the model over the run's speed range, with the chosen component as
 the reference: a crossing is a speed where an order line meets a natural frequency (constant-speed modes,
-no gyroscopic terms), which is where a run-up shows a resonance.
+no gyroscopic terms), which is where a run-up shows a resonance. The modes are those of the system the run
+simulates: a run whose rotor speed is prescribed (run.json ``flywheel``) holds that spin (``held``).
 
 The order tracks (``Waterfall.orders``) are computed order tracking on the same Hann segments: the channel
 demodulated by the phase of each order line, phi(t) = 2 pi h n_stage times the integral of |speed| dt, so a constant-amplitude
@@ -55,9 +56,10 @@ def _channel(channels: dict, name: str, field: str) -> np.ndarray:
 
 
 def compute(times: np.ndarray, channels: dict, channel: str, component: str, cdt, *, harmonics: int = 3,
-            window_s: float | None = None, fmax_hz: float | None = None) -> Waterfall:
+            window_s: float | None = None, fmax_hz: float | None = None, held: list[str] | None = None) -> Waterfall:
     """The waterfall of ``channel`` against the speed of ``component`` (``body/<component>/speed_rad_s``) of a
-    run (``times``, ``channels`` from ``load_run``) on the compiled model ``cdt`` the run used."""
+    run (``times``, ``channels`` from ``load_run``) on the compiled model ``cdt`` the run used; ``held``: the
+    components whose spin the run prescribes (`held_of_run`), held in the Campbell crossings' modes."""
     if harmonics < 1:
         raise ValueError(f"--harmonics: {harmonics} must be >= 1")
     y = _channel(channels, channel, "--channel")
@@ -86,7 +88,8 @@ def compute(times: np.ndarray, channels: dict, channel: str, component: str, cdt
                          "speed sweep (a run-up or run-down)")
     fmax = min(fmax_hz or fs / 2, fs / 2)
     keep = f <= fmax
-    res = campbell(cdt, speed_range=(max(lo, 0.0), hi), unit="rpm", harmonics=harmonics, reference=component)
+    res = campbell(cdt, speed_range=(max(lo, 0.0), hi), unit="rpm", harmonics=harmonics, reference=component,
+                   held=held)
     lines = {f"{st} x{h}": h * np.interp(ws, res.speeds, line) for st, line in res.mesh_lines.items()
              for h in range(1, harmonics + 1)}
     cross = [(c.speed, c.frequency_hz, f"{c.stage} x{c.order}") for c in res.crossings if c.frequency_hz <= fmax]
@@ -117,9 +120,12 @@ def order_tracks(times: np.ndarray, y: np.ndarray, speed: np.ndarray, orders: di
     return out
 
 
-def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0) -> Path:
+def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0,
+         marks: tuple[str, list[tuple[float, float]]] | None = None,
+         spans: list[tuple[float, float, str]] | None = None) -> Path:
     """The waterfall as a PNG: amplitude in dB (re the largest) over speed and frequency, the order lines and
-    the crossings (circles), written atomically."""
+    the crossings (circles), written atomically. ``marks``: (label, [(speed, frequency)]) drawn as squares
+    (e.g. the crossings predicted to resonate); ``spans``: speed ranges (low, high, label) outlined."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -143,6 +149,11 @@ def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0) 
     if wf.crossings:
         s, f, _ = zip(*wf.crossings)
         ax.plot(s, f, "o", mfc="none", mec="c", ms=6, label="Campbell crossings")
+    if marks and marks[1]:
+        s, f = zip(*marks[1])
+        ax.plot(s, f, "s", mfc="none", mec="lime", mew=1.8, ms=13, label=marks[0])
+    for lo, hi, label in spans or []:
+        ax.axvspan(lo, hi, fill=False, ec="w", ls=":", lw=1.0, label=label)
     ax.set(xlabel=f"speed of {wf.component} [rpm]", ylabel="frequency [Hz]", ylim=(0, fmax),
            xlim=(wf.speeds_rpm.min(), wf.speeds_rpm.max()), title=title or f"waterfall of {wf.channel}")
     ax.legend(loc="upper left", fontsize=8)
@@ -152,6 +163,13 @@ def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0) 
     fig.savefig(buf, dpi=110, format="png")
     plt.close(fig)
     return atomic_write_bytes(Path(path), buf.getvalue())
+
+
+def held_of_run(run_dir: Path) -> list[str]:
+    """The components whose spin a run prescribes: its rotor when the case held it (run.json ``flywheel``)."""
+    rec = Path(run_dir) / "run.json"
+    fly = json.loads(rec.read_text()).get("flywheel") if rec.is_file() else None
+    return [fly["component"]] if fly else []
 
 
 def waterfall_command(run_dir: Path, channel: str, component: str, model: Path, out: Path, *, level: str | None = None,
@@ -172,6 +190,7 @@ def waterfall_command(run_dir: Path, channel: str, component: str, model: Path, 
         raise ValueError(f"--model: {model} has {cdt.nv} DOF at level '{cdt.level}', the run has {n_dof}: "
                          "the run's model and level (--level)")
     t, ch = load_run(run_dir)
-    wf = compute(t, ch, channel, component, cdt, harmonics=harmonics, window_s=window_s, fmax_hz=fmax_hz)
+    wf = compute(t, ch, channel, component, cdt, harmonics=harmonics, window_s=window_s, fmax_hz=fmax_hz,
+                 held=held_of_run(run_dir))
     plot(wf, out)
     return wf
