@@ -6,7 +6,14 @@ The spectrum is scipy's STFT (Hann window, half overlap) of the channel without 
 placed at the component's mean speed over it (|speed|, rpm). The mesh lines and crossings are
 `mjdrive.analysis.campbell.campbell` of the model over the run's speed range, with the chosen component as
 the reference: a crossing is a speed where an order line meets a natural frequency (constant-speed modes,
-no gyroscopic terms), which is where a run-up shows a resonance.
+no gyroscopic terms), which is where a run-up shows a resonance. The modes are those of the system the run
+simulates: a run whose rotor speed is prescribed (run.json ``flywheel``) holds that spin (``held``).
+
+The order tracks (``Waterfall.orders``) are computed order tracking on the same Hann segments: the channel
+demodulated by the phase of each order line, phi(t) = 2 pi h n_stage times the integral of |speed| dt, so a constant-amplitude
+order gives a constant track however fast it sweeps. Picking the STFT bin nearest the line instead rises and
+falls as the line moves across the bins (the line sweeps several bins within one window in a fast run-up),
+which shows as spurious peaks.
 """
 
 from __future__ import annotations
@@ -17,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.campbell import campbell
+from ..analysis.campbell import campbell, mesh_frequency_per_rad_s
 from ..description.loader import load_model
 from ..io.files import atomic_write_bytes
 from ..mjcf.builder import build
@@ -34,6 +41,8 @@ class Waterfall:
     crossings: list[tuple[float, float, str]]  # (speed rpm, frequency Hz, "stage xh")
     channel: str
     component: str
+    orders: dict[str, np.ndarray] | None = None  # "stage xh" -> (ns,) order-tracked amplitude (channel's unit)
+    times_s: np.ndarray | None = None  # (ns,) segment centres from the run's start, in the order of speeds_rpm
 
 
 def _channel(channels: dict, name: str, field: str) -> np.ndarray:
@@ -47,9 +56,10 @@ def _channel(channels: dict, name: str, field: str) -> np.ndarray:
 
 
 def compute(times: np.ndarray, channels: dict, channel: str, component: str, cdt, *, harmonics: int = 3,
-            window_s: float | None = None, fmax_hz: float | None = None) -> Waterfall:
+            window_s: float | None = None, fmax_hz: float | None = None, held: list[str] | None = None) -> Waterfall:
     """The waterfall of ``channel`` against the speed of ``component`` (``body/<component>/speed_rad_s``) of a
-    run (``times``, ``channels`` from ``load_run``) on the compiled model ``cdt`` the run used."""
+    run (``times``, ``channels`` from ``load_run``) on the compiled model ``cdt`` the run used; ``held``: the
+    components whose spin the run prescribes (`held_of_run`), held in the Campbell crossings' modes."""
     if harmonics < 1:
         raise ValueError(f"--harmonics: {harmonics} must be >= 1")
     y = _channel(channels, channel, "--channel")
@@ -78,16 +88,44 @@ def compute(times: np.ndarray, channels: dict, channel: str, component: str, cdt
                          "speed sweep (a run-up or run-down)")
     fmax = min(fmax_hz or fs / 2, fs / 2)
     keep = f <= fmax
-    res = campbell(cdt, speed_range=(max(lo, 0.0), hi), unit="rpm", harmonics=harmonics, reference=component)
+    res = campbell(cdt, speed_range=(max(lo, 0.0), hi), unit="rpm", harmonics=harmonics, reference=component,
+                   held=held)
     lines = {f"{st} x{h}": h * np.interp(ws, res.speeds, line) for st, line in res.mesh_lines.items()
              for h in range(1, harmonics + 1)}
     cross = [(c.speed, c.frequency_hz, f"{c.stage} x{c.order}") for c in res.crossings if c.frequency_hz <= fmax]
-    return Waterfall(ws, f[keep], A[keep], lines, cross, channel, component)
+    per, _ = mesh_frequency_per_rad_s(cdt, component)
+    tracks = order_tracks(times, y, w, {f"{st} x{h}": h * p for st, p in per.items() for h in range(1, harmonics + 1)},
+                          nper)
+    return Waterfall(ws, f[keep], A[keep], lines, cross, channel, component,
+                     {k: v[order] for k, v in tracks.items()}, tc[order])
 
 
-def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0) -> Path:
+def order_tracks(times: np.ndarray, y: np.ndarray, speed: np.ndarray, orders: dict[str, float],
+                 nper: int) -> dict[str, np.ndarray]:
+    """Amplitude of each order of ``y`` per Hann segment (``nper`` samples, half overlap, as the STFT): order
+    ``k`` has the frequency ``orders[k]`` x |speed| (Hz per rad/s) and the phase 2 pi times its time integral (trapezoid);
+    the amplitude is 2 |sum w y e^{-i phi}| / sum w, the STFT's scaling, without its mean."""
+    import scipy.signal
+
+    win = scipy.signal.get_window("hann", nper)
+    hop = nper - nper // 2
+    starts = np.arange(0, len(y) - nper + 1, hop)
+    idx = starts[:, None] + np.arange(nper)[None, :]
+    turn = np.concatenate([[0.0], np.cumsum(0.5 * (np.abs(speed[1:]) + np.abs(speed[:-1])) * np.diff(times))])
+    yc = (y - y.mean())[idx]
+    out = {}
+    for key, per in orders.items():
+        ph = 2 * np.pi * per * turn[idx]
+        out[key] = 2 * np.abs(np.sum(win * yc * np.exp(-1j * ph), axis=1)) / win.sum()
+    return out
+
+
+def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0,
+         marks: tuple[str, list[tuple[float, float]]] | None = None,
+         spans: list[tuple[float, float, str]] | None = None) -> Path:
     """The waterfall as a PNG: amplitude in dB (re the largest) over speed and frequency, the order lines and
-    the crossings (circles), written atomically."""
+    the crossings (circles), written atomically. ``marks``: (label, [(speed, frequency)]) drawn as squares
+    (e.g. the crossings predicted to resonate); ``spans``: speed ranges (low, high, label) outlined."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -111,6 +149,11 @@ def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0) 
     if wf.crossings:
         s, f, _ = zip(*wf.crossings)
         ax.plot(s, f, "o", mfc="none", mec="c", ms=6, label="Campbell crossings")
+    if marks and marks[1]:
+        s, f = zip(*marks[1])
+        ax.plot(s, f, "s", mfc="none", mec="lime", mew=1.8, ms=13, label=marks[0])
+    for lo, hi, label in spans or []:
+        ax.axvspan(lo, hi, fill=False, ec="w", ls=":", lw=1.0, label=label)
     ax.set(xlabel=f"speed of {wf.component} [rpm]", ylabel="frequency [Hz]", ylim=(0, fmax),
            xlim=(wf.speeds_rpm.min(), wf.speeds_rpm.max()), title=title or f"waterfall of {wf.channel}")
     ax.legend(loc="upper left", fontsize=8)
@@ -120,6 +163,13 @@ def plot(wf: Waterfall, path: Path, *, title: str = "", db_range: float = 60.0) 
     fig.savefig(buf, dpi=110, format="png")
     plt.close(fig)
     return atomic_write_bytes(Path(path), buf.getvalue())
+
+
+def held_of_run(run_dir: Path) -> list[str]:
+    """The components whose spin a run prescribes: its rotor when the case held it (run.json ``flywheel``)."""
+    rec = Path(run_dir) / "run.json"
+    fly = json.loads(rec.read_text()).get("flywheel") if rec.is_file() else None
+    return [fly["component"]] if fly else []
 
 
 def waterfall_command(run_dir: Path, channel: str, component: str, model: Path, out: Path, *, level: str | None = None,
@@ -140,6 +190,7 @@ def waterfall_command(run_dir: Path, channel: str, component: str, model: Path, 
         raise ValueError(f"--model: {model} has {cdt.nv} DOF at level '{cdt.level}', the run has {n_dof}: "
                          "the run's model and level (--level)")
     t, ch = load_run(run_dir)
-    wf = compute(t, ch, channel, component, cdt, harmonics=harmonics, window_s=window_s, fmax_hz=fmax_hz)
+    wf = compute(t, ch, channel, component, cdt, harmonics=harmonics, window_s=window_s, fmax_hz=fmax_hz,
+                 held=held_of_run(run_dir))
     plot(wf, out)
     return wf
