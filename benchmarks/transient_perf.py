@@ -160,8 +160,9 @@ def at_equal_error(err: float, runs: list[tuple]) -> tuple[float, str]:
         far = np.flatnonzero(e >= 1.5 * e[0])
         slope = np.log(c[far[0]] / c[0]) / np.log(e[far[0]] / e[0]) if len(far) else 0.0
         floor = len(e) < 2 or e[1] < 1.5 * e[0]  # its two smallest errors alike: no convergence left
-        if floor or not slope < -0.1:
-            return float("inf"), f"not reached: its smallest error is {e[0]:.2g}"
+        if floor or not slope < -0.1:  # its cheapest run at its floor: mjdrive is at least this much better
+            at = int(np.flatnonzero(e <= 1.1 * e[0])[np.argmin(c[e <= 1.1 * e[0]])])
+            return float(c[at]), f"its floor {e[0]:.2g} > mjdrive's error: its cheapest run at the floor"
         return float(c[0] * (err / e[0]) ** slope), "extrapolated"
     if err > e[-1]:
         return float(c[-1]), "at its largest step"
@@ -242,7 +243,9 @@ def _model_rows(key, label, model, level, bands, duration, tmp, have_exudyn):
             cpu_x, how = at_equal_error(err, pts)
             per = cpu_x / (pe.cdt.nv * duration)
             ex = f"{per:10.4g} ({how}; " + ", ".join(f"h {h:.3g}: {e:.2g}" for (h, *_), (e, _) in zip(xr, pts)) + ")"
-            ex += f" {r.cpu_s / cpu_x:6.2f}x" if np.isfinite(cpu_x) and cpu_x > 0 else " mjdrive only"
+            floor = "floor" in how  # mjdrive's error below anything Exudyn reaches: the ratio is an upper bound
+            ex += (f" {'<=' if floor else ''}{r.cpu_s / cpu_x:.3g}x" if np.isfinite(cpu_x) and cpu_x > 0
+                   else " mjdrive only")
         yield (f"{label:27s} {band:7g} {r.step.integrator:>9s} {r.step.dt:9.3g} {r.cpu_s_per_dof_per_sim_s:11.4g} "
                f"{(f'{target:g}' if target else '-'):>7s} {err:11.3g} {prep:10.3g} {1e6 * per_step:8.2f} "
                f"{1e6 * bare:8.2f} | {ex}")

@@ -31,7 +31,7 @@ def pair():
 @pytest.mark.parametrize("wh", [0.3, 2.5, 50.0])
 def test_an_undamped_mode_keeps_frequency_and_amplitude_at_any_step(pair, wh):
     cdt, lm = pair
-    assert lm.r == 2 and len(lm.s) == 2  # the rigid rotation (a Jordan block) apart, one oscillating pair
+    assert lm.r == 2 and len(lm.s) == 1  # the rigid rotation (a Jordan block) apart, one oscillating pair (one root kept)
     f, z = lm.frequencies()
     assert f[0] == pytest.approx(F_KAHRAMAN, rel=1e-9)
     w = 2 * np.pi * F_KAHRAMAN

@@ -63,8 +63,8 @@ def _dense_phi(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 class LinearEquations:
     """The continuous linearised equations of ``cdt`` about (``q0``, ``v0``), in block-diagonal form.
 
-    ``P`` (2n, 2n) complex: x = P w with w = (y, z), y (``r``,) the rigid block (real, ``A1``), z the modes
-    (``s`` their eigenvalues); ``P_inv``; ``B_w`` (2n, nv) the generalised force into w; ``F0`` (nv,) MuJoCo's
+    ``P_out`` (2n, r + k) complex: x = Re(P_out w) with w = (y, z), y (``r``,) the rigid block (real, ``A1``), z
+    the k roots kept of the diagonal part (``s``: the real ones and one of each conjugate pair); ``P_inv``; ``B_w`` (2n, nv) the generalised force into w; ``F0`` (nv,) MuJoCo's
     generalised force at the start state (the deflected springs, the steady spin's centrifugal terms); ``Phi``
     (nv, n) the mass-normalised modes in which x = (eta, eta'), e = Phi eta; ``r`` the size of the rigid block."""
 
@@ -98,6 +98,12 @@ class LinearEquations:
         self._block_form(A)
         B = np.vstack([np.zeros((n, m.nv)), Phi.T])
         self.B_w = self.P_inv @ B
+        # the output maps of w: e = Re(w MQ^T), e' = Re(w MV^T), a = Re(w MA^T) + Phi Phi^T (F + F0)
+        Po = self.P_out
+        self.MQ, self.MV = Phi @ Po[:n], Phi @ Po[n:]
+        self.MA = Phi @ (np.hstack([-Km, -Cm]) @ Po)
+        self.Minv = Phi @ Phi.T  # the inverse mass matrix on the motions the ties allow
+        self.a0 = self.Minv @ self.F0
 
     def _block_form(self, A: np.ndarray) -> None:
         smax = max(float(np.abs(np.linalg.eigvals(A)).max()), 1e-300)
@@ -119,9 +125,14 @@ class LinearEquations:
         Si[:r, r:] = -X
         Di = np.eye(N, dtype=complex)
         Di[r:, r:] = np.linalg.inv(V2)
-        self.P = Z @ S @ D
-        self.P_inv = Di @ Si @ Z.T
-        self.A1, self.s, self.r = T11, s, r
+        P, P_inv = Z @ S @ D, Di @ Si @ Z.T
+        # real states: the roots of a conjugate pair carry conjugate coordinates, so one of each pair is kept (twice
+        # in the output map) beside the real roots and the rigid block
+        kept = np.flatnonzero(s.imag >= 0)
+        keep = np.concatenate([np.arange(r), r + kept])
+        weight = np.concatenate([np.ones(r), np.where(s[kept].imag > 0, 2.0, 1.0)])
+        self.P_out, self.P_inv = P[:, keep] * weight, P_inv[keep]
+        self.A1, self.s, self.r = T11, s[kept], r
 
     # ---- state <-> block coordinates
     def to_w(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> np.ndarray:
@@ -132,12 +143,16 @@ class LinearEquations:
         return self.P_inv @ np.concatenate([Mphi.T @ e, Mphi.T @ de])
 
     def physical(self, W: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(Q, V) (k, nv) of the block coordinates W (k, 2n) at the times t (k,)."""
-        X = (W @ self.P.T).real
-        n = self.n
-        Q = self.q0 + np.outer(t, self.v0) + X[:, :n] @ self.Phi.T
-        V = self.v0 + X[:, n:] @ self.Phi.T
-        return Q, V
+        """(Q, V) (k, nv) of the block coordinates W (k, len(w)) at the times t (k,)."""
+        return self.q0 + np.outer(t, self.v0) + _re(W, self.MQ), self.v0 + _re(W, self.MV)
+
+    def states(self, W: np.ndarray, t: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(Q, V, A, E, dE) (k, nv) of the block coordinates W at the times t under the generalised forces F (k, nv):
+        positions, velocities, accelerations and the displacements e, e' from the start's rigid spin."""
+        E, dE = _re(W, self.MQ), _re(W, self.MV)
+        cols = np.flatnonzero(np.any(F != 0, axis=0))
+        A = _re(W, self.MA) + self.a0 + F[:, cols] @ self.Minv[:, cols].T
+        return self.q0 + np.outer(t, self.v0) + E, self.v0 + dE, A, E, dE
 
     def rigid_part(self, E: np.ndarray) -> np.ndarray:
         """(k, nv) the rigid-body (zero-strain) part of the displacements E (k, nv)."""
@@ -152,19 +167,10 @@ class LinearEquations:
         out[:, self.turning] = self.q0[self.turning]
         return out
 
-    def acceleration(self, W: np.ndarray, F: np.ndarray) -> np.ndarray:
-        """(k, nv) the accelerations of the states W under the generalised forces F (k, nv) (F0 not included)."""
-        X = (W @ self.P.T).real
-        n = self.n
-        eta_dd = -X[:, :n] @ self.Km.T - X[:, n:] @ self.Cm.T + (F + self.F0) @ self.Phi
-        return eta_dd @ self.Phi.T
-
-    def constraint(self, W: np.ndarray, A: np.ndarray, F: np.ndarray) -> np.ndarray:
-        """(k, nv) the generalised forces of the rigid ties at the states W: M a + C e' + K e - F0 - F (zero along
-        the tie-allowed motions; e from the modal coordinates, so the spin's growing angle v0 t never meets K)."""
-        X = (W @ self.P.T).real
-        n = self.n
-        return A @ self.M.T + (X[:, n:] @ self.Phi.T) @ self.C.T + (X[:, :n] @ self.Phi.T) @ self.K.T - self.F0 - F
+    def constraint(self, E: np.ndarray, dE: np.ndarray, A: np.ndarray, F: np.ndarray) -> np.ndarray:
+        """(k, nv) the generalised forces of the rigid ties: M a + C e' + K e - F0 - F (zero along the tie-allowed
+        motions; e, e' from ``states``, so the spin's growing angle v0 t never meets K)."""
+        return A @ self.M.T + dE @ self.C.T + E @ self.K.T - self.F0 - F
 
     def frequencies(self) -> tuple[np.ndarray, np.ndarray]:
         """(f_hz, damping ratio) of the oscillating roots (one per conjugate pair), ascending."""
@@ -172,6 +178,11 @@ class LinearEquations:
         w = np.abs(s)
         order = np.argsort(s.imag)
         return s.imag[order] / (2 * np.pi), (-s.real / np.maximum(w, 1e-300))[order]
+
+
+def _re(W: np.ndarray, Mc: np.ndarray) -> np.ndarray:
+    """Re(W Mc^T) in real arithmetic."""
+    return W.real @ Mc.real.T - W.imag @ Mc.imag.T
 
 
 class LinearMap:
@@ -223,9 +234,9 @@ class LinearStepper:
     def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Start at (q, v) at t = 0 under the loads f (nv,): (acceleration, tie forces or None) of that sample."""
         self.w = self.lm.to_w(q, v, 0.0)
-        W, F = self.w[None], f[None]
-        A = self.lm.acceleration(W, F)
-        return A[0], (self.lm.constraint(W, A, F)[0] if self.ties else None)
+        F = f[None]
+        _, _, A, E, dE = self.lm.states(self.w[None], np.zeros(1), F)
+        return A[0], (self.lm.constraint(E, dE, A, F)[0] if self.ties else None)
 
     def block(self, t0: float, samples: int, sub: int, loads):
         """(Q, V, A, C) (samples, nv) at the output samples after t0, ``sub`` steps each, under ``loads(t)``
@@ -235,9 +246,9 @@ class LinearStepper:
         keep = np.arange(sub, samples * sub + 1, sub)
         W = self.map.run(self.w, F, keep)
         self.w = W[-1]
-        Q, V = self.lm.physical(W, t[keep])
-        A = self.lm.acceleration(W, F[keep])
-        return Q, V, A, (self.lm.constraint(W, A, F[keep]) if self.ties else None)
+        Fk = F[keep]
+        Q, V, A, E, dE = self.lm.states(W, t[keep], Fk)
+        return Q, V, A, (self.lm.constraint(E, dE, A, Fk) if self.ties else None)
 
 
 __all__ = ["LinearMap", "LinearEquations", "LinearStepper", "NotLinear"]
