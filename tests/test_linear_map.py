@@ -97,7 +97,7 @@ def test_a_spinning_symmetric_stage_is_angle_independent():
     m = p.step.measured
     assert p.step.integrator == "linear"
     assert m["angle_reached_rad"] / (2 * np.pi) == pytest.approx(10.0, rel=1e-3)  # ten carrier revolutions
-    assert m["angle_spread"] < 1e-6 and m["response_error"] < 0.01
+    assert m["angle_spread"] < 1e-3 and m["response_error"] < 0.01  # every force above 1e-4 of the largest compared
 
 
 def _write(tmp_path, name, data):
@@ -136,3 +136,15 @@ def test_backlash_is_not_linear(tmp_path):
     with pytest.raises(RunError, match="integrator linear: the model has excited meshes"):
         md.transient.run_case(dt, c.with_options(integrator="linear"), case_dir=cdir, out_dir=tmp_path / "o")
     assert not (tmp_path / "o").exists()
+
+
+def test_the_case_accuracy_is_what_the_step_choice_proves(tmp_path):
+    """``accuracy.response_error`` of the case is the bound the response probe enforces and run.json records: at
+    0.002 (below the 0.0035 the linear map measures on this case at the output interval, 0.0021 at half of it) the
+    linear map is refused and the scheme chosen keeps the bound."""
+    case = yaml.safe_load((MODELS / "cases" / "seed_grid_fault.yaml").read_text())
+    case.update(level="rigid", accuracy={"response_error": 0.002})
+    r = run(model_path("lin_parker_1999_n4"), _write(tmp_path, "case", case), tmp_path / "out")
+    assert r.status == "completed" and r.step.bounds["response_error"] == 0.002
+    assert r.step.measured["response_error"] <= 0.002
+    assert r.step.tried and r.step.tried[0]["scheme"] == "linear" and r.step.tried[0]["time_step_s"] == 0.0005

@@ -470,6 +470,16 @@ class Initial(Strict):
     speed_rpm: float = 0.0
 
 
+class Accuracy(Strict):
+    """The accuracy the step choice proves (docs/transient.md): in-band frequency error, amplitude change per 100
+    periods of an in-band mode, and the in-band response error of the mesh and bearing forces against a converged
+    reference (each a fraction: 0.01 = 1 %); run.json records them with what the probes measured."""
+
+    frequency_error: float = Field(5e-3, gt=0.0, le=0.1)
+    amplitude_per_100_periods: float = Field(1e-2, gt=0.0, le=0.5)
+    response_error: float = Field(1e-2, gt=0.0, le=0.5)
+
+
 # the time-stepping schemes a case may ask for: "linear" is the exact map of the linearised equations
 SCHEMES = ("linear", "midpoint", "generalized-alpha", "implicitfast", "euler", "rk4")
 
@@ -486,6 +496,7 @@ class LoadCase(Strict):
     # generalized-alpha are mjdrive's (docs/transient.md)
     integrator: Literal[SCHEMES] | None = None
     rho_inf: float = Field(1.0, ge=0.0, le=1.0)  # the core's damping of out-of-band modes (1: none, 0: strongest)
+    accuracy: Accuracy = Accuracy()  # what the chosen step must keep (defaults: 0.5 %, 1 %, 1 %)
     level: Literal["torsional", "planar", "rigid"] | None = None
     initial: Initial = Initial()
     inputs: list[Input] = Field(default_factory=list)

@@ -69,6 +69,7 @@ class LinearEquations:
     (nv, n) the mass-normalised modes in which x = (eta, eta'), e = Phi eta; ``r`` the size of the rigid block."""
 
     def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray):
+        """Linearised at (q0, v0) with the coefficients of that pose; the model's own are left as they were."""
         m = cdt.model
         if m.nq != m.nv:
             raise NotLinear("the linear scheme needs scalar joints only (nq = nv)")
@@ -76,13 +77,17 @@ class LinearEquations:
         self.turning = cdt.turning_angles() if cdt.has_rotating_coefficients() else np.zeros(0, int)
         d = mujoco.MjData(m)
         d.qpos[:], d.qvel[:] = self.q0, self.v0
-        if cdt.has_rotating_coefficients():
-            cdt.refresh(d)
-        mujoco.mj_forward(m, d)
-        self.F0 = d.qfrc_passive - d.qfrc_bias
-        M = mass_matrix(cdt, self.q0)
+        saved = m.wrap_prm.copy()  # the caller's carrier-dependent coefficients, restored below
+        try:
+            if cdt.has_rotating_coefficients():
+                cdt.refresh(d)
+            mujoco.mj_forward(m, d)
+            self.F0 = d.qfrc_passive - d.qfrc_bias
+            M = mass_matrix(cdt, self.q0)
+            K, C = force_derivatives(m, self.q0, self.v0, h_q=H_Q, h_v=H_V)
+        finally:
+            m.wrap_prm[:] = saved
         M = 0.5 * (M + M.T)
-        K, C = force_derivatives(m, self.q0, self.v0, h_q=H_Q, h_v=H_V)
         scale = max(np.abs(K).max(), 1e-300)
         if np.abs(K @ self.v0).max() > 1e-6 * scale * max(np.abs(self.v0).max(), 1e-300):
             raise NotLinear("the start spin strains the springs (K v0 != 0): it is not a rigid rotation")

@@ -43,6 +43,7 @@ from .probes import set_method
 from .recorder import make_recorder
 from .stepping import (
     INTEGRATORS,
+    AccuracyBounds,
     Excitation,
     RunError,
     StepChoice,
@@ -219,7 +220,8 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
                        output_interval=1.0 / case.output_rate_hz, time_step=time_step or case.time_step,
                        integrator=integrator or case.integrator, unchecked=unchecked,
                        rho_inf=case.rho_inf if rho_inf is None else rho_inf,
-                       excitation=excitation, nonlinear=_nonlinear(cdt, drive_train, generator))
+                       excitation=excitation, nonlinear=_nonlinear(cdt, drive_train, generator),
+                       bounds=AccuracyBounds(**case.accuracy.model_dump()))
     f, z = modal_damping_ratios(linearise(cdt))
     damping_report = [{"frequency_hz": float(a), "damping_ratio": (None if np.isnan(b) else float(b))}
                       for a, b in zip(f, z)]

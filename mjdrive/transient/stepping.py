@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -74,6 +73,10 @@ SPIN_RHO_LADDER = (0.8, 0.6, 0.4)
 ANGLE_FRACTIONS = (0.25, 0.5, 0.75, 1.0)  # the linear scheme's angle probe: these fractions of the angle a run turns
 ANGLE_GRID = 4096  # steps of the linear map over the whole run that give the angles it reaches
 ANGLE_NEGLIGIBLE_RAD = 1e-3  # a run whose parts turn less than this needs no angle probe
+# the angle probe compares every force above this fraction of the largest (the response probe's 1 % floor hid the
+# NREL carrier bearings' side forces, 0.6 % of the largest force, which a frozen map holds fixed in direction while
+# they turn with the carrier: 200 % of their swing over a 600 s run, against MuJoCo's run)
+ANGLE_FLOOR = 1e-4
 
 
 class RunError(RuntimeError):
@@ -280,16 +283,12 @@ class _Prover:
             return r, None
         _, Y0 = self.linear_window(lm, h)
         spread, worst = 0.0, 0.0
-        try:
-            for turn in turns:
-                cdt.refresh(SimpleNamespace(qpos=q_start + turn))
-                lk = LinearEquations(cdt, q_start + turn, lm.v0)
-                tw, Yk = self.linear_window(lk, h, turn)
-                e, _ = inband_error(tw, Yk, tw, Y0, self.band)
-                if e > spread:
-                    spread, worst = e, float(np.abs(turn[turning]).max())
-        finally:
-            cdt.refresh(SimpleNamespace(qpos=q_start))
+        for turn in turns:  # (LinearEquations takes the coefficients of its pose and leaves the model's as they were)
+            lk = LinearEquations(cdt, q_start + turn, lm.v0)
+            tw, Yk = self.linear_window(lk, h, turn)
+            e, _ = inband_error(tw, Yk, tw, Y0, self.band, floor=ANGLE_FLOOR)
+            if e > spread:
+                spread, worst = e, float(np.abs(turn[turning]).max())
         r.update(angle_spread=spread, angle_probe_turns_rad=[float(np.abs(x[turning]).max()) for x in turns])
         if not spread <= self.bounds.response_error:
             return r, (f"not linear: the response depends on the carrier angle (turned {worst:.3g} rad: in-band "
@@ -446,8 +445,11 @@ def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_
             m = max(n + 1, int(np.ceil(n * 1.05 * np.sqrt(ratio))))
             heapq.heappush(queue, (cost * m / n, name, m, how, attempt + 1, rho))
     last = tried[-1]
+    first = {}
+    for x in tried:  # each scheme's first failure: why it was left
+        first.setdefault(x["scheme"], f"{x['scheme']} at {x['time_step_s']:.3g} s: {x['failed']}")
     raise RunError(f"no time step passed the probes ({last['scheme']} at {last['time_step_s']:g} s: {last['failed']}); "
-                   f"try {last['time_step_s'] / 2:.3g} s")
+                   f"try {last['time_step_s'] / 2:.3g} s. Each scheme's first failure: " + "; ".join(first.values()))
 
 
 def choose_time_step(lin: LinearModel, fmax_hz: float) -> float:
