@@ -132,3 +132,20 @@ def test_export_with_an_explicit_step(tmp_path):
     m = mujoco.MjModel.from_xml_path(str(xml))
     assert m.opt.timestep == pytest.approx(1e-5) and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     _clear_error(runner.invoke(app, ["export", LP4, "-o", str(xml), "--time-step", "0"]), "--time-step")
+
+
+def test_export_writes_the_dead_bands_of_backlash_meshes(tmp_path):
+    """The excited NREL model: every mesh has 200 um backlash; the exported file carries each as the mesh
+    tendon's two-valued springlength [-100, 100] um (MuJoCo's spring acts only beyond it), the compiled model and
+    the file's stiffness the lumped (mean) one, and the export says what the file does not carry."""
+    xml = tmp_path / "excited.xml"
+    r = runner.invoke(app, ["export", str(model_path("nrel_5mw_drivetrain_excited")), "-o", str(xml)])
+    assert r.exit_code == 0, r.output
+    assert "13 dead band(s)" in r.output and "the file carries the mean stiffness" in r.output
+    m = mujoco.MjModel.from_xml_path(str(xml))
+    band = m.tendon_lengthspring
+    banded = np.flatnonzero(band[:, 1] > band[:, 0])
+    assert len(banded) == 13  # 6 + 6 planet meshes and the high-speed mesh
+    np.testing.assert_allclose(band[banded], np.tile([-100e-6, 100e-6], (13, 1)), rtol=0, atol=1e-15)
+    hs = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, "hs#0")
+    assert hs in banded and m.tendon_stiffness[hs] == pytest.approx(8.06e9)

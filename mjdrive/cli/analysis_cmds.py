@@ -90,7 +90,7 @@ def export(
     _finite("--bandwidth", bandwidth, above=0)
     if integrator is not None and integrator not in ("implicitfast", "euler", "rk4"):
         _fail(f"--integrator: '{integrator}' is not implicitfast, euler or rk4")
-    _, cdt = _load(model, level)
+    dt, cdt = _load(model, level)
     try:
         # plain MuJoCo runs the file: its own integrators only (mjdrive's core steps outside MuJoCo's integrator)
         step = choose_step(cdt, bandwidth_hz=bandwidth, output_interval=time_step or 1 / 2000, time_step=time_step,
@@ -98,13 +98,22 @@ def export(
     except (RunError, ValueError) as exc:
         _fail(str(exc))
     use_step(cdt.model, step.dt, step.integrator)  # the ties' solref for that step
+    from ..transient.excitation import dead_bands, mesh_terms
+
+    bands = dead_bands(cdt, dt)
     try:
         export_xml(cdt, output, timestep=step.dt, integrator=step.integrator,
-                   step_note=f"{step.how}, bandwidth {step.bandwidth_hz:g} Hz")
+                   step_note=f"{step.how}, bandwidth {step.bandwidth_hz:g} Hz", dead_bands=bands)
     except OSError as exc:
         _fail(f"cannot write {output}: {exc}")
     out.print(f"wrote {output} ({cdt.model.nbody - 1} bodies, {cdt.model.nv} DOF, {cdt.model.ntendon} tendons); "
               f"time step {step.dt:.4g} s, {step.integrator} ({step.how})", highlight=False)
+    if bands:
+        out.print(f"note: {len(bands)} dead band(s) (backlash, bearing clearance) written as the tendons' two-valued "
+                  "springlength", highlight=False)
+    if any(t.wave or t.harmonics is not None or t.te is not None for t in mesh_terms(cdt, dt)):
+        out.print("note: the mesh stiffness variation and transmission error are mjdrive's time loop's (plain MuJoCo "
+                  "has no hook for them): the file carries the mean stiffness", highlight=False)
     if cdt.has_rotating_coefficients():
         out.print("note: mesh coefficients are written at carrier angle 0; under large carrier rotation "
                   "mjdrive refreshes them every step (CompiledDriveTrain.refresh)", highlight=False)

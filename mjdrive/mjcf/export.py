@@ -18,7 +18,8 @@ if TYPE_CHECKING:
 
 
 def export_xml(cdt: CompiledDriveTrain, path: str | os.PathLike, *, visual: bool = True,
-               timestep: float | None = None, integrator: str | None = None, step_note: str = "") -> Path:
+               timestep: float | None = None, integrator: str | None = None, step_note: str = "",
+               dead_bands: dict[int, tuple[float, float]] | None = None) -> Path:
     """Write MJCF that plain MuJoCo loads (coefficients at carrier angle 0). Written atomically.
 
     ``visual``: each body gets its part as a mesh geom (no collision, no mass), the STL files in
@@ -26,6 +27,9 @@ def export_xml(cdt: CompiledDriveTrain, path: str | os.PathLike, *, visual: bool
     ``timestep``, ``integrator``: written into ``<option>`` with an XML comment (``step_note``: how they
     were chosen), and the rigid ties' ``solref``/``solimp`` as the model holds them (set for that step);
     without them MuJoCo's default 0.002 s step is left, which a stiff drive train does not survive.
+    ``dead_bands``: tendon index -> (low, high) written as the tendon's two-valued ``springlength`` (backlash,
+    bearing clearance: MuJoCo's spring then acts only beyond the band; the compiled model keeps [0, 0], the
+    time loop writing the bands itself).
     """
     path = Path(path)
     root = ET.fromstring(cdt.spec.to_xml())
@@ -57,6 +61,8 @@ def export_xml(cdt: CompiledDriveTrain, path: str | os.PathLike, *, visual: bool
         for t, fixed in enumerate(tendon_root.iter("fixed")):
             fixed.set("stiffness", _num(m.tendon_stiffness[t]))
             fixed.set("damping", _num(m.tendon_damping[t]))
+            if dead_bands and t in dead_bands:
+                fixed.set("springlength", _num(*dead_bands[t]))
             for k, jel in enumerate(fixed.iter("joint")):
                 jel.set("coef", _num(m.wrap_prm[m.tendon_adr[t] + k]))
     eq_root = root.find("equality")

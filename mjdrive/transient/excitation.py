@@ -114,6 +114,14 @@ def clearance_bands(cdt, dt) -> list[tuple[str, int, float, float]]:
     return out
 
 
+def dead_bands(cdt, dt) -> dict[int, tuple[float, float]]:
+    """Tendon index -> (low, high) of every dead band of the drive train: the backlash meshes' (+-backlash/2 on
+    the mesh deflection) and the clearance bearings' (+-clearance/2 on their x and y rows)."""
+    out = {t.tendon: t.band for t in mesh_terms(cdt, dt) if t.band[1] > t.band[0]}
+    out.update({t: (lo, hi) for _, t, lo, hi in clearance_bands(cdt, dt)})
+    return out
+
+
 def _harmonic_table(terms, field: str):
     """(rows, (n, L) cos and sin coefficient arrays, zero-padded) of the terms that have ``field``."""
     rows = [i for i, t in enumerate(terms) if getattr(t, field) is not None]
