@@ -64,9 +64,10 @@ class LinearEquations:
     """The continuous linearised equations of ``cdt`` about (``q0``, ``v0``), in block-diagonal form.
 
     ``P_out`` (2n, r + k) complex: x = Re(P_out w) with w = (y, z), y (``r``,) the rigid block (real, ``A1``), z
-    the k roots kept of the diagonal part (``s``: the real ones and one of each conjugate pair); ``P_inv``; ``B_w`` (2n, nv) the generalised force into w; ``F0`` (nv,) MuJoCo's
-    generalised force at the start state (the deflected springs, the steady spin's centrifugal terms); ``Phi``
-    (nv, n) the mass-normalised modes in which x = (eta, eta'), e = Phi eta; ``r`` the size of the rigid block."""
+    the k roots kept of the diagonal part (``s``: the real ones and one of each conjugate pair); ``P_inv``
+    (r + k, 2n); ``B_w`` (r + k, nv) the generalised force into w; ``F0`` (nv,) MuJoCo's generalised force at the
+    start state (the deflected springs, the steady spin's centrifugal terms); ``Phi`` (nv, n) the
+    mass-normalised modes in which x = (eta, eta'), e = Phi eta; ``MQ``, ``MV``, ``MA`` the output maps of w."""
 
     def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray):
         """Linearised at (q0, v0) with the coefficients of that pose; the model's own are left as they were."""
@@ -207,7 +208,7 @@ class LinearMap:
         self.const = (Ga + Gb) @ lm.F0  # the steady spin's force, every step
 
     def run(self, w0: np.ndarray, F: np.ndarray, keep: np.ndarray) -> np.ndarray:
-        """W (len(keep), 2n) at the step indices ``keep`` (ascending, 0 = the start w0) of len(F) - 1 steps
+        """W (len(keep), len(w0)) at the step indices ``keep`` (ascending, 0 = the start w0) of len(F) - 1 steps
         under the generalised forces F (steps + 1, nv) at the step times."""
         cols = np.flatnonzero(np.any(F != 0, axis=0))
         Fc = F[:, cols]
