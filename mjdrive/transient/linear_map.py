@@ -257,4 +257,4 @@ class LinearStepper:
         return Q, V, A, (self.lm.constraint(E, dE, A, Fk) if self.ties else None)
 
 
-__all__ = ["LinearMap", "LinearEquations", "LinearStepper", "NotLinear"]
+__all__ = ["LinearEquations", "LinearMap", "LinearStepper", "NotLinear"]
