@@ -148,3 +148,32 @@ def test_the_case_accuracy_is_what_the_step_choice_proves(tmp_path):
     assert r.status == "completed" and r.step.bounds["response_error"] == 0.002
     assert r.step.measured["response_error"] <= 0.002
     assert r.step.tried and r.step.tried[0]["scheme"] == "linear" and r.step.tried[0]["time_step_s"] == 0.0005
+
+
+def _prover(model, case_path):
+    from mjdrive.description.case import load_case
+    from mjdrive.transient.run import _excitation, prepare
+    from mjdrive.transient.stepping import AccuracyBounds, _Prover
+
+    c, cdir = load_case(case_path)
+    p = prepare(md.load_model(model_path(model)), c, cdir, integrator="rk4", unchecked=True, time_step=1e-5)
+    ex = _excitation(p.cdt, p.inputs, p.generator, p.flywheel, p.qvel0, p.rotor_speed, c.duration, c.bandwidth_hz)
+    pr = _Prover(p.cdt, bandwidth_hz=c.bandwidth_hz, bounds=AccuracyBounds(), duration=c.duration, excitation=ex,
+                 qvel0=p.qvel0 if np.any(p.qvel0) else None)
+    pr.dt_window = 1 / c.output_rate_hz
+    return pr
+
+
+def test_the_speed_probe_refuses_a_spin_up_and_passes_a_steady_spin(tmp_path):
+    """The map keeps the start's centrifugal and gyroscopic forces, linearised in the speed: a carrier spun up
+    from rest to 200 rad/s in 0.5 s leaves out the planets' centrifugal forces at the end speed (their static
+    effect dwarfs the forces' swing), a steady 60 rpm spin leaves out nothing."""
+    case = {"name": "spinup", "duration": 0.5, "output_rate_hz": 2000, "bandwidth_hz": 500, "level": "rigid",
+            "initial": {"component": "@input"},
+            "rotor": {"component": "@input", "speed": {"ramp": {"slope": 400.0, "start": 0.0, "end": 0.5}}},
+            "generator": {"model": "torque", "component": "@output", "torque_signal": {"constant": -10.0}},
+            "damping": {"modal_ratio": 0.02, "at_hz": 1500}}
+    r, bad = _prover("lin_parker_1999_n4", _write(tmp_path, "spinup", case)).speed_probe()
+    assert bad is not None and "the speed changes" in bad and r["speed_residual_effect"] > 1.0
+    r, bad = _prover("lin_parker_1999_n4", MODELS / "cases" / "carrier_spin_60rpm.yaml").speed_probe()
+    assert bad is None and r["speed_residual_effect"] < 1e-9

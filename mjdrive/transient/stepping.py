@@ -3,8 +3,9 @@ proved by probes on the run's own model. The one module that chooses.
 
 Schemes: first the linear map (``linear_map.py``: the exact discrete map of the run's linearised equations, no
 frequency or amplitude error at any step, its step the output interval), where the run is linear (no
-speed-dependent generator, no excited mesh, no dead band) and its response does not depend on the angle its
-carriers turn through (the angle probe, ``_Prover.angle_probe``); proved like the others by the response probe
+speed-dependent generator, no excited mesh, no dead band), its speed stays where the linearised centrifugal and
+gyroscopic forces hold (the speed probe) and its response does not depend on the angle its carriers turn
+through (the angle probe, ``_Prover.angle_probe``); proved like the others by the response probe
 (which also measures its linearisation), a failing step retried once smaller. Then the core (``core.py``:
 generalized-alpha on one MuJoCo ``discrete`` substep; ``rho_inf`` = 1,
 the default, is the implicit midpoint rule) is A-stable, so its step follows from the band alone: the
@@ -38,6 +39,7 @@ from __future__ import annotations
 import heapq
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 
 from ..analysis.linear import LinearisationError, LinearModel
@@ -249,15 +251,64 @@ class _Prover:
         Q, V = lm.physical(W, t)
         return ex.t0 + t, ex.channels(Q, V, lm.frozen(Q))
 
+    def whole_run(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, Q, V) of the linear map over the whole run on ``ANGLE_GRID`` steps (exact for loads linear between
+        them): the motion the run makes, for the angle and speed probes (computed once)."""
+        if getattr(self, "_whole", None) is None:
+            lm = self.linear_model()
+            t = np.linspace(0.0, self.duration, ANGLE_GRID + 1)
+            W = LinearMap(lm, t[1]).run(lm.to_w(lm.q0, lm.v0, 0.0), self.ex.loads(t), np.arange(len(t)))
+            self._whole = (t, *lm.physical(W, t))
+        return self._whole
+
+    def speed_probe(self) -> tuple[dict, str | None]:
+        """The map keeps the start's centrifugal and gyroscopic forces, linearised in the speed: at the speed
+        farthest from the start's that the run reaches (``whole_run``), MuJoCo's force at the start pose minus the
+        linearised one, applied statically (the elastic modes), must move every force channel (above ``ANGLE_FLOOR``
+        of the largest) by less than the response bound of its swing in the response window."""
+        if self.ex is None:
+            return {}, None
+        lm = self.linear_model()
+        _, Y0 = self.linear_window(lm, self.dt_window)
+        if not Y0.shape[1]:  # no mesh or bearing force to move
+            return {}, None
+        t, _, V = self.whole_run()
+        Vr = lm.v0 + lm.rigid_part(V - lm.v0)  # the rigid spin at each time
+        k = int(np.argmax(np.abs(Vr - lm.v0).max(axis=1)))
+        dv = Vr[k] - lm.v0
+        m = self.cdt.model
+        d = mujoco.MjData(m)
+        d.qpos[:], d.qvel[:] = lm.q0, Vr[k]
+        saved = m.wrap_prm.copy()
+        try:
+            if self.cdt.has_rotating_coefficients():
+                self.cdt.refresh(d)
+            mujoco.mj_forward(m, d)
+            R = (d.qfrc_passive - d.qfrc_bias) - (lm.F0 - lm.C @ dv)  # what the linearisation leaves out
+        finally:
+            m.wrap_prm[:] = saved
+        elastic = ~np.isin(np.arange(lm.n), np.flatnonzero(np.abs(np.diag(lm.Km)) < 1e-9 * np.abs(lm.Km).max()))
+        Ke = lm.Km[np.ix_(elastic, elastic)]
+        e = lm.Phi[:, elastic] @ np.linalg.solve(Ke, lm.Phi[:, elastic].T @ R)
+        q0 = lm.q0[None]
+        dY = np.abs(self.ex.channels(q0 + e, lm.v0[None], lm.frozen(q0)) - self.ex.channels(q0, lm.v0[None],
+                                                                                          lm.frozen(q0)))[0]
+        scale = np.abs(Y0).max(axis=0)
+        keep = scale >= ANGLE_FLOOR * max(scale.max(), 1e-300)
+        worst = float((dY[keep] / scale[keep]).max()) if keep.any() else 0.0
+        r = {"speed_change_rad_s": float(np.abs(dv).max()), "speed_residual_effect": worst}
+        if not worst <= self.bounds.response_error:
+            return r, (f"not linear: the speed changes by up to {np.abs(dv).max():.4g} rad/s at t = {t[k]:.4g} s, and "
+                       f"the centrifugal and gyroscopic forces left out of the linearisation move a force by "
+                       f"{worst:.3g} of its swing (> {self.bounds.response_error:g})")
+        return r, None
+
     def turns(self) -> list[np.ndarray]:
-        """The rigid turns at ``ANGLE_FRACTIONS`` of the largest angle the run reaches (the linear map over the
-        whole run, ``ANGLE_GRID`` steps), at most one revolution of the slowest turning part; [] when nothing turns
-        more than ``ANGLE_NEGLIGIBLE_RAD``."""
+        """The rigid turns at ``ANGLE_FRACTIONS`` of the largest angle the run reaches (``whole_run``), at most one
+        revolution of the slowest turning part; [] when nothing turns more than ``ANGLE_NEGLIGIBLE_RAD``."""
         lm = self.linear_model()
         q_start, turning = lm.q0, self.cdt.turning_angles()
-        t = np.linspace(0.0, self.duration, ANGLE_GRID + 1)
-        W = LinearMap(lm, t[1]).run(lm.to_w(q_start, lm.v0, 0.0), self.ex.loads(t), np.arange(len(t)))
-        Q, _ = lm.physical(W, t)
+        t, Q, _ = self.whole_run()
         R = np.outer(t, lm.v0) + lm.rigid_part(Q - q_start - np.outer(t, lm.v0))  # the rigid turn at each time
         reach = np.abs(R[:, turning]).max(axis=1)
         self.reached = float(reach.max())
@@ -353,7 +404,12 @@ class _Prover:
 
     def spin(self, method, h) -> tuple[dict, str | None]:
         if method == LINEAR:
-            return self.angle_probe(h)
+            self.dt_window = h
+            r, bad = self.speed_probe()
+            if bad:
+                return r, bad
+            ra, bad = self.angle_probe(h)
+            return r | ra, bad
         if not self.spinning:
             return {}, None
         g = spin_growth(self.cdt, method, h, qvel0=self.qvel0, duration=self.duration)
