@@ -54,13 +54,12 @@ def write_batch(folder: Path, n: int) -> Path:
 
 def _warm(client) -> dict:
     """Import the row code in every worker (the first task would otherwise pay for it); the BLAS threads
-    each worker's linear algebra uses (threadpoolctl, when installed)."""
+    each worker's linear algebra uses (threadpoolctl)."""
     def imp():
+        from threadpoolctl import threadpool_info
+
         import mjdrive.batch.worker  # noqa: F401
-        try:
-            from threadpoolctl import threadpool_info
-        except ImportError:
-            return None
+
         return sorted({(i["internal_api"], i["num_threads"]) for i in threadpool_info()})
 
     return client.run(imp)

@@ -26,14 +26,13 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import scipy.signal
 from threadpoolctl import threadpool_limits
 
-from mjdrive.analysis.campbell import campbell, held_basis
+from mjdrive.analysis.campbell import campbell, held_modes
 from mjdrive.analysis.damping import add_stiffness_proportional_damping, beta_for_ratio
 from mjdrive.analysis.frf import analytic_frf
 from mjdrive.analysis.linear import linearise, mass_matrix
@@ -95,12 +94,6 @@ def peaks(track: np.ndarray) -> np.ndarray:
     idx, _ = scipy.signal.find_peaks(np.where(ok, 20 * np.log10(np.where(ok, track, 1.0)), -300.0),
                                      prominence=PROMINENCE_DB)
     return idx
-
-
-def held_modes(cdt, held):
-    """The normal modes with the spins of ``held`` fixed, as `campbell(held=...)` has them."""
-    lin = linearise(cdt)
-    return normal_modes(cdt, linear=replace(lin, T=lin.T @ held_basis(cdt, held)))
 
 
 def mesh_shares(cdt, held) -> np.ndarray:

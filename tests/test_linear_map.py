@@ -160,8 +160,7 @@ def _prover(model, case_path):
     ex = _excitation(p.cdt, p.inputs, p.generator, p.flywheel, p.qvel0, p.rotor_speed, c.duration, c.bandwidth_hz)
     pr = _Prover(p.cdt, bandwidth_hz=c.bandwidth_hz, bounds=AccuracyBounds(), duration=c.duration, excitation=ex,
                  qvel0=p.qvel0 if np.any(p.qvel0) else None)
-    pr.dt_window = 1 / c.output_rate_hz
-    return pr
+    return pr, 1 / c.output_rate_hz
 
 
 def test_the_speed_probe_refuses_a_spin_up_and_passes_a_steady_spin(tmp_path):
@@ -173,7 +172,9 @@ def test_the_speed_probe_refuses_a_spin_up_and_passes_a_steady_spin(tmp_path):
             "rotor": {"component": "@input", "speed": {"ramp": {"slope": 400.0, "start": 0.0, "end": 0.5}}},
             "generator": {"model": "torque", "component": "@output", "torque_signal": {"constant": -10.0}},
             "damping": {"modal_ratio": 0.02, "at_hz": 1500}}
-    r, bad = _prover("lin_parker_1999_n4", _write(tmp_path, "spinup", case)).speed_probe()
+    pr, h = _prover("lin_parker_1999_n4", _write(tmp_path, "spinup", case))
+    r, bad = pr.speed_probe(h)
     assert bad is not None and "the speed changes" in bad and r["speed_residual_effect"] > 1.0
-    r, bad = _prover("lin_parker_1999_n4", MODELS / "cases" / "carrier_spin_60rpm.yaml").speed_probe()
+    pr, h = _prover("lin_parker_1999_n4", MODELS / "cases" / "carrier_spin_60rpm.yaml")
+    r, bad = pr.speed_probe(h)
     assert bad is None and r["speed_residual_effect"] < 1e-9

@@ -31,6 +31,7 @@ import scipy.linalg
 from ..mjcf.builder import CompiledDriveTrain
 from .linear import (
     force_derivatives,
+    held_null_space,
     linearise,
     mass_matrix,
     operating_point,
@@ -173,12 +174,18 @@ def held_basis(cdt: CompiledDriveTrain, held: list[str] | None) -> np.ndarray:
     T = tie_basis(cdt)
     if not held:
         return np.eye(T.shape[1])
-    rows = []
+    dofs = []
     for name in held:
         if name not in cdt.components or "spin" not in cdt.components[name].dofs:
             raise ValueError(f"--held: '{name}' is not a component with a spin DOF")
-        rows.append(T[cdt.components[name].dofs["spin"]])
-    return scipy.linalg.null_space(np.array(rows))
+        dofs.append(cdt.components[name].dofs["spin"])
+    return held_null_space(T, dofs)
+
+
+def held_modes(cdt: CompiledDriveTrain, held: list[str]):
+    """The normal modes with the spins of ``held`` fixed (the system a speed-held run simulates)."""
+    lin = linearise(cdt)
+    return normal_modes(cdt, linear=replace(lin, T=lin.T @ held_basis(cdt, held)))
 
 
 def campbell(cdt: CompiledDriveTrain, *, speed_range: tuple[float, float], unit: str = "rpm", harmonics: int = 1,
@@ -207,11 +214,7 @@ def campbell(cdt: CompiledDriveTrain, *, speed_range: tuple[float, float], unit:
     speeds = np.linspace(lo, hi, points)
     rad = speeds * UNITS[unit]
     N = held_basis(cdt, held)
-    if held:
-        lin = linearise(cdt)
-        base = normal_modes(cdt, linear=replace(lin, T=lin.T @ N))
-    else:
-        base = normal_modes(cdt)
+    base = held_modes(cdt, held) if held else normal_modes(cdt)
     n = base.n_dof
     if gyroscopic:
         F, fams = _tracked_branches(cdt, reference, rad, n, N)

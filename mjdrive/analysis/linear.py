@@ -118,6 +118,7 @@ def tie_basis(cdt: CompiledDriveTrain) -> np.ndarray:
     for t in cdt.ties:
         group[root(t.dof_a)] = root(t.dof_b)
     members: dict[int, list[int]] = {}
+    eye = np.eye(nv)
     for i in range(nv):
         members.setdefault(root(i), []).append(i)
     cols = []
@@ -125,7 +126,7 @@ def tie_basis(cdt: CompiledDriveTrain) -> np.ndarray:
         where = {d: k for k, d in enumerate(dofs)}
         ties = [t for t in cdt.ties if t.dof_a in where]
         if not ties:
-            cols.append(np.eye(nv)[:, dofs])
+            cols.append(eye[:, dofs])
             continue
         G = np.zeros((len(ties), len(dofs)))
         for i, t in enumerate(ties):
@@ -136,6 +137,12 @@ def tie_basis(cdt: CompiledDriveTrain) -> np.ndarray:
         block[dofs] = N
         cols.append(block)
     return np.hstack(cols)
+
+
+def held_null_space(T: np.ndarray, dofs) -> np.ndarray:
+    """(n, n - k) orthonormal basis N of the tie-reduced coordinates r (q = T r) that keeps the DOFs ``dofs`` still
+    (T N s is zero on them): a speed-held or fixed spin."""
+    return scipy.linalg.null_space(T[list(dofs)])
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import scipy.linalg
 
 from ..mjcf import REGISTRY, CompiledDriveTrain
 from .energies import element_energies
-from .linear import LinearModel, linearise
+from .linear import LinearModel, held_null_space, linearise
 from .steady import rigid_rotation
 
 
@@ -75,9 +75,7 @@ def static_stiffness(cdt: CompiledDriveTrain, *, torque: float, input: str | Non
     i_in, i_fix = _spin(cdt, input, "--input"), _spin(cdt, fix, "--fix")
     lin = linear if linear is not None else linearise(cdt)
     K = lin.K_analytic
-    G = np.zeros((1, cdt.nv))
-    G[0, i_fix] = 1.0
-    T = lin.T @ scipy.linalg.null_space(G @ lin.T)
+    T = lin.T @ held_null_space(lin.T, [i_fix])
     f = np.zeros(cdt.nv)
     f[i_in] = torque
     Kr = T.T @ K @ T

@@ -14,7 +14,6 @@ same three columns whatever its model, so the partitions of different models rea
 
 from __future__ import annotations
 
-import contextlib
 import tempfile
 import time
 import traceback
@@ -25,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+from threadpoolctl import threadpool_limits
 
 from ..description.case import LoadCase
 from ..description.loader import parse_model
@@ -98,22 +98,13 @@ def _run(task: RowTask, out: Path):
                     **extra)
 
 
-def _one_blas_thread():
-    """Limit BLAS / OpenMP to one thread for the row, on any worker (also one started without the nanny's
-    environment); threadpoolctl when it is installed, else the worker's environment (`SINGLE_THREADED`)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1)
-
-
 def run_row(task: RowTask) -> RowOutcome:
     """Run one row; never raises for a bad row (the error is the outcome's status and message)."""
     started, cpu0, wall0 = datetime.now(timezone.utc), time.thread_time(), time.perf_counter()
     files, reached = {}, None
     try:
-        with tempfile.TemporaryDirectory(prefix="mjdrive_row_") as tmp, _one_blas_thread():
+        # one BLAS / OpenMP thread for the row, on any worker (also one started without the nanny's environment)
+        with tempfile.TemporaryDirectory(prefix="mjdrive_row_") as tmp, threadpool_limits(limits=1):
             res = _run(task, Path(tmp))
             for f in sorted(Path(tmp).iterdir()):
                 files[f"runs/{task.row}/{f.name}"] = f.read_bytes()

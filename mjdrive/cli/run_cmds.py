@@ -87,8 +87,9 @@ def _check_case_size(case, cdt, case_path: Path) -> None:
               f"({case.duration:g} s)")
 
 
-def _check_simulate(model: Path, case: Path, out_dir: Path, level: Optional[str]) -> None:
-    """Everything that can be checked before a run: the files, the case's size, the output folder."""
+def _check_simulate(model: Path, case: Path, out_dir: Path, level: Optional[str]):
+    """Everything that can be checked before a run: the files, the case's size, the output folder; the loaded
+    case."""
     from ..description.case import load_case
     from ..transient.files import check_run_folder
 
@@ -100,6 +101,7 @@ def _check_simulate(model: Path, case: Path, out_dir: Path, level: Optional[str]
         _fail(str(exc))
     _, cdt = _load(model, level or lc.level)
     _check_case_size(lc, cdt, case)
+    return lc
 
 
 def _written_since(out_dir: Path, t0: float) -> bool:
@@ -137,11 +139,10 @@ def simulate(
     for name, v in (("--time-step", time_step), ("--bandwidth", bandwidth)):
         if v is not None and not (0 < v < float("inf")):
             _fail(f"{name}: must be a positive finite number, got {v:g}")
-    _check_simulate(model, case, out_dir, level)
-    from ..description.case import load_case
+    lc = _check_simulate(model, case, out_dir, level)
     from .common import _warn
 
-    _warn(load_case(case)[0].warnings())  # what of the case the run never reaches (checked above: it loads)
+    _warn(lc.warnings())  # what of the case the run never reaches
     t0 = time.time()
     with Progress(TextColumn("[bold]simulating[/] {task.fields[t]:.4f} / {task.total:.4f} s"), BarColumn(),
                   TimeRemainingColumn(), console=err, disable=quiet, transient=True) as bar, \

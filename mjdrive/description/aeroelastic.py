@@ -60,6 +60,14 @@ def _prefixed(exc: OpenFASTError, field: str) -> OpenFASTError:
     return type(exc)(f"{field}: {exc}")
 
 
+def _read_field(file: str | os.PathLike, field: str) -> AeroelasticRecord:
+    """``read_cached`` with its errors (a missing file, a bad format) naming the field: ``<field>.file: ...``."""
+    try:
+        return read_cached(file)
+    except OpenFASTError as exc:
+        raise _prefixed(exc, f"{field}.file") from None
+
+
 def resolve_channel(record: AeroelasticRecord, name: str, field: str) -> str:
     """The file's channel ``name``, or the first channel of the drive-train quantity ``name`` (e.g.
     ``aero_torque`` -> RtFldMxh or RtAeroMxh); ChannelNotFoundError listing the file's channels otherwise."""
@@ -132,7 +140,7 @@ def channel_function(*, file: str | os.PathLike, channel_name: str, unit: str, s
                      lowpass_hz: float | None = None, field: str = "openfast"):
     """A vectorised function t [s] -> scale x the channel in the SI unit ``unit`` ('N-m', 'rad/s', 'N'),
     low-passed at ``lowpass_hz`` on the whole file (no edge effect at the window's start) if given."""
-    rec = read_cached(file)
+    rec = _read_field(file, field)
     lo, hi = _span(rec, span, f"{field}.window")
     name = resolve_channel(rec, channel_name, f"{field}.channel")
     values = _si(rec, name, unit, f"{field}.channel")
@@ -194,7 +202,7 @@ def hub_load_functions(*, file: str | os.PathLike, span=None, shift_to_zero: boo
     axes (``axes_map``), and the channels used (name -> what). The moment about the shaft axis (the torque)
     is always None."""
     A = axes_map(axes, f"{field}.axes")
-    rec = read_cached(file)
+    rec = _read_field(file, field)
     lo, hi = _span(rec, span, f"{field}.window")
     n = rec.time.size
     used: dict[str, str] = {}

@@ -14,14 +14,12 @@ discriminated on that key (an unknown type is one error naming it and the known 
 from __future__ import annotations
 
 import csv
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
 import numpy as np
 from pydantic import Discriminator, Field, Tag, ValidationError, ValidationInfo, field_validator, model_validator
 
-from ..io.openfast import OpenFASTError
 from . import aeroelastic
 from .schema import MAX_MAGNITUDE, FormatVersion, Strict
 from .loader import ModelError, format_validation_error, read_data_file
@@ -58,18 +56,6 @@ def _after_start(body, name: str = "end"):
     if value is not None and value <= body.start:
         raise ValueError(f"{name} ({value:g} s) must be after start ({body.start:g} s)")
     return body
-
-
-@contextmanager
-def _file_errors(field: str):
-    """An OpenFAST file's error that does not name its field yet (a missing file, a bad format) as
-    ``<field>.file: ...``."""
-    try:
-        yield
-    except OpenFASTError as exc:
-        if str(exc).startswith(field):
-            raise
-        raise type(exc)(f"{field}.file: {exc}") from None
 
 
 class _FileField(Strict):
@@ -266,10 +252,9 @@ class OpenFAST(_Signal):
 
     def function(self, base_dir: Path, field: str = "signal", unit: str = "N-m"):
         o = self.openfast
-        with _file_errors(f"{field}.openfast"):
-            return aeroelastic.channel_function(file=Path(base_dir) / o.file, channel_name=o.channel, unit=unit,
-                                                scale=o.scale, span=o.window, shift_to_zero=o.shift_to_zero,
-                                                lowpass_hz=o.lowpass_hz, field=f"{field}.openfast")
+        return aeroelastic.channel_function(file=Path(base_dir) / o.file, channel_name=o.channel, unit=unit,
+                                            scale=o.scale, span=o.window, shift_to_zero=o.shift_to_zero,
+                                            lowpass_hz=o.lowpass_hz, field=f"{field}.openfast")
 
 
 class _SumFunction:
@@ -383,11 +368,10 @@ class HubLoads(_FileField):
 
     def functions(self, base_dir: Path, field: str = "hub_loads"):
         """Six functions t -> (n,) or None (force x, y, z [N], moment x, y, z [N m]) and the channels used."""
-        with _file_errors(field):
-            return aeroelastic.hub_load_functions(
-                file=Path(base_dir) / self.file, span=self.window, shift_to_zero=self.shift_to_zero, axes=self.axes,
-                scale=self.scale, forces=self.forces, thrust=self.thrust, moments=self.moments,
-                moments_at=self.moments_at, field=field)
+        return aeroelastic.hub_load_functions(
+            file=Path(base_dir) / self.file, span=self.window, shift_to_zero=self.shift_to_zero, axes=self.axes,
+            scale=self.scale, forces=self.forces, thrust=self.thrust, moments=self.moments,
+            moments_at=self.moments_at, field=field)
 
 
 class Generator(Strict):
@@ -559,17 +543,14 @@ def check_signals(case: LoadCase, base_dir: Path) -> None:
     unit or window fails here, before the model is built (OpenFASTError or ValueError naming the field), and
     so does a value that is not finite or beyond any physical one (`_check_values`: on the output grid and
     at every sample of a table or file, so a NaN inside the run is found wherever it is)."""
-    t = np.array([0.0, case.duration])
     grid = np.linspace(0.0, case.duration, int(min(max(round(case.duration * case.output_rate_hz), 1024), 2e6)) + 1)
     for field, sig, unit in case.signals():
         fn = signal_function(sig, base_dir, unit=unit, field=field)
-        fn(t)
         _check_values(fn, field, grid, case.duration)
     if case.hub_loads is not None:
         what = ("force x", "force y", "force z", "moment x", "moment y", "moment z")
         for fn, name in zip(case.hub_loads.functions(base_dir)[0], what):
             if fn is not None:
-                fn(t)
                 _check_values(fn, f"hub_loads ({name})", grid, case.duration)
 
 

@@ -12,7 +12,7 @@ import scipy.linalg as sl
 from ..analysis.campbell import campbell
 from ..analysis.damping import add_stiffness_proportional_damping, beta_for_ratio
 from ..analysis.frf import analytic_frf, peaks
-from ..analysis.linear import linearise
+from ..analysis.linear import held_null_space, linearise
 from ..analysis.modes import ModalResult, normal_modes
 from ..analysis.static import static_stiffness
 from ..description.loader import load_model, parse_model
@@ -31,7 +31,7 @@ MOTIONS = {"x": "lateral", "y": "lateral", "z": "axial", "tilt_x": "tilting", "t
 def _fixed_dof_frequencies(cdt: CompiledDriveTrain, lin, dof: int, n: int) -> np.ndarray:
     """Frequencies with one DOF held (through the rigid-tie basis)."""
     T = lin.T
-    N = T @ sl.null_space(T[dof:dof + 1, :])
+    N = T @ held_null_space(T, [dof])
     w2 = sl.eigh(N.T @ lin.K @ N, N.T @ lin.M @ N, eigvals_only=True)
     return np.sqrt(np.clip(w2, 0.0, None))[:n] / (2 * np.pi)
 

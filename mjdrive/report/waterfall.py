@@ -28,8 +28,7 @@ from ..analysis.campbell import campbell, mesh_frequency_per_rad_s
 from ..description.loader import load_model
 from ..io.files import atomic_write_bytes
 from ..mjcf.builder import build
-
-RPM = 60.0 / (2.0 * np.pi)
+from .loads_tables import RPM  # rpm per rad/s
 
 
 @dataclass(frozen=True)
@@ -112,11 +111,11 @@ def order_tracks(times: np.ndarray, y: np.ndarray, speed: np.ndarray, orders: di
     starts = np.arange(0, len(y) - nper + 1, hop)
     idx = starts[:, None] + np.arange(nper)[None, :]
     turn = np.concatenate([[0.0], np.cumsum(0.5 * (np.abs(speed[1:]) + np.abs(speed[:-1])) * np.diff(times))])
-    yc = (y - y.mean())[idx]
+    wy = win * (y - y.mean())[idx]  # the windowed segments, the same for every order
+    turns = turn[idx]
     out = {}
     for key, per in orders.items():
-        ph = 2 * np.pi * per * turn[idx]
-        out[key] = 2 * np.abs(np.sum(win * yc * np.exp(-1j * ph), axis=1)) / win.sum()
+        out[key] = 2 * np.abs(np.sum(wy * np.exp(-2j * np.pi * per * turns), axis=1)) / win.sum()
     return out
 
 

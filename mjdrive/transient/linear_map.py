@@ -99,6 +99,7 @@ class LinearEquations:
         Km, Cm = Phi.T @ K @ Phi, Phi.T @ C @ Phi
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-Km, -Cm]])
         self.M, self.K, self.C, self.Phi, self.n = M, K, C, Phi, n
+        self.MPhi = M @ Phi  # Phi^T M Phi = I: eta = (M Phi)^T e
         self.rigid = Phi[:, modes.zero]  # the zero-strain motions (mass-normalised)
         self.Km, self.Cm = Km, Cm
         self._block_form(A)
@@ -145,8 +146,7 @@ class LinearEquations:
         """w of the state (q, v) at time t (least squares onto the tie-allowed motions)."""
         e = q - self.q0 - self.v0 * t
         de = v - self.v0
-        Mphi = self.M @ self.Phi  # Phi^T M Phi = I: eta = Phi^T M e
-        return self.P_inv @ np.concatenate([Mphi.T @ e, Mphi.T @ de])
+        return self.P_inv @ np.concatenate([self.MPhi.T @ e, self.MPhi.T @ de])
 
     def physical(self, W: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Q, V) (k, nv) of the block coordinates W (k, len(w)) at the times t (k,)."""
@@ -221,10 +221,13 @@ class LinearMap:
             out[0], j = w, 1
         y, z = w[:r].real.copy(), w[r:].copy()
         dy, dz = drive[:, :r].real, drive[:, r:]
-        for k in range(len(drive)):
-            z = mu * z + dz[k]
+        ey = np.empty_like(y)
+        for k in range(len(drive)):  # in place: no allocation per step
+            z *= mu
+            z += dz[k]
             if r:
-                y = E1 @ y + dy[k]
+                np.dot(E1, y, out=ey)
+                np.add(ey, dy[k], out=y)
             if j < len(keep) and keep[j] == k + 1:
                 out[j, :r], out[j, r:] = y, z
                 j += 1

@@ -43,6 +43,7 @@ import mujoco
 import numpy as np
 
 from ..analysis.linear import LinearisationError, LinearModel
+from ..description.case import Accuracy
 from ..mjcf.builder import CompiledDriveTrain
 from .core import AlphaScheme, alpha_scheme, step_for_accuracy
 from .linear_map import LinearEquations, LinearMap, NotLinear
@@ -85,13 +86,17 @@ class RunError(RuntimeError):
     """The run stopped (instability, bad step); the data up to ``time`` were written."""
 
 
+_DEFAULT = Accuracy()  # the case's defaults (description.case.Accuracy): one place for the numbers
+
+
 @dataclass(frozen=True)
 class AccuracyBounds:
-    """What the user reads: in-band frequency error, amplitude change per 100 periods, in-band response error."""
+    """What the user reads: in-band frequency error, amplitude change per 100 periods, in-band response error
+    (a case's ``accuracy``; the defaults are the case file's)."""
 
-    frequency_error: float = 5e-3
-    amplitude_per_100_periods: float = 1e-2
-    response_error: float = 1e-2
+    frequency_error: float = _DEFAULT.frequency_error
+    amplitude_per_100_periods: float = _DEFAULT.amplitude_per_100_periods
+    response_error: float = _DEFAULT.response_error
 
 
 @dataclass(frozen=True)
@@ -186,7 +191,7 @@ class _Prover:
     def __init__(self, cdt, *, bandwidth_hz, bounds, qvel0, duration, excitation, nonlinear=None):
         m = cdt.model
         self.cdt, self.band, self.bounds, self.duration, self.ex = cdt, bandwidth_hz, bounds, duration, excitation
-        self.nonlinear, self._lm = nonlinear, None
+        self.nonlinear, self._lm, self._whole, self._window = nonlinear, None, None, {}
         self.qvel0 = qvel0 if qvel0 is not None else np.zeros(m.nv)
         self.spinning = qvel0 is not None and bool(np.any(qvel0))
         # an undamped model's response error grows with time at any step (a phase error per period): there the
@@ -202,12 +207,6 @@ class _Prover:
         self._ref = {}
 
     # ---- the linear scheme
-    def start(self) -> tuple[np.ndarray, np.ndarray]:
-        """The run's starting state (the response probe's quasi-static state at t = 0; at rest without one)."""
-        if self.ex is not None:
-            return self.ex.state(0.0)
-        return np.zeros(self.cdt.model.nq), self.qvel0.copy()
-
     def linear_model(self) -> LinearEquations:
         """The run's linearised equations about its starting state (built once; NotLinear, LinearisationError)."""
         if self.nonlinear:
@@ -215,8 +214,7 @@ class _Prover:
         if self.ex is None:
             raise NotLinear("no response window of the case to prove the linearised equations on")
         if self._lm is None:
-            q, v = self.start()
-            self._lm = LinearEquations(self.cdt, q, v)
+            self._lm = LinearEquations(self.cdt, *self.ex.state(0.0))  # the run's starting state
         return self._lm
 
     def linear_eigen(self, h, n_run) -> tuple[dict, str | None]:
@@ -240,7 +238,17 @@ class _Prover:
 
     def linear_window(self, lm: LinearEquations, h: float, turn: np.ndarray | None = None):
         """(t, channels) of the response window stepped by the linear map of ``lm``; ``turn``: the window's start
-        state turned rigidly by these positions (the angle probe)."""
+        state turned rigidly by these positions (the angle probe). The run's own window (``lm`` the run's, no turn)
+        is computed once per step: the response, speed and angle probes all read it."""
+        own = lm is self._lm and turn is None
+        if own and h in self._window:
+            return self._window[h]
+        out = self._linear_window(lm, h, turn)
+        if own:
+            self._window[h] = out
+        return out
+
+    def _linear_window(self, lm: LinearEquations, h: float, turn: np.ndarray | None):
         ex = self.ex
         q, v = ex.state(ex.t0)
         if turn is not None:
@@ -254,22 +262,20 @@ class _Prover:
     def whole_run(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, Q, V) of the linear map over the whole run on ``ANGLE_GRID`` steps (exact for loads linear between
         them): the motion the run makes, for the angle and speed probes (computed once)."""
-        if getattr(self, "_whole", None) is None:
+        if self._whole is None:
             lm = self.linear_model()
             t = np.linspace(0.0, self.duration, ANGLE_GRID + 1)
             W = LinearMap(lm, t[1]).run(lm.to_w(lm.q0, lm.v0, 0.0), self.ex.loads(t), np.arange(len(t)))
             self._whole = (t, *lm.physical(W, t))
         return self._whole
 
-    def speed_probe(self) -> tuple[dict, str | None]:
+    def speed_probe(self, h: float) -> tuple[dict, str | None]:
         """The map keeps the start's centrifugal and gyroscopic forces, linearised in the speed: at the speed
         farthest from the start's that the run reaches (``whole_run``), MuJoCo's force at the start pose minus the
         linearised one, applied statically (the elastic modes), must move every force channel (above ``ANGLE_FLOOR``
         of the largest) by less than the response bound of its swing in the response window."""
-        if self.ex is None:
-            return {}, None
         lm = self.linear_model()
-        _, Y0 = self.linear_window(lm, self.dt_window)
+        _, Y0 = self.linear_window(lm, h)
         if not Y0.shape[1]:  # no mesh or bearing force to move
             return {}, None
         t, _, V = self.whole_run()
@@ -303,7 +309,7 @@ class _Prover:
                        f"{worst:.3g} of its swing (> {self.bounds.response_error:g})")
         return r, None
 
-    def turns(self) -> list[np.ndarray]:
+    def turns(self) -> tuple[list[np.ndarray], float]:
         """The rigid turns at ``ANGLE_FRACTIONS`` of the largest angle the run reaches (``whole_run``), at most one
         revolution of the slowest turning part; [] when nothing turns more than ``ANGLE_NEGLIGIBLE_RAD``."""
         lm = self.linear_model()
@@ -311,25 +317,24 @@ class _Prover:
         t, Q, _ = self.whole_run()
         R = np.outer(t, lm.v0) + lm.rigid_part(Q - q_start - np.outer(t, lm.v0))  # the rigid turn at each time
         reach = np.abs(R[:, turning]).max(axis=1)
-        self.reached = float(reach.max())
         if reach.max() < ANGLE_NEGLIGIBLE_RAD:
-            return []
+            return [], float(reach.max())
         rates = np.abs(R[-1, turning]) / max(float(reach.max()), 1e-300)
         slow = float(rates[rates > 1e-9].min()) if np.any(rates > 1e-9) else 1.0
         top = min(reach.max(), 2 * np.pi / slow)  # the slowest part at most once round
-        return [R[int(np.argmax(reach >= f * top))] for f in ANGLE_FRACTIONS]
+        return [R[int(np.argmax(reach >= f * top))] for f in ANGLE_FRACTIONS], float(reach.max())
 
     def angle_probe(self, h) -> tuple[dict, str | None]:
         """With carrier-dependent coefficients: the map is frozen at the start pose, so the run's response must not
         depend on the angle its parts turn through (``turns``): at each turn the response window of the map frozen
         there against the one at the start pose."""
         cdt = self.cdt
-        if not cdt.has_rotating_coefficients() or self.ex is None:
+        if not cdt.has_rotating_coefficients():
             return {}, None
         lm = self.linear_model()
         q_start, turning = lm.q0, cdt.turning_angles()
-        turns = self.turns()
-        r = {"angle_reached_rad": self.reached}
+        turns, reached = self.turns()
+        r = {"angle_reached_rad": reached}
         if not turns:
             return r, None
         _, Y0 = self.linear_window(lm, h)
@@ -404,8 +409,7 @@ class _Prover:
 
     def spin(self, method, h) -> tuple[dict, str | None]:
         if method == LINEAR:
-            self.dt_window = h
-            r, bad = self.speed_probe()
+            r, bad = self.speed_probe(h)
             if bad:
                 return r, bad
             ra, bad = self.angle_probe(h)
