@@ -163,8 +163,7 @@ def test_waterfall_of_a_runup_follows_the_mesh_order(tmp_path):
     f_n = np.sqrt(K * 2 * (0.5 * MODULE_MM * 1e-3 * Z * np.cos(np.radians(20))) ** 2 / J) / (2 * np.pi)
     (cross,) = [c for c in wf.crossings if c[2] == "m x1"]
     assert cross[0] == pytest.approx(60 * f_n / Z, rel=1e-3)
-    j = np.clip(np.searchsorted(wf.frequencies_hz, wf.lines["m x1"]), 0, len(wf.frequencies_hz) - 1)
-    tracked = wf.amplitude[j, np.arange(len(j))]
+    tracked = wf.orders["m x1"]  # computed order tracking (the nearest STFT bin swings as the line crosses bins)
     resolution = 2 * np.diff(wf.speeds_rpm).mean()  # one window = two hops
     assert abs(wf.speeds_rpm[np.argmax(tracked)] - cross[0]) <= resolution
     runner = CliRunner()

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from conftest import MODELS
 
 from mjdrive.description.case import load_case
@@ -24,4 +26,5 @@ def test_a_spinning_run_with_backlash_gets_its_dynamic_amplification(tmp_path):
     assert any(n.endswith("/contact") for n in summary["channels"])
     amp = [e["dynamic_amplification"] for n, e in summary["channels"].items()
            if n.startswith("mesh/") and n.endswith("force_N")]
-    assert amp and all(a is not None and 0.5 < a < 2.0 for a in amp)
+    # the run starts in its steady state and stays there: every peak is the quasi-static value (amplification 1)
+    assert amp and all(a is not None and a == pytest.approx(1.0, abs=1e-3) for a in amp)
