@@ -4,8 +4,8 @@ Claims checked against analytic numbers: an undamped mode turns by exactly omega
 amplitude at any step (omega h = 2.5, far beyond the core's accuracy bound, and 50, far beyond any explicit
 scheme's stability); under a load linear in time (held first-order: exact) the free-free torsional pair follows
 the closed-form solution (rigid acceleration plus the elastic mode's ramp response) at steps of a third of its
-period, rigid-body (Jordan) block included; where the response depends on the carrier angle (a ground-fixed
-side load shared by turning planets) or the model is not linear (backlash), the scheme is not chosen.
+period, rigid-body (Jordan) block included; where the model is not linear (backlash) the scheme is not chosen (where the
+response depends on the carrier angle, the map follows the angles: tests/test_angle_follow.py).
 """
 
 import numpy as np
@@ -104,23 +104,6 @@ def _write(tmp_path, name, data):
     p = tmp_path / f"{name}.yaml"
     p.write_text(yaml.safe_dump(data))
     return p
-
-
-def test_a_side_load_shared_by_turning_planets_keeps_the_linear_map_out(tmp_path):
-    """A ground-fixed side force on the carrier: the planets that carry it change as the carrier turns (each
-    planet bearing's share follows its angle to the force), which a map frozen at the start pose misses; the
-    probes see it (the response probe already: the planet bearings' side forces ~100 % off within 20 ms), and a
-    scheme that refreshes the coefficients runs instead."""
-    case = yaml.safe_load((MODELS / "cases" / "seed_grid_fault.yaml").read_text())
-    case.update(level="rigid", duration=0.2)
-    case["generator"]["torque_signal"] = {"constant": -5.0}
-    case["loads"] = [{"component": "carrier", "force": [{"constant": 2000.0}, None, None]}]
-    case["initial"] = {"component": "@input", "speed_rpm": 60.0}
-    case["rotor"] = {"component": "@input", "speed_rpm": 60.0}
-    r = run(model_path("lin_parker_1999_n4"), _write(tmp_path, "case", case), tmp_path / "out")
-    assert r.status == "completed" and r.step.integrator != "linear"
-    why = [x["failed"] for x in r.step.tried if x["scheme"] == "linear"]
-    assert why and all("response error" in w or "carrier angle" in w for w in why)  # measured, not assumed
 
 
 def test_backlash_is_not_linear(tmp_path):

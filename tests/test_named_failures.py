@@ -171,7 +171,10 @@ def test_dynamic_amplification_of_a_spinning_carrier_uses_the_pose_of_the_peak(t
     tendon, stiffness, _ = ch.tendon
     independent = stiffness * d.ten_length[tendon]
     assert s["static_at_time_of_max"] == pytest.approx(independent, rel=1e-6)
-    assert s["dynamic_amplification"] == pytest.approx(1.0, abs=2e-3)
+    # the model is undamped: the start's transient (the quasi-static state lacks the pattern's turning speed, a free
+    # vibration of about Omega / omega of the static force) stays; the linear scheme with the angles followed keeps
+    # it undamped (0.35 %), RK4 at its stability step damps its stiff part (0.03 %)
+    assert s["dynamic_amplification"] == pytest.approx(1.0, abs=5e-3)
 
 
 # --- loads that are not finite or beyond simulation ---------------------------------------------------

@@ -103,6 +103,10 @@ class CompiledDriveTrain:
     def has_rotating_coefficients(self) -> bool:
         return self._rotating is not None and len(self._rotating.wrap_index) > 0
 
+    def rotating_coefficients(self) -> RotatingCoefficients | None:
+        """The carrier-angle-dependent tendon coefficients (None: the model has none)."""
+        return self._rotating if self.has_rotating_coefficients() else None
+
     def turning_angles(self) -> np.ndarray:
         """qpos addresses of the angles (carriers, flexible bodies' spins) the rotating coefficients follow."""
         return np.unique(self._rotating.qpos_index) if self._rotating is not None else np.zeros(0, int)

@@ -17,11 +17,14 @@ complex multiply per mode.
 What it is not: the carrier-angle-dependent coefficients are frozen at the start (the map is that of the pose
 q0), and a speed-dependent generator or an excited mesh (varying stiffness, dead bands) is not linear. The step
 choice (``stepping.py``) admits the scheme only where the response probe shows it within the bound against
-MuJoCo's own integration, and, while carriers turn, only where the response does not depend on the carrier
-angle (``angle_spread``).
+MuJoCo's own integration; while carriers turn and the response depends on their angle (the angle probe,
+``angle_spread``), the equations are stepped with the angles followed (``angle_follow.FollowingMap``, the
+trapezoidal rule: ``LinearEquations.following``), which ``LinearStepper`` takes the same way.
 """
 
 from __future__ import annotations
+
+import copy
 
 import mujoco
 import numpy as np
@@ -29,6 +32,7 @@ import scipy.linalg
 
 from ..analysis.linear import force_derivatives, mass_matrix, reduced_modes, tie_basis
 from ..mjcf.builder import CompiledDriveTrain
+from .angle_follow import FollowingMap, Turning
 
 H_Q, H_V = 1e-5, 1e-3  # central-difference steps in position (m, rad) and velocity (m/s, rad/s); the springs are linear
 CLUSTER = 1e-6  # eigenvalues below this fraction of the largest |s| (and below 1e-3 rad/s) form the rigid block
@@ -75,6 +79,7 @@ class LinearEquations:
         if m.nq != m.nv:
             raise NotLinear("the linear scheme needs scalar joints only (nq = nv)")
         self.q0, self.v0 = np.array(q0, float), np.array(v0, float)
+        self.cdt, self.follow = cdt, False  # follow: the carrier angles followed (``following``, angle_follow.py)
         self.turning = cdt.turning_angles() if cdt.has_rotating_coefficients() else np.zeros(0, int)
         d = mujoco.MjData(m)
         d.qpos[:], d.qvel[:] = self.q0, self.v0
@@ -164,10 +169,18 @@ class LinearEquations:
         """(k, nv) the rigid-body (zero-strain) part of the displacements E (k, nv)."""
         return (E @ self.M @ self.rigid) @ self.rigid.T
 
+    def following(self) -> "LinearEquations":
+        """These equations with the carrier angles followed (``angle_follow``: what turns with the
+        carriers in ``turning_parts``; the arrays shared)."""
+        out = copy.copy(self)
+        out.turning_parts, out.follow = Turning(self.cdt, self.q0, self.v0), True
+        return out
+
     def frozen(self, Q: np.ndarray) -> np.ndarray:
         """The positions Q (k, nq) with the turning angles at the start pose's: what the channel maps (whose
-        carrier-dependent entries follow those angles) must see of a state of this map, frozen at that pose."""
-        if not len(self.turning):
+        carrier-dependent entries follow those angles) must see of a state of this map, frozen at that pose
+        (Q itself when the angles are followed)."""
+        if not len(self.turning) or self.follow:
             return Q
         out = np.array(Q, float)
         out[:, self.turning] = self.q0[self.turning]
@@ -238,12 +251,15 @@ class LinearStepper:
     """The time loop's stepper for the linear scheme: blocks of output samples at once."""
 
     def __init__(self, lm: LinearEquations, h: float, ties: bool):
-        self.lm, self.map, self.h, self.ties, self.w = lm, LinearMap(lm, h), h, ties, None
+        self.lm, self.h, self.ties, self.w = lm, h, ties, None
+        self.map = FollowingMap(lm, h, LinearMap(lm, h)) if lm.follow else LinearMap(lm, h)
 
     def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Start at (q, v) at t = 0 under the loads f (nv,): (acceleration, tie forces or None) of that sample."""
         self.w = self.lm.to_w(q, v, 0.0)
-        F = f[None]
+        F = np.array(f[None], float)
+        if self.lm.follow:
+            F[0, self.map.tt.dofs] += self.map.first(self.w, 0.0)
         _, _, A, E, dE = self.lm.states(self.w[None], np.zeros(1), F)
         return A[0], (self.lm.constraint(E, dE, A, F)[0] if self.ties else None)
 
@@ -253,9 +269,12 @@ class LinearStepper:
         t = t0 + self.h * np.arange(samples * sub + 1)
         F = loads(t)
         keep = np.arange(sub, samples * sub + 1, sub)
-        W = self.map.run(self.w, F, keep)
+        if self.lm.follow:
+            W, G = self.map.run(self.w, F, keep, t)
+            Fk = F[keep] + G
+        else:
+            W, Fk = self.map.run(self.w, F, keep), F[keep]
         self.w = W[-1]
-        Fk = F[keep]
         Q, V, A, E, dE = self.lm.states(W, t[keep], Fk)
         return Q, V, A, (self.lm.constraint(E, dE, A, Fk) if self.ties else None)
 

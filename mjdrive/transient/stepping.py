@@ -3,10 +3,12 @@ proved by probes on the run's own model. The one module that chooses.
 
 Schemes: first the linear map (``linear_map.py``: the exact discrete map of the run's linearised equations, no
 frequency or amplitude error at any step, its step the output interval), where the run is linear (no
-speed-dependent generator, no excited mesh, no dead band), its speed stays where the linearised centrifugal and
-gyroscopic forces hold (the speed probe) and its response does not depend on the angle its carriers turn
-through (the angle probe, ``_Prover.angle_probe``); proved like the others by the response probe
-(which also measures its linearisation), a failing step retried once smaller. Then the core (``core.py``:
+speed-dependent generator, no excited mesh, no dead band) and its speed stays where the linearised centrifugal and
+gyroscopic forces hold (the speed probe); where its response depends on the angle its carriers turn through (the
+angle probe, ``_Prover.angle_probe``), the map that follows the angles (``angle_follow.py``: the trapezoidal
+rule, its in-band errors bounded like the core's, its step made smaller up to three times); proved like the
+others by the response probe (which also measures its linearisation), a failing step retried once smaller.
+Then the core (``core.py``:
 generalized-alpha on one MuJoCo ``discrete`` substep; ``rho_inf`` = 1,
 the default, is the implicit midpoint rule) is A-stable, so its step follows from the band alone: the
 largest step at which an undamped mode at the band edge keeps the frequency bound and a damped one the
@@ -46,6 +48,7 @@ from ..analysis.linear import LinearisationError, LinearModel
 from ..description.case import Accuracy
 from ..mjcf.builder import CompiledDriveTrain
 from .core import AlphaScheme, alpha_scheme, step_for_accuracy
+from .angle_follow import FollowingMap, trapezoid_errors
 from .linear_map import LinearEquations, LinearMap, NotLinear
 from .modal_probe import (
     INTEGRATORS,
@@ -68,7 +71,10 @@ LINEAR = "linear"  # the exact map of the linearised equations (linear_map.py)
 # cost per step relative to implicitfast, measured on the seed grid-fault case (Lin & Parker N = 4 rigid,
 # NREL 5 MW): discrete half step + extrapolation 1.13 / 0.86 (the small model's, the larger ratio), RK4 2.6 / 2.6
 # the linear map: its recursion and the block's projections, 0.05 (Lin & Parker) to 0.2 (NREL) of an implicitfast step
-COST_PER_STEP = {"linear": 0.2, "implicitfast": 1.0, "euler": 1.05, "rk4": 2.6, "midpoint": 1.13, "generalized-alpha": 1.4}
+# the linear map with the carrier angles followed (angle_follow.py): 52 us a step on NREL 5 MW, implicitfast's ~70
+FOLLOWED = "linear, angles followed"
+COST_PER_STEP = {"linear": 0.2, FOLLOWED: 0.75, "implicitfast": 1.0, "euler": 1.05, "rk4": 2.6, "midpoint": 1.13,
+                 "generalized-alpha": 1.4}
 MUJOCO_LIMITS = {"implicitfast": (0.3, 1.9), "euler": (0.3, 1.9), "rk4": (0.25, 2.5)}  # omega h: in band, stiffest
 # the core's spectral radii tried, in this order, when the core grows while spinning (choose_step without a
 # scheme asked for): the NREL 5 MW model at 12.1 rpm, 100 Hz band, 600 s: midpoint, 0.9 and 0.8 grow, 0.6 passes
@@ -192,6 +198,8 @@ class _Prover:
         m = cdt.model
         self.cdt, self.band, self.bounds, self.duration, self.ex = cdt, bandwidth_hz, bounds, duration, excitation
         self.nonlinear, self._lm, self._whole, self._window = nonlinear, None, None, {}
+        self._followed = None  # the linear map with its carrier angles followed, when the frozen one depends on them
+        self._angles = {}  # what the angle probe measured (once)
         self.qvel0 = qvel0 if qvel0 is not None else np.zeros(m.nv)
         self.spinning = qvel0 is not None and bool(np.any(qvel0))
         # an undamped model's response error grows with time at any step (a phase error per period): there the
@@ -217,9 +225,19 @@ class _Prover:
             self._lm = LinearEquations(self.cdt, *self.ex.state(0.0))  # the run's starting state
         return self._lm
 
+    def linear_variant(self) -> LinearEquations:
+        """The run's linear map: frozen at the start pose, or with the carrier angles followed when the angle probe
+        shows the frozen one depends on them (``linear_eigen``)."""
+        return self._followed if self._followed is not None else self.linear_model()
+
+    @property
+    def following(self) -> bool:
+        return self._followed is not None
+
     def linear_eigen(self, h, n_run) -> tuple[dict, str | None]:
         """The in-band roots of the linearised equations: the map is exact, so no frequency or amplitude error;
-        growth only where the linearised model itself grows."""
+        growth only where the linearised model itself grows. Then the angle probe: a frozen map that depends on
+        the angle its carriers turn through is replaced by the map that follows them (``angle_follow.py``)."""
         try:
             lm = self.linear_model()
         except (NotLinear, LinearisationError) as exc:
@@ -234,13 +252,39 @@ class _Prover:
              "growth_tolerance_per_step": tol, "rigid_block": int(lm.r)}
         if not mu <= 1 + tol:
             return r, f"unstable: the linearised equations grow, |mu| = {mu:.9g} per step > 1 + {tol:.2g}"
+        if self._followed is None:
+            ra, frozen_bad = self.angle_probe(h)
+            self._angles = ra | ({"carrier_angles_followed": frozen_bad.removeprefix("not linear: ")}
+                                 if frozen_bad else {})
+            if frozen_bad:
+                self._followed = lm.following()
+        r.update(self._angles)
+        if self.following:
+            return self._following_errors(r, h, f[inside], z[inside])
+        return r, None
+
+    def _following_errors(self, r: dict, h: float, f: np.ndarray, z: np.ndarray) -> tuple[dict, str | None]:
+        """The map that follows the carrier angles is the trapezoidal rule: its in-band errors at h."""
+        s = 2 * np.pi * f * (-z + 1j * np.sqrt(1 - z * z))
+        fe, ae = trapezoid_errors(s, h) if len(s) else (np.zeros(0), np.zeros(0))
+        for x, a, b in zip(r["modes"], fe, ae):
+            x.update(frequency_error=float(a), amplitude_change_per_100_periods=float(b))
+        r.update(max_frequency_error=float(np.abs(fe).max(initial=0.0)),
+                 max_amplitude_change=float(np.abs(ae).max(initial=0.0)))
+        ratio = max(r["max_frequency_error"] / self.bounds.frequency_error,
+                    r["max_amplitude_change"] / self.bounds.amplitude_per_100_periods)
+        if ratio > 1:
+            r["_ratio"] = ratio
+            return r, (f"in-band frequency error {100 * r['max_frequency_error']:.3g} %, amplitude change "
+                       f"{100 * r['max_amplitude_change']:.3g} % per 100 periods (the carrier angles followed: the "
+                       "trapezoidal rule)")
         return r, None
 
     def linear_window(self, lm: LinearEquations, h: float, turn: np.ndarray | None = None):
         """(t, channels) of the response window stepped by the linear map of ``lm``; ``turn``: the window's start
         state turned rigidly by these positions (the angle probe). The run's own window (``lm`` the run's, no turn)
         is computed once per step: the response, speed and angle probes all read it."""
-        own = lm is self._lm and turn is None
+        own = lm is self.linear_variant() and turn is None
         if own and h in self._window:
             return self._window[h]
         out = self._linear_window(lm, h, turn)
@@ -255,7 +299,9 @@ class _Prover:
             q = q + turn
         n = int(round(ex.duration / h))
         t = h * np.arange(n + 1)
-        W = LinearMap(lm, h).run(lm.to_w(q, v, 0.0), ex.loads(ex.t0 + t), np.arange(n + 1))
+        w0, F, keep = lm.to_w(q, v, 0.0), ex.loads(ex.t0 + t), np.arange(n + 1)
+        exact = LinearMap(lm, h)
+        W = FollowingMap(lm, h, exact).run(w0, F, keep, t)[0] if lm.follow else exact.run(w0, F, keep)
         Q, V = lm.physical(W, t)
         return ex.t0 + t, ex.channels(Q, V, lm.frozen(Q))
 
@@ -380,7 +426,7 @@ class _Prover:
     def _run(self, method, h):
         ex = self.ex
         if method == LINEAR:
-            return self.linear_window(self.linear_model(), h)
+            return self.linear_window(self.linear_variant(), h)
         q, v = ex.state(ex.t0)
         n = int(round(ex.duration / h))
         Q, V = simulate(self.cdt, method, h, n, q, v, ex.loads, ex.t0, bias_correction=self.spinning)
@@ -409,11 +455,7 @@ class _Prover:
 
     def spin(self, method, h) -> tuple[dict, str | None]:
         if method == LINEAR:
-            r, bad = self.speed_probe(h)
-            if bad:
-                return r, bad
-            ra, bad = self.angle_probe(h)
-            return r | ra, bad
+            return self.speed_probe(h)
         if not self.spinning:
             return {}, None
         g = spin_growth(self.cdt, method, h, qvel0=self.qvel0, duration=self.duration)
@@ -484,13 +526,18 @@ def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_
         if not bad:
             probe_list = modes + ([{"spinning_energy_growth_over_run": measured["spinning_energy_growth_over_run"]}]
                                   if "spinning_energy_growth_over_run" in measured else [])
+            if name == LINEAR and prover.following:
+                how = ("the linearised equations with the carrier angles followed (the frozen map depends on them): "
+                       f"the trapezoidal rule, omega*h = {2 * np.pi * bandwidth_hz * h:.3g} at the band edge "
+                       f"{bandwidth_hz:g} Hz, the turning tendons' forces implicit")
+                attempt = 0  # the exact map's first step does not apply
             if attempt:  # the step the failed probes led to, not the first candidate's
                 how = (f"made smaller after {attempt} failed probe(s) (first: {how}): omega*h = "
                        f"{2 * np.pi * bandwidth_hz * h:.3g} at the band edge {bandwidth_hz:g} Hz")
             return StepChoice(h, name, how,
                               bandwidth_hz, probe_list,
                               rho, vars(bounds).copy(), measured, tried,
-                              prover.linear_model() if name == LINEAR else None)
+                              prover.linear_variant() if name == LINEAR else None)
         tried.append({"scheme": name, "time_step_s": h, "failed": bad} | ({"rho_inf": rho} if rho is not None else {}))
         if damp_spin and time_step is None and "spinning" in bad and name in CORE_SCHEMES:
             damped = _damped_core(rho, bandwidth_hz=bandwidth_hz, output_interval=output_interval, bounds=bounds)
@@ -498,12 +545,13 @@ def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_
                 heapq.heappush(queue, damped)
         # the linear map's step error is the loads' hold (second order): one smaller step meets the bound, or what is
         # left is the linearisation's error, which no step removes
-        retries = 1 if name == LINEAR else 5
+        retries = (3 if prover.following else 1) if name == LINEAR else 5
         if time_step is None and attempt < retries and "spinning" not in bad and not bad.startswith("not linear"):
             # accuracy failures: the errors are second order (halve for instability): the step that meets the
             # bound with 5 % to spare, a whole number of steps per sample
             m = max(n + 1, int(np.ceil(n * 1.05 * np.sqrt(ratio))))
-            heapq.heappush(queue, (cost * m / n, name, m, how, attempt + 1, rho))
+            per_step = COST_PER_STEP[FOLLOWED] if name == LINEAR and prover.following else cost / n
+            heapq.heappush(queue, (per_step * m, name, m, how, attempt + 1, rho))
     last = tried[-1]
     first = {}
     for x in tried:  # each scheme's first failure: why it was left

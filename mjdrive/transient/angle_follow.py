@@ -1,0 +1,230 @@
+"""The linear scheme with its carrier angles followed: the tendon coefficients that turn with a carrier (or a
+flexible body's spin) taken at the angle each step reaches, not frozen at the start pose.
+
+The drive train's fixed tendons are exact linear maps of the positions whose carrier-dependent entries are
+c0 + cc cos(phi) + cs sin(phi) (``mjcf.compiled.RotatingCoefficients``): with q = q0 + v0 t + e, a rigid spin
+strains nothing at any angle (J(phi) v0 = 0), so the force of the turning tendons is exactly
+
+    F_turn(phi, e, e') = -J(phi)^T [k (J(phi) (q0 + e) - L0) + b J(phi) e'],
+
+affine in (e, e') at a given angle. The equations of the start pose (``linear_map.LinearEquations``, in its
+block coordinates w: x = Re(P w), the part of the start pose diagonal) hold F_turn(phi0, .) linearised; the
+difference g = F_turn(phi, .) - F_turn(phi0, .) is a generalised force on the few DOFs the turning tendons touch
+(42 of 247 in the NREL 5 MW gearbox), added to the loads. The equations are stepped by the trapezoidal rule, g
+implicit: w_{k+1} = R w_k + T (f_k + g_k + f_{k+1} + g_{k+1}), R = (1 + s h/2) / (1 - s h/2) per root and
+T = h/2 (1 - s h/2)^-1 B, the rigid block by its exact map; g_{k+1} depends on w_{k+1} = w* + T g_{k+1} through
+the DOFs' displacements and velocities, so each step solves (I + H P) g = g*, H the stiffness and damping
+differences at the step's angle, P = Re(O T) those DOFs' response to their own force over one step. The rule is
+the same in any coordinates, so this is the trapezoidal rule of the equations of the angle reached: A-stable at
+any step (no mode grows at a frozen angle: tests/test_angle_follow.py), its in-band error the rule's,
+(omega h)^2 / 12 in frequency and none in amplitude (``trapezoid_errors``; the step choice bounds them). The
+exact map of the start pose with g as a load is not stable: the stiffness difference is 6 to 170 times that of
+the softest modes it touches in the NREL 5 MW gearbox, and it grew 1.14 to 1.56 per step at 1 to 4 ms. The angle
+of each step is the one the state before it predicts (phi + phi' h: the carriers' angular acceleration times
+h^2 is far below a micro-radian).
+
+The steps run compiled (numba, ``_steps``): the recursion is sequential and its matrices small, so interpreted
+numpy spends its time calling (about 45 calls, 140 us a step on the NREL 5 MW model; compiled 52 us, bound by the
+two products with the modes). What it is not: exact. The step's in-band error is the rule's; the inertial
+terms are those of the start pose. A carrier's ground-frame translation is coupled to the carrier-frame motion
+of the bodies it carries by m R(phi) in MuJoCo's mass matrix, and its Coriolis terms turn too. Both were tried:
+fitted by their harmonics in each carrier angle (exact to 1e-5), they bring the map frozen at a turned pose from
+4.7e-3 to 5e-4 of MuJoCo's linearisation there (NREL 5 MW, in-band displacements). But in time they moved the
+run away from MuJoCo's own RK4 in every case measured: Lin & Parker with a side load on the carrier over one
+revolution, 0.36 % against 0.15 % without them (the Coriolis part changes nothing, the mass part does all of
+it); NREL 5 MW over 4 s of the fatigue case, 5.7e-4 against 1.6e-4; and over 10 s after its grid fault,
+15.8 % against 5.7 %. That was not explained, so they are left out.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..mjcf.builder import CompiledDriveTrain
+
+
+def trapezoid_errors(s: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency error, amplitude change per 100 periods) of the trapezoidal rule at step h on the oscillating
+    continuous roots s (complex, Im > 0): its root (1 + s h / 2) / (1 - s h / 2) against exp(s h)."""
+    mu = (1 + 0.5 * s * h) / (1 - 0.5 * s * h)
+    # over 100 periods, or the mode's decay time 1 / (zeta omega) when shorter (as ``probes.eigen_probe``)
+    steps = np.minimum(200 * np.pi / s.imag, 1.0 / np.maximum(-s.real, 1e-300)) / h
+    return np.angle(mu) / (s.imag * h) - 1, np.expm1(steps * (np.log(np.abs(mu)) - s.real * h))
+
+
+REFACTOR_RAD = 0.01  # the step's solve refactorised once the turning angles move this far (``FollowingMap.run``)
+TINY = 1e-200  # a decayed mode's coordinate below this is zeroed (every 256 steps) before it turns subnormal
+
+
+class Turning:
+    """The turning tendons: their coefficients at given angles (exact: c0 + cc cos + cs sin per entry), over the
+    DOFs ``dofs`` they touch."""
+
+    def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray):
+        m = cdt.model
+        rot = cdt.rotating_coefficients()
+        of_wrap = np.searchsorted(m.tendon_adr, np.arange(m.nwrap), side="right") - 1
+        tendons = np.unique(of_wrap[rot.wrap_index])
+        wraps = np.concatenate([np.arange(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]) for t in tendons])
+        dof = m.jnt_dofadr[m.wrap_objid[wraps]]
+        self.dofs = np.unique(dof)
+        nt, nr = len(tendons), len(self.dofs)
+        self.rows, self.cols = np.searchsorted(tendons, of_wrap[wraps]), np.searchsorted(self.dofs, dof)
+        self.flat, self.shape = self.rows * nr + self.cols, (nt, nr)
+        self.angles = np.unique(rot.qpos_index)
+        self.c0 = m.wrap_prm[wraps].astype(float)  # the fixed entries as they are; the turning ones below
+        self.cc, self.cs = np.zeros(len(wraps)), np.zeros(len(wraps))
+        self.which = np.zeros(len(wraps), np.int64)
+        where = {int(w): i for i, w in enumerate(wraps)}
+        for j, w in enumerate(rot.wrap_index):
+            i = where[int(w)]
+            self.c0[i], self.cc[i], self.cs[i] = rot.c0[j], rot.cc[j], rot.cs[j]
+            self.which[i] = int(np.searchsorted(self.angles, rot.qpos_index[j]))
+        self.k, self.b = m.tendon_stiffness[tendons].copy(), m.tendon_damping[tendons].copy()
+        self.L0 = m.tendon_lengthspring[tendons, 0].copy()
+        self.q0R, self.q0a, self.v0a = q0[self.dofs], q0[self.angles], v0[self.angles]
+        J0 = self.J(self.q0a)
+        self.Kv0, self.Cv0 = J0.T @ (self.k[:, None] * J0), J0.T @ (self.b[:, None] * J0)
+        self.f0 = J0.T @ (self.k * (J0 @ self.q0R - self.L0))
+
+    def J(self, phi: np.ndarray) -> np.ndarray:
+        """(tendons, dofs) the coefficients at the angles ``phi`` (one per ``angles``)."""
+        a = phi[self.which]
+        vals = self.c0 + self.cc * np.cos(a) + self.cs * np.sin(a)
+        return np.bincount(self.flat, weights=vals, minlength=self.shape[0] * self.shape[1]).reshape(self.shape)
+
+    def force(self, J: np.ndarray, e: np.ndarray, de: np.ndarray) -> np.ndarray:
+        """g (dofs,): the turning tendons' force at coefficients J minus the start pose's linearised one, at the
+        displacements e, e' (dofs,) from the start's rigid spin."""
+        now = J.T @ (self.k * (J @ (self.q0R + e) - self.L0) + self.b * (J @ de))
+        return self.f0 + self.Kv0 @ e + self.Cv0 @ de - now
+
+
+class FollowingMap:
+    """The trapezoidal rule, step h, of the equations of ``lm`` (``LinearEquations``) with the turning tendons
+    at the angle each step reaches, in the block coordinates w of ``lm`` (module docstring).
+    ``exact_below``: the roots with |s| h below it stepped by the exact map of the start pose instead (0, the
+    default: none; the exact map with g as a load is not stable, tests/test_angle_follow.py shows it)."""
+
+    def __init__(self, lm, h: float, exact, exact_below: float = 0.0):
+        """``lm`` the equations (``LinearEquations.following``: its ``turning_parts``), ``exact`` their exact map of step h
+        (``LinearMap``: the rigid block, and the roots below ``exact_below``)."""
+        self.lm, self.h = lm, h
+        self.tt = tt = lm.turning_parts
+        r, ex = lm.r, exact
+        exact = np.abs(lm.s) * h < exact_below
+        self.R = np.where(exact, ex.mu, (1 + 0.5 * h * lm.s) / (1 - 0.5 * h * lm.s))
+        T = (0.5 * h / (1 - 0.5 * h * lm.s))[:, None] * lm.B_w[r:]
+        Ga, Gb = ex.Ga.copy(), ex.Gb.copy()
+        Ga[r:] = np.where(exact[:, None], ex.Ga[r:], T)
+        Gb[r:] = np.where(exact[:, None], ex.Gb[r:], T)
+        self.R1 = ex.E1
+        self.Ga, self.Gb, self.GaR, self.GbR = Ga, Gb, Ga[:, tt.dofs], Gb[:, tt.dofs]
+        self.const = (Ga + Gb) @ lm.F0  # the start's force, at both ends of every step
+        R_ = tt.dofs
+        O = np.vstack([lm.MQ[R_], lm.MV[R_], lm.MQ[tt.angles], lm.MV[tt.angles]])
+        self.O = np.hstack([O.real, -O.imag])  # Re(O w) = [Re O, -Im O] [Re w; Im w]
+        nr, na = len(R_), len(tt.angles)
+        self.nr, self.na = nr, na
+        self.Pfull = self.O @ np.vstack([self.GbR.real, self.GbR.imag])  # Re(O Gb_R): the outputs' response to g
+        self.Pq, self.Pv = self.Pfull[:nr], self.Pfull[nr:2 * nr]
+        self.HP0 = tt.Kv0 @ self.Pq + tt.Cv0 @ self.Pv
+
+    def _outputs(self, w: np.ndarray) -> np.ndarray:
+        """Re(O w): e and e' on the DOFs, the angles and their rates (as displacements from the start spin)."""
+        return self.O @ np.concatenate([w.real, w.imag])
+
+    def first(self, w: np.ndarray, t: float) -> np.ndarray:
+        """g (dofs,) of the state w at time t at its own angle."""
+        x, tt, nr, na = self._outputs(w), self.tt, self.nr, self.na
+        return tt.force(tt.J(tt.q0a + tt.v0a * t + x[2 * nr:2 * nr + na]), x[:nr], x[nr:2 * nr])
+
+    def run(self, w0: np.ndarray, F: np.ndarray, keep: np.ndarray, t: np.ndarray):
+        """(W, G) at the step indices ``keep`` (ascending, 0 = the start w0) of len(F) - 1 steps under the
+        generalised forces F (steps + 1, nv) at the step times t; G (len(keep), nv) the force g there (to be added
+        to the loads for the outputs). Each step solves (I + H P) g = g* with the inverse of the angle last
+        factorised (refreshed once the angles move ``REFACTOR_RAD``) and one refinement with the step's own H:
+        the solve's relative error is below (H P's change)^2, about 1e-4 of g at 0.01 rad (``_steps``)."""
+        tt, lm = self.tt, self.lm
+        cols = np.flatnonzero(np.any(F != 0, axis=0))
+        Fc = F[:, cols]
+        drive = Fc[:-1] @ self.Ga[:, cols].T + Fc[1:] @ self.Gb[:, cols].T + self.const
+        w = np.array(w0, complex)
+        g = self.first(w, t[0])
+        nw, nk = len(w), len(keep)
+        out_re, out_im, G = np.zeros((nk, nw)), np.zeros((nk, nw)), np.zeros((nk, len(tt.dofs)))
+        c = np.ascontiguousarray
+        _steps(w.real.copy(), w.imag.copy(), g, self.R.real.copy(), self.R.imag.copy(), c(self.R1), lm.r,
+               c(drive.real), c(drive.imag),
+               *(c(x) for x in (self.GaR.real, self.GaR.imag, self.GbR.real, self.GbR.imag, self.O[:, :nw],
+                                self.O[:, nw:], self.Pfull, self.Pq, self.Pv, self.HP0)),
+               tt.rows, tt.cols, tt.c0, tt.cc, tt.cs, tt.which, tt.k, tt.b, tt.L0, tt.q0R, tt.f0, tt.Kv0, tt.Cv0,
+               tt.q0a, tt.v0a, np.asarray(t, float), self.h,
+               np.asarray(keep, np.int64), REFACTOR_RAD, TINY, out_re, out_im, G)
+        Gf = np.zeros((nk, F.shape[1]))
+        Gf[:, tt.dofs] = G
+        return out_re + 1j * out_im, Gf
+
+
+@numba.njit(cache=True)
+def _coefficients(J, phi, rows, cols, c0, cc, cs, which):
+    J[:] = 0.0
+    for e in range(len(rows)):
+        a = phi[which[e]]
+        J[rows[e], cols[e]] += c0[e] + cc[e] * np.cos(a) + cs[e] * np.sin(a)
+
+
+@numba.njit(cache=True)
+def _steps(wr, wi, g, Rr, Ri, R1, r, dr, di, GaRr, GaRi, GbRr, GbRi, Or, Oi, Pfull, Pq, Pv, HP0,
+           rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a, t, h, keep, refactor, tiny,
+           out_re, out_im, G):  # pragma: no cover (compiled; tests/test_angle_follow.py runs it)
+    """``FollowingMap.run``'s steps, compiled (the recursion is sequential and its matrices small: per step a few
+    products of (2 dofs + 2 angles) x modes and modes x dofs, the rest over the DOFs the turning tendons touch)."""
+    nr, na = len(q0R), len(q0a)
+    nt = int(rows.max()) + 1 if len(rows) else 0
+    J = np.zeros((nt, nr))
+    x = Or @ wr + Oi @ wi
+    inv = np.eye(nr)
+    at = np.full(na, np.inf)
+    eye = np.eye(nr)
+    j = 0
+    if len(keep) and keep[0] == 0:
+        out_re[0], out_im[0], G[0] = wr, wi, g
+        j = 1
+    wsr, wsi = np.empty_like(wr), np.empty_like(wi)
+    for s in range(len(t) - 1):
+        phi = q0a + v0a * (t[s] + h) + x[2 * nr:2 * nr + na] + h * x[2 * nr + na:]
+        _coefficients(J, phi, rows, cols, c0, cc, cs, which)
+        if np.abs(phi - at).max() > refactor:
+            HP = J.T @ (np.expand_dims(k, 1) * (J @ Pq) + np.expand_dims(b, 1) * (J @ Pv)) - HP0
+            inv = np.ascontiguousarray(np.linalg.inv(eye + HP))
+            at = phi.copy()
+        if r:
+            wsr[:r] = R1 @ wr[:r]
+            wsi[:r] = 0.0
+        wsr[r:] = Rr * wr[r:] - Ri * wi[r:]
+        wsi[r:] = Rr * wi[r:] + Ri * wr[r:]
+        wsr += dr[s] + GaRr @ g
+        wsi += di[s] + GaRi @ g
+        xs = Or @ wsr + Oi @ wsi
+        e, de = xs[:nr], xs[nr:2 * nr]
+        gs = f0 + Kv0 @ e + Cv0 @ de - J.T @ (k * (J @ (q0R + e) - L0) + b * (J @ de))
+        g = inv @ gs
+        hg = J.T @ (k * (J @ (Pq @ g)) + b * (J @ (Pv @ g))) - HP0 @ g
+        g = g + inv @ (gs - g - hg)
+        wr = wsr + GbRr @ g
+        wi = wsi + GbRi @ g
+        x = xs + Pfull @ g
+        if j < len(keep) and keep[j] == s + 1:
+            out_re[j], out_im[j], G[j] = wr, wi, g
+            j += 1
+        if s % 256 == 0:  # modes decayed below any effect, zeroed before they turn subnormal (slow)
+            for i in range(len(wr)):
+                if abs(wr[i]) < tiny:
+                    wr[i] = 0.0
+                if abs(wi[i]) < tiny:
+                    wi[i] = 0.0
+
+
+__all__ = ["FollowingMap", "Turning", "trapezoid_errors"]

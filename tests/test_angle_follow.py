@@ -1,0 +1,99 @@
+"""The linear scheme with its carrier angles followed (mjdrive.transient.angle_follow).
+
+Claims checked against independent numbers:
+- the step is the trapezoidal rule: its in-band errors are the rule's analytic ones (frequency 2 atan(omega h / 2)
+  / (omega h) - 1 = -(omega h)^2 / 12 + ..., no amplitude change of an undamped mode);
+- it is A-stable at a turned pose: the one-step map of Lin & Parker's stage with the coefficients of a carrier
+  turned 1 rad has no eigenvalue outside the unit circle (to the 1e-8 resolution of the step probes) at a step
+  where the stiffest mode has omega h >> 2, where the exact map of the start pose with the difference as a load
+  grows;
+- a ground-fixed side load on a turning carrier (the planets that carry it change with the angle, which a map
+  frozen at the start pose misses by far) is run by the followed map within the response bound of MuJoCo's own
+  RK4 over a whole carrier revolution.
+"""
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import yaml
+from conftest import MODELS, model_path
+
+import mjdrive as md
+from mjdrive.transient import run
+from mjdrive.transient.angle_follow import FollowingMap, trapezoid_errors
+from mjdrive.transient.linear_map import LinearEquations, LinearMap
+from mjdrive.transient.probes import inband_error
+
+
+@pytest.mark.parametrize("wh", [0.05, 0.2, 0.6])
+def test_the_in_band_errors_are_the_trapezoidal_rules(wh):
+    w = 2 * np.pi * 50.0
+    fe, ae = trapezoid_errors(np.array([1j * w]), wh / w)
+    assert fe[0] == pytest.approx(2 * np.arctan(wh / 2) / wh - 1, rel=1e-9)
+    assert abs(fe[0] + wh ** 2 / 12) < wh ** 4 / 40  # the leading term -(omega h)^2 / 12; the next +(omega h)^4 / 80
+    assert abs(ae[0]) < 1e-9  # an undamped mode keeps its amplitude
+    zeta = 0.05  # a damped one: the rule's decay against exp(-zeta omega t) over its decay time
+    s = w * (-zeta + 1j * np.sqrt(1 - zeta ** 2))
+    _, ad = trapezoid_errors(np.array([s]), wh / w)
+    mu = (1 + s * wh / w / 2) / (1 - s * wh / w / 2)
+    steps = 1 / (zeta * w) / (wh / w)
+    assert ad[0] == pytest.approx(np.abs(mu) ** steps / np.exp(s.real * wh / w * steps) - 1, rel=1e-9, abs=1e-12)
+
+
+def test_the_followed_map_is_stable_at_a_turned_pose():
+    cdt = md.build(md.load_model(model_path("lin_parker_1999_n4")), level="rigid")
+    v0 = np.zeros(cdt.nv)
+    lm = LinearEquations(cdt, np.zeros(cdt.nv), v0).following()
+    h = 1e-3
+    assert np.abs(lm.s).max() * h > 50  # the stiffest mode far beyond any explicit scheme's limit
+    for exact_below, grows in ((0.0, False), (np.inf, True)):  # the trapezoidal rule; the exact map plus a load
+        fm = FollowingMap(lm, h, LinearMap(lm, h), exact_below=exact_below)
+        fm.tt.q0a = fm.tt.q0a + 1.0  # the carrier turned 1 rad, held there (no rate): the map of that pose
+        fm.O[3 * fm.nr:] = 0.0
+        fm.tt.f0, fm.const = 0 * fm.tt.f0, 0 * fm.const  # the homogeneous map
+        fm.tt.q0R, fm.tt.L0 = 0 * fm.tt.q0R, 0 * fm.tt.L0
+        n2 = 2 * lm.n
+        X = np.empty((n2, n2))
+        for i in range(n2):
+            W, _ = fm.run(lm.P_inv[:, i], np.zeros((2, cdt.nv)), np.array([1]), np.array([0.0, h]))
+            X[:, i] = (lm.P_out @ W[0]).real
+        mu = np.linalg.eigvals(X)
+        mu = mu[np.argsort(np.abs(mu - 1.0))][lm.r:]  # the rigid block (a Jordan pair at 1) left out
+        # 1e-8 the resolution; the exact map with the difference as a load grows 2.1e-7 per step here (13 % over
+        # 600 000 steps), and 1.14 to 1.56 per step on the NREL 5 MW gearbox at 1 to 4 ms
+        assert (np.abs(mu).max() > 1 + 1e-7) if grows else (np.abs(mu).max() <= 1 + 1e-8)
+
+
+def _side_load_case(tmp_path, integrator=None):
+    case = yaml.safe_load((MODELS / "cases" / "seed_grid_fault.yaml").read_text())
+    case.update(level="rigid", duration=1.0)  # one carrier revolution at 60 rpm
+    case["generator"]["torque_signal"] = {"constant": -5.0}
+    case["loads"] = [{"component": "carrier", "force": [{"constant": 2000.0}, None, None]}]
+    case["initial"] = {"component": "@input", "speed_rpm": 60.0}
+    case["rotor"] = {"component": "@input", "speed_rpm": 60.0}
+    if integrator:
+        case["integrator"] = integrator
+    p = tmp_path / f"case_{integrator}.yaml"
+    p.write_text(yaml.safe_dump(case))
+    return p
+
+
+def test_a_side_load_shared_by_turning_planets_is_followed(tmp_path):
+    """A ground-fixed side force on the carrier: each planet bearing's share follows its angle to the force. The
+    angle probe measures the map frozen at the start pose off by far; the map that follows the angles runs the
+    revolution within the response bound of MuJoCo's RK4 (the coefficients refreshed every step)."""
+    r = run(model_path("lin_parker_1999_n4"), _side_load_case(tmp_path), tmp_path / "lin")
+    assert r.status == "completed" and r.step.integrator == "linear"
+    m = r.step.measured
+    assert "carrier angle" in m["carrier_angles_followed"] and m["angle_spread"] > 1.0
+    assert m["max_frequency_error"] <= 0.005 and m["response_error"] <= 0.01
+    ref = run(model_path("lin_parker_1999_n4"), _side_load_case(tmp_path, "rk4"), tmp_path / "rk4")
+    assert ref.status == "completed"
+    a, b = (pq.read_table(d / "timeseries.parquet") for d in (tmp_path / "lin", tmp_path / "rk4"))
+    names = [n for n in a.column_names if n.startswith(("mesh/", "bearing/")) and n.endswith("_N")]
+    t = a.column("time_s").to_numpy()
+    Y, Yr = (np.column_stack([x.column(n).to_numpy() for n in names]) for x in (a, b))
+    err, k = inband_error(t, Y, t, Yr, 1500.0)
+    assert err < 0.01, names[k]
+    planet = names.index("bearing/s1_planet1_bearing/Fy_N")
+    assert np.ptp(Yr[:, planet]) > 0.5 * np.abs(Yr[:, planet]).max()  # the planet's share does turn with it
