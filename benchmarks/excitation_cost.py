@@ -5,10 +5,13 @@ against the constant-stiffness model (models/nrel_5mw_drivetrain.yaml), same cas
 
     PYTHONPATH=$PWD python benchmarks/excitation_cost.py [--repeats 2] [--integrator midpoint]
 
-Each model is run once as a case runs (its step chosen by the probes), then ``--repeats - 1`` more times at
-that step; the CPU time of the time loop (``RunResult.cpu_s``, without the step probes) is taken as the
-least over the repeats, alternating the two models so that both see the same machine load. Prints the
-step, the CPU seconds, their ratio (target <= 1.5) and the contact events of the excited run.
+The excited model is run once as a case runs (its step chosen by the probes), the constant one at the same
+scheme and step (the excitation's own cost per step), then both ``--repeats - 1`` more times at that step;
+the CPU time of the time loop (``RunResult.cpu_s``, without the step probes) is taken as the least over the
+repeats, alternating the two models so that both see the same machine load. Prints the step, the CPU
+seconds, their ratio (target <= 1.5), the constant model with its own choice (since the linear scheme follows
+the carrier angles it takes this spinning case, which the excited model cannot), and the contact events of
+the excited run.
 """
 
 from __future__ import annotations
@@ -36,11 +39,11 @@ def main(argv=None) -> int:
     tmp = Path(tempfile.mkdtemp(prefix="mjdrive_excost_"))
     cpu, steps = {k: [] for k in MODELS}, {}
     for rep in range(a.repeats):
-        for name, model in MODELS.items():
+        for name in ("excited", "constant"):  # the constant model at the excited run's scheme and step
             opts = {"integrator": a.integrator} if a.integrator else {}
-            if rep:
-                opts = {"time_step": steps[name][1], "integrator": steps[name][0], "unchecked": True}
-            r = run(model, a.case, tmp / f"{name}{rep}", **opts)
+            if rep or name == "constant":
+                opts = {"time_step": steps["excited"][1], "integrator": steps["excited"][0], "unchecked": True}
+            r = run(MODELS[name], a.case, tmp / f"{name}{rep}", **opts)
             if r.status != "completed":
                 print(f"{name}: {r.status}: {r.message}")
                 return 1
@@ -49,7 +52,13 @@ def main(argv=None) -> int:
             print(f"{name:9s} run {rep}: {r.step.integrator} dt = {r.step.dt:.4g} s, time loop {r.cpu_s:.3f} CPU-s "
                   f"({r.cpu_s_per_dof_per_sim_s:.4g} CPU-s/DOF/sim-s)", flush=True)
     c, e = min(cpu["constant"]), min(cpu["excited"])
-    print(f"CPU (least of {a.repeats}): constant stiffness {c:.3f} s, excited {e:.3f} s, ratio {e / c:.3f} (target <= 1.5)")
+    print(f"CPU (least of {a.repeats}, the same scheme and step): constant stiffness {c:.3f} s, excited {e:.3f} s, "
+          f"ratio {e / c:.3f} (target <= 1.5)")
+    if not a.integrator:  # what the excitation costs a user: the constant model's own choice may be cheaper still
+        r = run(MODELS["constant"], a.case, tmp / "constant_own")
+        print(f"constant stiffness with its own choice: {r.step.integrator} dt = {r.step.dt:.4g} s, time loop "
+              f"{r.cpu_s:.3f} CPU-s: the excited run costs {e / r.cpu_s:.3g}x that (the excitation is not linear: "
+              "it takes the run off the linear scheme)")
     summary = json.loads((tmp / "excited0" / "summary.json").read_text())
     counts = {k: v for k, v in summary.get("contact_event_counts", {}).items() if v["changes"]}
     print(f"contact events of the excited run: {counts}")
