@@ -75,7 +75,7 @@ def window(t0: float, seconds: float, h_linear: float) -> None:
                  duration=case.duration, excitation=dataclasses.replace(ex, t0=t0, duration=seconds))
     (tr, Yr), h_ref = pr.reference(h_linear)
     lf = pr.linear_model().following()
-    for label, fn in ((f"linear, angles followed, h {h_linear:.4g} s", lambda: pr._linear_window(lf, h_linear)),
+    for label, fn in ((f"linear, angles followed, h {h_linear:.4g} s", lambda: pr.linear_window(lf, h_linear)),
                       ("core, generalized-alpha rho_inf 0.6, h 1.905e-4 s",
                        lambda: pr._run(alpha_scheme(0.6), 1.9047619e-4))):
         t, Y = fn()

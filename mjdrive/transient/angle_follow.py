@@ -108,8 +108,8 @@ class FollowingMap:
     default: none; the exact map with g as a load is not stable, tests/test_angle_follow.py shows it)."""
 
     def __init__(self, lm, h: float, exact, exact_below: float = 0.0):
-        """``lm`` the equations (``LinearEquations.following``: its ``turning_parts``), ``exact`` their exact map of step h
-        (``LinearMap``: the rigid block, and the roots below ``exact_below``)."""
+        """``lm`` the equations (``LinearEquations.following``: its ``turning_parts``), ``exact`` their exact map
+        of step h (``LinearMap``: the rigid block, and the roots below ``exact_below``)."""
         self.lm, self.h = lm, h
         self.tt = tt = lm.turning_parts
         r, ex = lm.r, exact
