@@ -49,7 +49,7 @@ def test_the_followed_map_is_stable_at_a_turned_pose():
     for exact_below, grows in ((0.0, False), (np.inf, True)):  # the trapezoidal rule; the exact map plus a load
         fm = FollowingMap(lm, h, LinearMap(lm, h), exact_below=exact_below)
         fm.tt.q0a = fm.tt.q0a + 1.0  # the carrier turned 1 rad, held there (no rate): the map of that pose
-        fm.O[3 * fm.nr:] = 0.0
+        fm.O[2 * fm.nr:] = 0.0  # the angle rows: the pose held
         fm.tt.f0, fm.const = 0 * fm.tt.f0, 0 * fm.const  # the homogeneous map
         fm.tt.q0R, fm.tt.L0 = 0 * fm.tt.q0R, 0 * fm.tt.L0
         n2 = 2 * lm.n
