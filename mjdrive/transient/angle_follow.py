@@ -71,7 +71,7 @@ class Turning:
         self.dofs = np.unique(dof)
         nt, nr = len(tendons), len(self.dofs)
         self.rows, self.cols = np.searchsorted(tendons, of_wrap[wraps]), np.searchsorted(self.dofs, dof)
-        self.flat, self.shape = self.rows * nr + self.cols, (nt, nr)
+        self.shape = (nt, nr)
         self.angles = np.unique(rot.qpos_index)
         self.c0 = m.wrap_prm[wraps].astype(float)  # the fixed entries as they are; the turning ones below
         self.cc, self.cs = np.zeros(len(wraps)), np.zeros(len(wraps))
@@ -90,9 +90,9 @@ class Turning:
 
     def J(self, phi: np.ndarray) -> np.ndarray:
         """(tendons, dofs) the coefficients at the angles ``phi`` (one per ``angles``)."""
-        a = phi[self.which]
-        vals = self.c0 + self.cc * np.cos(a) + self.cs * np.sin(a)
-        return np.bincount(self.flat, weights=vals, minlength=self.shape[0] * self.shape[1]).reshape(self.shape)
+        J = np.zeros(self.shape)
+        _coefficients(J, np.asarray(phi, float), self.rows, self.cols, self.c0, self.cc, self.cs, self.which)
+        return J
 
     def force(self, J: np.ndarray, e: np.ndarray, de: np.ndarray) -> np.ndarray:
         """g (dofs,): the turning tendons' force at coefficients J minus the start pose's linearised one, at the
@@ -169,6 +169,8 @@ class FollowingMap:
 
 @numba.njit(cache=True)
 def _coefficients(J, phi, rows, cols, c0, cc, cs, which):
+    """J (tendons, dofs) at the angles phi: entry e of row ``rows[e]``, column ``cols[e]`` adds
+    c0 + cc cos + cs sin of its angle ``which[e]`` (one formula for ``Turning.J`` and ``_steps``)."""
     J[:] = 0.0
     for e in range(len(rows)):
         a = phi[which[e]]

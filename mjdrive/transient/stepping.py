@@ -263,6 +263,11 @@ class _Prover:
             return self._following_errors(r, h, f[inside], z[inside])
         return r, None
 
+    def _bound_ratio(self, frequency_error: float, amplitude_change: float) -> float:
+        """The larger of the in-band errors over its bound (above 1: the step fails; the retry's scale)."""
+        return max(frequency_error / self.bounds.frequency_error,
+                   amplitude_change / self.bounds.amplitude_per_100_periods)
+
     def _following_errors(self, r: dict, h: float, f: np.ndarray, z: np.ndarray) -> tuple[dict, str | None]:
         """The map that follows the carrier angles is the trapezoidal rule: its in-band errors at h."""
         s = 2 * np.pi * f * (-z + 1j * np.sqrt(1 - z * z))
@@ -271,8 +276,7 @@ class _Prover:
             x.update(frequency_error=float(a), amplitude_change_per_100_periods=float(b))
         r.update(max_frequency_error=float(np.abs(fe).max(initial=0.0)),
                  max_amplitude_change=float(np.abs(ae).max(initial=0.0)))
-        ratio = max(r["max_frequency_error"] / self.bounds.frequency_error,
-                    r["max_amplitude_change"] / self.bounds.amplitude_per_100_periods)
+        ratio = self._bound_ratio(r["max_frequency_error"], r["max_amplitude_change"])
         if ratio > 1:
             r["_ratio"] = ratio
             return r, (f"in-band frequency error {100 * r['max_frequency_error']:.3g} %, amplitude change "
@@ -410,7 +414,7 @@ class _Prover:
         r.update(max_frequency_error=fe, max_amplitude_change=ae, growth_tolerance_per_step=tol)
         if not r["max_abs_mu"] <= 1 + tol:
             return r, f"unstable: |mu| = {r['max_abs_mu']:.9g} per step > 1 + {tol:.2g}"
-        ratio = max(fe / self.bounds.frequency_error, ae / self.bounds.amplitude_per_100_periods)
+        ratio = self._bound_ratio(fe, ae)
         if ratio > 1:
             r["_ratio"] = ratio
             return r, f"in-band frequency error {100 * fe:.3g} %, amplitude change {100 * ae:.3g} % per 100 periods"
@@ -526,12 +530,11 @@ def _search(queue, prover, *, time_step, bandwidth_hz, bounds, duration, output_
         if not bad:
             probe_list = modes + ([{"spinning_energy_growth_over_run": measured["spinning_energy_growth_over_run"]}]
                                   if "spinning_energy_growth_over_run" in measured else [])
-            if name == LINEAR and prover.following:
+            if name == LINEAR and prover.following:  # its own rule: the exact map's first step does not apply
                 how = ("the linearised equations with the carrier angles followed (the frozen map depends on them): "
                        f"the trapezoidal rule, omega*h = {2 * np.pi * bandwidth_hz * h:.3g} at the band edge "
                        f"{bandwidth_hz:g} Hz, the turning tendons' forces implicit")
-                attempt = 0  # the exact map's first step does not apply
-            if attempt:  # the step the failed probes led to, not the first candidate's
+            elif attempt:  # the step the failed probes led to, not the first candidate's
                 how = (f"made smaller after {attempt} failed probe(s) (first: {how}): omega*h = "
                        f"{2 * np.pi * bandwidth_hz * h:.3g} at the band edge {bandwidth_hz:g} Hz")
             return StepChoice(h, name, how,
