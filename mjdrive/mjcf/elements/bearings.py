@@ -62,7 +62,7 @@ def bearing_channels(cdt, e, coef: np.ndarray) -> list[Channel]:
     for k, f_name in enumerate(FORCES6):
         diagonal = np.count_nonzero(K6[k]) == 1 and K6[k, k] != 0
         own = [t for t in e.tendons if diagonal and np.any(R[k]) and m.tendon_stiffness[t] == K6[k, k]
-               and np.allclose(coef[t], R[k], rtol=0, atol=1e-12 * np.abs(R[k]).max())]
+               and bool(np.all(np.abs(coef[t] - R[k]) <= 1e-12 * np.abs(R[k]).max()))]  # np.allclose, rtol 0
         if own:
             name = f"bearing/{e.name}/{f_name}"
             i = next(j for j, ch in enumerate(out) if ch.name == name)

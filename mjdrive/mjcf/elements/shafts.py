@@ -40,8 +40,12 @@ def shaft_channels(cdt, e, coef: np.ndarray) -> list[Channel]:
     end = j == "0" or f"{stem}_j{int(j) + 1}" not in cdt.elements
     recorded = ("torque_Nm", "Mx_Nm", "My_Nm") if end else ("torque_Nm",)
     out = []
+    R = np.asarray(e.rows)
+    live = np.any(R != 0, axis=1)
     for t in e.tendons:
-        match = [k for k in range(6) if np.any(e.rows[k]) and np.allclose(coef[t], e.rows[k], rtol=1e-9, atol=1e-12)]
+        # np.allclose(coef[t], R[k], rtol=1e-9, atol=1e-12) for the six rows at once (the catalogue of a model runs this
+        # for every tendon of every joint: one allclose call each was 6 of the 8 CPU-s of a NREL run's summary)
+        match = np.flatnonzero(live & np.all(np.abs(coef[t] - R) <= 1e-12 + 1e-9 * np.abs(R), axis=1))
         if len(match) != 1:
             continue  # a rotating or combined direction: no single section load (not the case for a beam joint)
         q = _SECTION[match[0]]
