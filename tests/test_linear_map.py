@@ -130,7 +130,12 @@ def test_the_case_accuracy_is_what_the_step_choice_proves(tmp_path):
     case.update(level="rigid", accuracy={"response_error": 0.002})
     r = run(model_path("lin_parker_1999_n4"), _write(tmp_path, "case", case), tmp_path / "out")
     assert r.status == "completed" and r.step.bounds["response_error"] == 0.002
-    assert r.step.measured["response_error"] <= 0.002
+    # the scheme that passed the probes; or, where it was predicted dearer as a whole process than MuJoCo's converged
+    # stepping (``stepping.WholeProcess``), that stepping, whose stated error (its phase drift) keeps the bound too
+    passed = r.step.whole_process["searched"]["measured"] if r.step.reference_run else r.step.measured
+    assert passed["response_error"] <= 0.002
+    assert r.verification.error is None or r.verification.error <= 0.002
+    assert not r.step.reference_run or r.step.measured["a_priori_error"] <= 0.002
     assert r.step.tried and r.step.tried[0]["scheme"] == "linear" and r.step.tried[0]["time_step_s"] == 0.0005
 
 

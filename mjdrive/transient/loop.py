@@ -47,7 +47,8 @@ class TimeLoop:
     def __init__(self, p, refresh_every: int, drive_train=None):
         self.p, self.cdt, self.m, self.case = p, p.cdt, p.cdt.model, p.case
         m, case, step = self.m, p.case, p.step
-        self.refresh_every, self.h = refresh_every, step.dt
+        # MuJoCo's converged stepping as the run itself: refreshed at every step, as the shadow windows it stands for
+        self.refresh_every, self.h = (1 if step.reference_run else refresh_every), step.dt
         self.n_out = int(round(case.duration * case.output_rate_hz))
         self.sub = int(round((1.0 / case.output_rate_hz) / step.dt))
         self.times = np.arange(self.n_out + 1) / case.output_rate_hz

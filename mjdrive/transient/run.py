@@ -397,7 +397,8 @@ def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth
         record["verification"]["redone"] = list(redone)
     probe = p.step.measured.get("response_error")
     # the stated error: the largest shadow window's (the probe's beside it); unverified: the probe's, said so
-    record["response_error"] = {"stated": v.error if v.windows else probe, "verified": bool(v.windows),
+    stated = v.accumulated if v.by_construction else (v.error if v.windows else probe)
+    record["response_error"] = {"stated": stated, "verified": bool(v.windows or v.by_construction),
                                 "probe": probe, "bound": v.bound, "enforced": v.enforced}
     failed = v.failed
     if failed is not None:
@@ -420,7 +421,15 @@ def _verify(p: Prepared, loop: TimeLoop, status: str, k_done: int, cpu: float, v
     if status != "completed":
         return Verification(False, bound, note=f"the run did not complete ({status})")
     drift = float(p.step.measured.get("phase_error_over_memory", 0.0))  # what the windows cannot see
-    return ShadowVerifier(loop, k_done, stiffest_hz=p.stiffest_hz, bound=bound).verify(cpu, drift)
+    if p.step.reference_run:  # MuJoCo's converged stepping itself: what a shadow window would step (verify.py)
+        return Verification(True, bound, run_cpu_s=cpu, accumulated=drift, reference=f"rk4 at {p.step.dt:.4g} s",
+                            note="no shadow window: the run is their reference",
+                            by_construction="the run is MuJoCo's converged stepping itself, the shadow windows' "
+                                            f"reference (rk4 at {p.step.dt:.4g} s); chosen because "
+                                            f"{p.step.whole_process.get('why', '')}")
+    v = ShadowVerifier(loop, k_done, stiffest_hz=p.stiffest_hz, bound=bound).verify(cpu, drift)
+    v.choice = p.step.whole_process.get("why", "")
+    return v
 
 
 def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, csv: bool = False,

@@ -41,6 +41,7 @@ chosen, why, the measured errors and what was tried; run.json carries it.
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 from dataclasses import dataclass, field
 
@@ -55,6 +56,7 @@ from .probes import (ZERO_SWING, eigen_probe, element_error, force_elements, for
 from .schemes import RETRIED, Band, Candidate, Failure, ProbeResult, RunError, Scheme, bound_ratio
 from .schemes.alpha import SPIN_RHO_LADDER
 from .schemes.linear_probes import LinearProver
+from .verify import mandatory_windows, reference_step, window_length
 
 _DEFAULT = Accuracy()  # the case's defaults (description.case.Accuracy): one place for the numbers
 PHASE_SHARE = 0.8  # a step cut for the accumulated phase aims at this share of the response bound (``Prover._drift``)
@@ -101,6 +103,12 @@ class StepChoice:
     measured: dict = field(default_factory=dict)
     tried: list[dict] = field(default_factory=list)
     linear_model: object = field(default=None, compare=False, repr=False)  # a linear scheme's LinearEquations
+    # the predicted whole-process cost of the choice against MuJoCo's converged stepping (``whole_process``; {}: none
+    # made: a scheme or step given, no loads known)
+    whole_process: dict = field(default_factory=dict)
+    # the run is MuJoCo's converged stepping itself, the shadow windows' reference (RK4 at their step, the turning
+    # coefficients refreshed at every step): verified by construction, no shadow window (``run._verify``)
+    reference_run: bool = False
 
     @property
     def scheme(self) -> Scheme:
@@ -110,7 +118,8 @@ class StepChoice:
     def record(self) -> dict:
         """What run.json says about the step."""
         return {"scheme": self.integrator, "rho_inf": self.rho_inf, "time_step_s": self.dt, "why": self.how,
-                "bounds": self.bounds, "measured": self.measured, "tried": self.tried}
+                "bounds": self.bounds, "measured": self.measured, "tried": self.tried,
+                "reference_run": self.reference_run, "whole_process": self.whole_process}
 
 
 def rest_linearisation(cdt: CompiledDriveTrain) -> StateLinearisation:
@@ -407,7 +416,105 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
         for s in chosen:
             s.check_given_step(time_step, prover.wmax)
     band = Band(bandwidth_hz, prover.w_band, prover.wmax, output_interval, bounds, time_step)
-    return _search([s.candidate(band) for s in chosen], prover, band, duration=duration, switch=not integrator)
+    judge = None
+    if not integrator and time_step is None and candidates is None and excitation is not None:
+        judge = WholeProcess(prover, band, duration)
+        if judge.covers_run():  # no probed scheme can be cheaper: its probes and windows alone step as long
+            ref = judge.choice()
+            if ref is not None:
+                return ref
+    choice = _search([s.candidate(band) for s in chosen], prover, band, duration=duration, switch=not integrator)
+    return judge.decide(choice) if judge is not None else choice
+
+
+class WholeProcess:
+    """The choice counts the whole process: a probed scheme costs its loop plus its mandatory shadow windows
+    (``verify.mandatory_windows``: the start, the large load changes, the end, each stepped by MuJoCo's RK4 at the
+    windows' step), while MuJoCo's converged stepping over the whole run (RK4 at the step the windows take for the
+    linear map, ``verify.reference_step``, the turning coefficients refreshed at every step) is the windows' reference
+    itself and needs none. Costs are predicted in implicitfast steps (``Scheme.cost_per_step`` times the steps), a
+    pure function of the model and the case (no timing: the choice stays the same on every machine).
+
+    ``covers_run``: before any probe, when the RK4 steps the probes' response reference (one response window) and the
+    mandatory windows take already reach those of the whole run, no probed scheme can be cheaper; ``decide``: after
+    the search, the chosen scheme's loop and windows against the whole run by RK4 (the probes are spent either way)."""
+
+    def __init__(self, prover, band: Band, duration: float):
+        self.prover, self.band, self.duration = prover, band, duration
+        ex, dt = prover.ex, band.output_interval
+        self.stiffest_hz = band.wmax / (2 * np.pi)
+        self.h_ref = reference_step(dt, dt, self.stiffest_hz)
+        fs = 1.0 / dt
+        length = window_length(band.bandwidth_hz, fs, duration)
+        n, k_last = int(round(length * fs)), int(round(duration * fs))
+        self.windows = [(k, why) for k, why in mandatory_windows(ex.loads, duration, fs, length)]
+        self.window_s = sum(min(n, k_last - k) * dt for k, _ in self.windows)  # the RK4 time the windows step
+        self.response_s = ex.duration
+        self.rk4 = schemes.reference()
+
+    def covers_run(self) -> bool:
+        return self.window_s + self.response_s >= self.duration * (1 - 1e-9)
+
+    def prediction(self, choice: StepChoice | None) -> dict:
+        """The predicted cost (implicitfast steps) of ``choice`` (its loop and mandatory windows) and of the whole run
+        by MuJoCo's converged stepping."""
+        rk4 = self.rk4.cost_per_step
+        out = {"unit": "implicitfast steps (Scheme.cost_per_step x steps)",
+               "mujoco_converged_s": self.h_ref, "mujoco_converged": rk4 * self.duration / self.h_ref,
+               "mandatory_windows": [why for _, why in self.windows], "mandatory_window_s": self.window_s,
+               "probe_reference_s": self.response_s}
+        if choice is not None:
+            h_shadow = reference_step(choice.dt, self.band.output_interval, self.stiffest_hz)
+            loop = choice.scheme.cost_per_step * self.duration / choice.dt
+            ver = rk4 * self.window_s / h_shadow
+            out.update(scheme=choice.integrator, loop=loop, verification=ver, total=loop + ver,
+                       verification_share=ver / loop if loop > 0 else float("inf"))
+        return out
+
+    def choice(self, searched: StepChoice | None = None) -> StepChoice | None:
+        """MuJoCo's converged stepping over the whole run, its eigen probe passed (stability at its step; its in-band
+        modes' phase over their memory: ``Prover.prove``'s bound), or None when that fails (``searched`` stands)."""
+        p, h = self.prover, self.h_ref
+        n_run = int(self.duration / h)
+        r = p.eigen(self.rk4, h, n_run)
+        if r.failure is not None:
+            return None
+        measured = dict(r.measured) | accumulated_phase(list(r.modes), self.duration, p.participation())
+        measured["a_priori_error"] = measured["phase_error_over_memory"]
+        if p.damped and measured["a_priori_error"] > self.band.bounds.response_error:
+            return None
+        pred = self.prediction(searched)
+        if searched is None:
+            why = (f"its probes' RK4 reference ({self.response_s:.3g} s) and the mandatory shadow windows "
+                   f"({self.window_s:.3g} s: {', '.join(pred['mandatory_windows'])}) alone step as long as the run "
+                   f"({self.duration:.3g} s)")
+        else:
+            why = (f"predicted {pred['mujoco_converged']:.3g} implicitfast steps against {pred['total']:.3g} for "
+                   f"{searched.integrator} at {searched.dt:.3g} s ({pred['loop']:.3g} loop + {pred['verification']:.3g} "
+                   "mandatory shadow windows)")
+        pred["chosen"] = "mujoco_converged"
+        pred["why"] = why
+        how = (f"MuJoCo's converged stepping, the shadow windows' reference itself (RK4 at omega*h = "
+               f"{self.band.wmax * h:.3g} at the stiffest mode, the turning coefficients refreshed at every step): "
+               f"verified by construction, no shadow window; cheaper as a whole process: {why}")
+        if searched is not None:  # what passed the probes, given way to the converged stepping
+            pred["searched"] = {"scheme": searched.integrator, "rho_inf": searched.rho_inf, "time_step_s": searched.dt,
+                                "measured": searched.measured}
+        return StepChoice(h, self.rk4.name, how, self.band.bandwidth_hz, list(r.modes), None,
+                          vars(self.band.bounds).copy(), measured, searched.tried if searched is not None else [],
+                          None, pred, True)
+
+    def decide(self, searched: StepChoice) -> StepChoice:
+        """``searched``, or MuJoCo's converged stepping when that is predicted cheaper than its loop and mandatory
+        windows; the prediction recorded either way (``StepChoice.whole_process``)."""
+        pred = self.prediction(searched)
+        if pred["mujoco_converged"] < pred["total"] and (ref := self.choice(searched)) is not None:
+            return ref
+        pred["chosen"] = searched.integrator
+        pred["why"] = (f"predicted {pred['total']:.3g} implicitfast steps ({pred['loop']:.3g} loop + "
+                       f"{pred['verification']:.3g} mandatory shadow windows) against {pred['mujoco_converged']:.3g} "
+                       f"for MuJoCo's converged stepping (RK4 at {self.h_ref:.3g} s) over the whole run")
+        return dataclasses.replace(searched, whole_process=pred)
 
 
 def _search(queue: list[Candidate], prover, band: Band, *, duration: float, switch: bool = False) -> StepChoice:

@@ -67,6 +67,10 @@ class Verification:
     # the a-priori drift the windows cannot see (they restart from the run's state): the in-band modes' phase error over
     # their memory (``stepping.accumulated_phase``, the step choice's ``phase_error_over_memory``), added to every window
     accumulated: float = 0.0
+    # the run is MuJoCo's converged stepping itself (``stepping.WholeProcess``): verified by construction, no window;
+    # its stated error is its a-priori drift (``accumulated``); why the choice took it
+    by_construction: str = ""
+    choice: str = ""  # why the step choice took this scheme over MuJoCo's converged stepping (the whole process)
 
     @property
     def error(self) -> float | None:
@@ -83,12 +87,21 @@ class Verification:
 
     @property
     def share(self) -> float:
+        if self.by_construction:
+            return 0.0
         return self.cpu_s / self.run_cpu_s if self.run_cpu_s > 0 else float("inf")
 
     def record(self) -> dict:
         out = {"enabled": self.enabled, "bound": self.bound, "enforced": self.enforced, "note": self.note}
+        if self.choice:
+            out["choice"] = self.choice
         if not self.enforced:
             out["not_enforced_because"] = self.why_not_enforced
+        if self.by_construction:
+            out.update(by_construction=self.by_construction, max_error=self.accumulated, max_window_error=None,
+                       accumulated_phase_error=self.accumulated, cpu_s=0.0, run_cpu_s=self.run_cpu_s, cpu_share=0.0,
+                       cpu_share_target=CPU_SHARE, windows=[])
+            return out
         if not self.enabled:
             return out
         e = self.error
@@ -100,13 +113,18 @@ class Verification:
         return out
 
     def summary(self) -> str:
+        if self.by_construction:
+            return (f"verification: by construction, 0 % of the run's {self.run_cpu_s:.3g} CPU-s (target "
+                    f"{100 * CPU_SHARE:g} %): {self.by_construction}"
+                    + (f"; stated error {self.accumulated:.3g} accumulated phase" if self.accumulated else ""))
         if not self.enabled or not self.windows:
             return f"verification: none ({self.note})" if self.note else "verification: none"
         bound = f"bound {self.bound:g}" if self.enforced else f"bound {self.bound:g} not enforced: {self.why_not_enforced}"
         drift = f" + {self.accumulated:.3g} accumulated phase" if self.accumulated else ""
         return (f"verification: {len(self.windows)} shadow window(s) against {self.reference}, largest element-scaled "
                 f"in-band error {self.error - self.accumulated:.3g}{drift} ({bound}); {self.cpu_s:.3g} CPU-s = {100 * self.share:.3g} % of "
-                f"the run's {self.run_cpu_s:.3g} CPU-s (target {100 * CPU_SHARE:g} %)")
+                f"the run's {self.run_cpu_s:.3g} CPU-s (target {100 * CPU_SHARE:g} %)"
+                + (f"; chosen over MuJoCo's converged stepping: {self.choice}" if self.choice else ""))
 
 
 def window_length(bandwidth_hz: float, output_rate_hz: float, duration: float) -> float:
@@ -139,6 +157,34 @@ def load_events(loads, duration: float, length: float, n: int = 20001) -> list[f
         if len(chosen) == MAX_EVENTS:
             break
     return sorted(chosen)
+
+
+def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: float,
+                      k_last: int | None = None) -> list[tuple[int, str]]:
+    """The first samples of the windows every verified run takes, and why: the start (a load change: the loads
+    applied to the starting state; the regression's flexible pinion at 1500 rpm missed its start transient by 69x a
+    bearing's band while no window looked there), the onsets of the large load changes of ``loads`` (``load_events``,
+    a tenth of a window before each), the end (``k_last``: the run's last sample, default ``reached_s`` at
+    ``output_rate_hz``). A load change within a window length of another is the same change (it is verified even when
+    the start window lies just before it: a change at 0.02 s after a start window of 0.02 s was once skipped); a
+    sample already taken is not taken twice. ``ShadowVerifier.verify`` steps them and the step choice predicts their
+    cost from them (``stepping.whole_process``)."""
+    fs = output_rate_hz
+    k_last = int(round(reached_s * fs)) if k_last is None else k_last
+    n = int(round(length_s * fs))
+    out = [(0, "start")]
+    for te in load_events(loads, reached_s, length_s):
+        k = int(round(max(0.0, te - 0.1 * length_s) * fs))
+        out.append((min(k, max(k_last - n, 0)), "load change"))
+    out.append((max(k_last - n, 0), "end"))
+    taken: list[tuple[int, str]] = []
+    for k, why in out:
+        if why == "load change" and any(abs(k - j) < n for j, _ in taken if j != 0):
+            continue
+        if any(k == j for j, _ in taken):
+            continue
+        taken.append((k, why))
+    return taken
 
 
 def reference_step(h_run: float, output_interval: float, stiffest_hz: float) -> float:
@@ -177,17 +223,10 @@ class ShadowVerifier:
         self.level = float(np.nanmax(np.abs(run_forces), initial=0.0)) if run_forces.size else 0.0
 
     def samples(self) -> list[tuple[int, str]]:
-        """The windows' first samples and why: the start (a load change: the loads applied to the starting state;
-        the regression's flexible pinion at 1500 rpm missed its start transient by 69x a bearing's band while no
-        window looked there), the load changes, the end, then evenly spaced ones (``verify`` adds those while the
-        budget lasts)."""
-        lp, k_last = self.loop, self.k_done
-        out = [(0, "start")]
-        for te in load_events(lp.loads, lp.times[k_last], self.length):
-            k = int(round(max(0.0, te - 0.1 * self.length) * self.fs))
-            out.append((min(k, max(k_last - self.n, 0)), "load change"))
-        out.append((max(k_last - self.n, 0), "end"))
-        return out
+        """The mandatory windows' first samples and why (``mandatory_windows``: the start, the load changes, the end);
+        ``verify`` adds evenly spaced ones while the budget lasts."""
+        lp = self.loop
+        return mandatory_windows(lp.loads, lp.times[self.k_done], self.fs, self.length, self.k_done)
 
     def verify(self, run_cpu_s: float, accumulated: float = 0.0) -> Verification:
         """The windows (``samples``, then evenly spaced ones within the budget); ``accumulated``: the a-priori drift
@@ -201,12 +240,6 @@ class ShadowVerifier:
             return v
         taken: list[int] = []
         for k, why in self.samples():
-            # a load change within a window length of another is the same change; it is verified even when the start
-            # window (sample 0) lies just before it (a change at 0.02 s after a start window of 0.02 s was skipped)
-            if why == "load change" and any(abs(k - j) < self.n for j in taken if j != 0):
-                continue
-            if k in taken:
-                continue
             v.windows.append(self.window(k, why))
             taken.append(k)
         per = max(w.cpu_s for w in v.windows)
