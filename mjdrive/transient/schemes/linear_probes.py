@@ -214,14 +214,21 @@ class LinearProver:
         if not turns:
             return r, None
         _, Y0 = self.window(lm, h)
-        spread, worst = 0.0, 0.0
-        for turn in turns:  # (LinearEquations takes the coefficients of its pose and leaves the model's as they were)
+        spread, worst, done = 0.0, 0.0, 0
+        # the largest turn first, and the probe ends at the first turn beyond the bound: the verdict is the same (any
+        # turn beyond it fails the map), each turn costs a linearisation and its eigen decompositions (on the NREL grid
+        # fault, whose 2 rad turn fails at 4.99, three of the five in its preparation)
+        for turn in turns[::-1]:  # (LinearEquations takes the coefficients of its pose and leaves the model's as they were)
             lk = LinearEquations(cdt, q_start + turn, lm.v0)
             tw, Yk = self.window(lk, h, turn)
             e, _ = inband_error(tw, Yk, tw, Y0, self.band, floor=ANGLE_FLOOR)
+            done += 1
             if e > spread:
                 spread, worst = e, float(np.abs(turn[turning]).max())
-        r.update(angle_spread=spread, angle_probe_turns_rad=[float(np.abs(x[turning]).max()) for x in turns])
+            if not spread <= self.bounds.response_error:
+                break
+        r.update(angle_spread=spread, angle_probe_turns_rad=[float(np.abs(x[turning]).max()) for x in turns],
+                 angle_probe_turns_evaluated=done)
         if not spread <= self.bounds.response_error:
             return r, (f"not linear: the response depends on the carrier angle (turned {worst:.3g} rad: in-band "
                        f"difference {spread:.3g} > {self.bounds.response_error:g}); the map is frozen at the start")
