@@ -68,13 +68,18 @@ def test_local_forces_match_mujoco_rk4_and_locate_the_contact_events(tmp_path):
     assert v["enforced"] is True and v["max_error"] <= 1e-2
 
 
-def test_the_chooser_brings_in_the_local_forces_for_a_backlash_run(tmp_path):
+def test_the_chooser_brings_in_the_local_forces_for_a_backlash_run(tmp_path, monkeypatch):
     """Without a scheme or step given, the torque reversal on the standing pair (backlash, constant stiffness): the
     frozen map refuses the dead band (not linear), which brings in ``linear-local``; its step is then held to the
     accumulated phase of the 250 Hz mesh mode (zeta 0.02, which the reversal excites fully: its share 1), and the
     cheapest scheme passing every probe runs, its shadow windows enforced and passing. Asked for by name,
     ``linear-local`` runs with its step chosen and verified."""
+    import importlib
+
     mesh = {"stiffness": K, "damping": C, "backlash_um": B_UM}
+    # the scheme search itself: on this 80 ms case the whole-process comparison would take MuJoCo's converged stepping
+    # (its mandatory windows and probe reference step as long as the run: tests/test_whole_process.py)
+    monkeypatch.setattr(importlib.import_module("mjdrive.transient.stepping"), "WHOLE_PROCESS", False)
     _, ch, s, rj = _run(tmp_path, "chosen", mesh, initial={"component": "pinion", "speed_rpm": 0.0})
     tried = rj["step_choice"]["tried"]
     assert "not linear" in tried[0]["failed"] and tried[1]["scheme"] == "linear-local", tried

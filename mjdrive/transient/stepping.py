@@ -62,6 +62,8 @@ _DEFAULT = Accuracy()  # the case's defaults (description.case.Accuracy): one pl
 PHASE_SHARE = 0.8  # a step cut for the accumulated phase aims at this share of the response bound (``Prover._drift``)
 REFERENCE_RESOLUTION = 0.1  # a turning model's response reference: converged to this fraction of the bound ...
 REFERENCE_HALVINGS = 5  # ... halving its step at most this many times (``Prover._converged``)
+WHOLE_PROCESS = True  # the choice weighs MuJoCo's converged stepping over the whole run (``WholeProcess``); tests of the
+# scheme search alone on short cases turn it off
 
 
 @dataclass(frozen=True)
@@ -417,7 +419,7 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
             s.check_given_step(time_step, prover.wmax)
     band = Band(bandwidth_hz, prover.w_band, prover.wmax, output_interval, bounds, time_step)
     judge = None
-    if not integrator and time_step is None and candidates is None and excitation is not None:
+    if WHOLE_PROCESS and not integrator and time_step is None and candidates is None and excitation is not None:
         judge = WholeProcess(prover, band, duration)
         if judge.covers_run():  # no probed scheme can be cheaper: its probes and windows alone step as long
             ref = judge.choice()
@@ -435,7 +437,8 @@ class WholeProcess:
     itself and needs none. Costs are predicted in implicitfast steps (``Scheme.cost_per_step`` times the steps), a
     pure function of the model and the case (no timing: the choice stays the same on every machine).
 
-    ``covers_run``: before any probe, when the RK4 steps the probes' response reference (one response window) and the
+    ``covers_run``: before any probe, when the RK4 steps the probes' response reference (one response window, three on
+    a turning model at speed) and the
     mandatory windows take already reach those of the whole run, no probed scheme can be cheaper; ``decide``: after
     the search, the chosen scheme's loop and windows against the whole run by RK4 (the probes are spent either way)."""
 
@@ -449,7 +452,10 @@ class WholeProcess:
         n, k_last = int(round(length * fs)), int(round(duration * fs))
         self.windows = [(k, why) for k, why in mandatory_windows(ex.loads, duration, fs, length)]
         self.window_s = sum(min(n, k_last - k) * dt for k, _ in self.windows)  # the RK4 time the windows step
-        self.response_s = ex.duration
+        # the response probe's RK4 reference, at least once for the scheme that passes; a turning model's at the step and
+        # at its half (``Prover._converged``): three window lengths at the coarser step
+        turning = prover.spinning and prover.cdt.has_rotating_coefficients()
+        self.response_s = ex.duration * (3 if turning else 1)
         self.rk4 = schemes.reference()
 
     def covers_run(self) -> bool:
