@@ -215,16 +215,11 @@ class LinearProver:
             return r, None
         _, Y0 = self.window(lm, h)
         spread, worst, done = 0.0, 0.0, 0
-        # the largest turn first, and the probe ends at the first turn beyond the bound: the verdict is the same (any
-        # turn beyond it fails the map), each turn costs a linearisation and its eigen decompositions (on the NREL grid
-        # fault, whose 2 rad turn fails at 4.99, three of the five in its preparation)
-        for turn in turns[::-1]:  # (LinearEquations takes the coefficients of its pose and leaves the model's as they were)
-            lk = LinearEquations(cdt, q_start + turn, lm.v0)
-            tw, Yk = self.window(lk, h, turn)
-            e, _ = inband_error(tw, Yk, tw, Y0, self.band, floor=ANGLE_FLOOR)
-            done += 1
-            if e > spread:
-                spread, worst = e, float(np.abs(turn[turning]).max())
+        # largest turn first, ending at the first beyond the bound (same verdict; a turn is a linearisation: 3 of 5 in NREL's)
+        for done, turn in enumerate(turns[::-1], 1):  # (LinearEquations leaves the model's coefficients as they were)
+            tw, Yk = self.window(LinearEquations(cdt, q_start + turn, lm.v0), h, turn)
+            e = inband_error(tw, Yk, tw, Y0, self.band, floor=ANGLE_FLOOR)[0]
+            spread, worst = (e, float(np.abs(turn[turning]).max())) if e > spread else (spread, worst)
             if not spread <= self.bounds.response_error:
                 break
         r.update(angle_spread=spread, angle_probe_turns_rad=[float(np.abs(x[turning]).max()) for x in turns],
