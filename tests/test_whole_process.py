@@ -117,3 +117,38 @@ def test_a_chosen_scheme_predicted_dearer_than_the_converged_stepping_gives_way(
     assert wp["scheme"] == "midpoint" and wp["mujoco_converged"] < wp["total"] and "midpoint at 1e-06 s" in wp["why"]
     given = prepare(load_model(MODEL), case.with_options(integrator="linear"), cdir)
     assert not given.step.reference_run and given.step.whole_process == {}
+
+
+def test_a_rigid_basis_of_another_pose_is_reused_only_where_it_is_still_the_null_space(monkeypatch):
+    """The summary's quasi-static reference at each channel peak's pose (``run._summary``) takes the rigid-body basis
+    of the first pose where it still spans K's null space: the same deflection as solving the pose's own (M, K)
+    eigenproblem; a basis that is not (here: of another model size, or a strained direction) is not taken."""
+    from types import SimpleNamespace
+
+    from mjdrive import build
+    from mjdrive.analysis import steady
+    from mjdrive.analysis.linear import mass_matrix
+    from mjdrive.description.loader import load_model
+
+    cdt = build(load_model(model_path("lin_parker_1999_n4")), level="rigid")
+    f = np.zeros(cdt.nv)
+    f[cdt.components["sun"].dofs["spin"]] = 10.0
+    rigid: list = []
+    calls = []
+    eigenproblem = steady.rigid_body_modes
+    monkeypatch.setattr(steady, "rigid_body_modes", lambda *a: calls.append(1) or eigenproblem(*a))
+    for a in (0.0, 0.4, 2.1):
+        q = np.zeros(cdt.model.nq)
+        q[cdt.turning_angles()] = a
+        cdt.refresh(SimpleNamespace(qpos=q))
+        M = mass_matrix(cdt, q)
+        own = steady.quasi_static_state(cdt, f, M=M)
+        steady._SOLVERS.clear()  # not the cached solver of the same matrices
+        reused = steady.quasi_static_state(cdt, f, M=M, rigid=rigid)
+        steady._SOLVERS.clear()
+        assert len(rigid) == 1 and np.allclose(reused, own, rtol=0, atol=1e-9 * np.abs(own).max())
+    assert len(calls) == 3 + 1  # each pose's own solve, and the reusing solves' first pose only
+    K = steady.analytic_matrices(cdt)[0]
+    strained = np.linalg.eigh(K)[1][:, -1:]  # the stiffest direction: not a zero-strain motion
+    solver = steady._StaticSolver(cdt, M, K, strained)
+    assert np.abs(K @ (solver.T @ solver.Z)).max() < 1e-6 * np.abs(K).max()  # its own rigid modes instead

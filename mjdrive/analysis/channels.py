@@ -72,13 +72,18 @@ def _spin_torques(cdt: CompiledDriveTrain, coef: np.ndarray) -> list[Channel]:
     return out
 
 
-def catalogue(cdt: CompiledDriveTrain, *, recorded_only: bool = False) -> dict[str, Channel]:
+def catalogue(cdt: CompiledDriveTrain, *, recorded_only: bool = False,
+              elements: set[str] | None = None) -> dict[str, Channel]:
     """Every channel by name, in a fixed order: elements (model order), rigid ties, bodies; with
-    ``recorded_only``, the ones transient runs write."""
+    ``recorded_only``, the ones transient runs write; ``elements``: only the channels of these elements (no ties, no
+    bodies: a run's summary takes the static maps of the elements peaking at one pose)."""
     coef = cdt.tendon_coefficients()
     out: list[Channel] = []
     for e in cdt.elements.values():
-        out += REGISTRY[e.kind].channels(cdt, e, coef)
+        if elements is None or e.name in elements:
+            out += REGISTRY[e.kind].channels(cdt, e, coef)
+    if elements is not None:
+        return {c.name: c for c in out if c.recorded or not recorded_only}
     for tie in cdt.ties:
         out.append(Channel(f"coupling/{tie.name}/torque_Nm", "N m", constraint_dof=tie.dof_b))
     for name in cdt.components:

@@ -79,14 +79,18 @@ def steady_spin_state(
 
 
 def quasi_static_state(cdt: CompiledDriveTrain, f: np.ndarray, *, qvel: np.ndarray | None = None,
-                       M: np.ndarray | None = None, K: np.ndarray | None = None) -> np.ndarray:
+                       M: np.ndarray | None = None, K: np.ndarray | None = None,
+                       rigid: list | None = None) -> np.ndarray:
     """Elastic deflection under the generalised force ``f`` (nv,) with inertia relief.
 
     The part of ``f`` that accelerates the free rigid-body motions is balanced by their d'Alembert
     inertia (f_eff = f - M Z (Z^T M Z)^-1 Z^T f), and the deflection is the minimum-norm solution
     of K u = f_eff - qfrc_bias (centrifugal loads at ``qvel``): the state a slow load would leave.
     The factorisation is kept for the next call with the same matrices (a run's summary solves one per
-    channel peak).
+    channel peak). ``rigid``: a one-item list holding the rigid-body basis (nv, k) of an earlier call on the same
+    model (or empty: filled here), tried first (``_StaticSolver``): a run's summary solves at each channel peak's pose,
+    whose zero-strain motions are the same (NREL: spans within 1.2e-9 over turned poses), and their eigenproblem was
+    most of each solve.
 
     The model's carrier-dependent tendon coefficients are used as the caller set them (refresh them at the pose
     wanted first: ``at_pose``) and are as they were on return (the bias iterations refresh them at the deflected
@@ -95,7 +99,9 @@ def quasi_static_state(cdt: CompiledDriveTrain, f: np.ndarray, *, qvel: np.ndarr
     with _keeping_coefficients(cdt):
         M = mass_matrix(cdt) if M is None else M
         K = analytic_matrices(cdt)[0] if K is None else K
-        solver = _static_solver(cdt, M, K)
+        solver = _static_solver(cdt, M, K, rigid[0] if rigid else None)
+        if rigid is not None and not rigid:
+            rigid.append(solver.T @ solver.Z)
         return _deflection(cdt, f, solver.T, solver, qvel=qvel, iterations=3, relieve=solver.relieve)
 
 
@@ -120,18 +126,28 @@ def at_pose(cdt: CompiledDriveTrain):
         yield
 
 
+RIGID_REUSE_RTOL = 1e-10  # a rigid-body basis of another pose is reused where |K Z| stays below this of |K| |Z|
+
+
 class _StaticSolver:
     """The tie-reduced static problem of (M, K): the minimum-norm solution of Kr r = fr (eigen-decomposition
     of Kr, directions below ZERO_EIGEN_RTOL of the largest stiffness dropped, as ``lstsq`` with ``cond``)
     and the inertia relief of the free rigid-body motions."""
 
-    def __init__(self, cdt: CompiledDriveTrain, M: np.ndarray, K: np.ndarray):
+    def __init__(self, cdt: CompiledDriveTrain, M: np.ndarray, K: np.ndarray, rigid: np.ndarray | None = None):
         T = self.T = tie_basis(cdt)
         Kr, Mr = T.T @ K @ T, T.T @ M @ T
         lam, V = scipy.linalg.eigh(0.5 * (Kr + Kr.T))
         keep = np.abs(lam) > ZERO_EIGEN_RTOL * max(np.abs(lam).max(initial=0.0), 1e-300)
         self.V, self.inv = V[:, keep], 1.0 / lam[keep]
-        Z = T.T @ rigid_body_modes(cdt, M, K)  # in the tie coordinates (T has orthonormal columns)
+        # ``rigid`` (nv, k) of another pose of the same model: taken where it is still this K's null space, as many
+        # directions as the cut above drops (the relief needs only their span); else the eigenproblem of (M, K)
+        Z = None if rigid is None or rigid.shape[0] != K.shape[0] else T.T @ rigid
+        if Z is not None and not (Z.shape[1] == int(np.sum(~keep)) and np.abs(Kr @ Z).max() <= RIGID_REUSE_RTOL
+                                  * np.abs(Kr).max() * max(np.abs(Z).max(), 1e-300)):
+            Z = None
+        if Z is None:
+            Z = T.T @ rigid_body_modes(cdt, M, K)  # in the tie coordinates (T has orthonormal columns)
         self.MZ = Mr @ Z
         self.ZMZ = scipy.linalg.cho_factor(Z.T @ Mr @ Z) if Z.shape[1] else None
         self.Z = Z
@@ -148,13 +164,14 @@ class _StaticSolver:
 _SOLVERS: dict[tuple, _StaticSolver] = {}  # the last few (model, matrices) -> solver
 
 
-def _static_solver(cdt: CompiledDriveTrain, M: np.ndarray, K: np.ndarray) -> _StaticSolver:
+def _static_solver(cdt: CompiledDriveTrain, M: np.ndarray, K: np.ndarray,
+                   rigid: np.ndarray | None = None) -> _StaticSolver:
     key = (id(cdt.model), hash(M.tobytes()), hash(K.tobytes()), len(cdt.ties))
     solver = _SOLVERS.get(key)
     if solver is None:
         if len(_SOLVERS) >= 4:
             _SOLVERS.pop(next(iter(_SOLVERS)))
-        solver = _SOLVERS[key] = _StaticSolver(cdt, M, K)
+        solver = _SOLVERS[key] = _StaticSolver(cdt, M, K, rigid)
     return solver
 
 

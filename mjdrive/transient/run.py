@@ -31,6 +31,7 @@ from ..analysis.damping import (
     low_damping_warnings,
     modal_damping_ratios,
 )
+from ..analysis.channels import catalogue
 from ..analysis.linear import mass_matrix, operating_point
 from ..analysis.steady import quasi_static_state, rigid_rotation
 from ..description.case import LoadCase, check_signals, load_case, signal_function
@@ -461,6 +462,13 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
         return out
     rotating = Q is not None and cdt.has_rotating_coefficients()
     qs_cache: dict[int, tuple[np.ndarray, dict] | None] = {}
+    st = _channel_statistics(Y)
+    # with turning coefficients: the elements whose static channels peak at each sample (their static maps are taken
+    # in that pose; the whole catalogue per pose was a third of a NREL run's summary)
+    peaking: dict[int, set[str]] = {}
+    rigid: list = []  # the rigid-body basis of the first peak's pose, tried at the others (``quasi_static_state``)
+    for i in rec.static_S:
+        peaking.setdefault(int(st["argmax_abs"][i]), set()).add(rec.names[i].split("/")[1])
 
     def quasi_static(k: int):
         if k not in qs_cache:
@@ -472,16 +480,17 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
                 cdt.refresh(SimpleNamespace(qpos=Q[k]))
                 try:  # a state of a blown-up run may have no usable mass matrix: no reference then
                     M = mass_matrix(cdt, Q[k])
-                    pose = make_recorder(cdt, None)  # the static maps in this pose, by channel name (the run's
-                    # recorder may hold channels this one has not, e.g. a backlash mesh's contact state)
-                    by_name = {pose.names[j]: row for j, row in pose.static_S.items()}
+                    # the static maps in this pose, by channel name, of the elements peaking here (the run's recorder
+                    # may hold channels the catalogue has not, e.g. a backlash mesh's contact state)
+                    by_name = {n: ch.static for n, ch in catalogue(cdt, recorded_only=True,
+                                                                   elements=peaking.get(k, set())).items()
+                               if ch.static is not None}
                     static = {i: by_name[n] for i, n in enumerate(rec.names) if n in by_name}
-                    qs_cache[k] = (quasi_static_state(cdt, force(k), M=M), static)
+                    qs_cache[k] = (quasi_static_state(cdt, force(k), M=M, rigid=rigid), static)
                 except (ValueError, np.linalg.LinAlgError):
                     qs_cache[k] = None
         return qs_cache[k]
 
-    st = _channel_statistics(Y)
     for i, name in enumerate(rec.names):
         k = int(st["argmax_abs"][i])
         y_k = float(Y[k, i])
