@@ -8,7 +8,10 @@ on Lin & Parker's N = 4 stage (rigid level, 42 DOF) and the NREL 5 MW drive trai
 (``bandwidth_hz``; output at max(2 kHz, 4 x band) so that the band edge is below Nyquist):
 
 - mjdrive: ``transient.run`` with the scheme and step it chooses and proves; CPU-s per DOF per simulated second
-  of the time loop (the probes of the preparation are printed apart, ``prep CPU-s``), its CPU per step
+  of the time loop (``CPU-s/DOF/s``) and of the whole process (``whole``: ``run_case`` from the description to the
+  written files, the preparation's build and probes, the loop, the shadow windows, the summary; issue 24's
+  acceptance counts this one), the preparation (``prep CPU-s``, run.json ``preparation_cpu_s``) and the shadow
+  windows (``verif CPU-s``, with their share of the loop) apart, its CPU per step
   (``us/step``) beside one bare ``mj_step`` of the same kind measured in this process (``mj_step``: the floor of
   any scheme calling MuJoCo once per step; nan for the linear map, which does not call MuJoCo per step);
 - in-band error: against a converged reference of the same case, RK4 at min(a quarter of the 1.5 kHz band's
@@ -25,6 +28,7 @@ on Lin & Parker's N = 4 stage (rigid level, 42 DOF) and the NREL 5 MW drive trai
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tempfile
 import time
@@ -181,7 +185,7 @@ def main(argv=None) -> int:
     tmp = Path(tempfile.mkdtemp(prefix="mjdrive_perf_"))
     print(f"seed grid-fault case, {a.duration:g} s (fault at {min(0.5, a.duration / 2) if a.duration < 0.6 else 0.5:g} s)")
     head = (f"{'model':27s} {'band Hz':>7s} {'scheme':>9s} {'h [s]':>9s} {'CPU-s/DOF/s':>11s} {'target':>7s} "
-            f"{'in-band err':>11s} {'prep CPU-s':>10s} {'us/step':>8s} {'mj_step':>8s} | "
+            f"{'in-band err':>11s} {'whole':>8s} {'prep CPU-s':>10s} {'verif CPU-s':>16s} {'us/step':>8s} {'mj_step':>8s} | "
             f"{'Exudyn CPU-s/DOF/s at equal err':>31s} {'mjdrive/Exudyn':>14s}")
     print(head)
     for key in a.models.split(","):
@@ -207,7 +211,7 @@ def _model_rows(key, label, model, level, bands, duration, tmp, have_exudyn):
         case = case_for(duration, band, level)
         c0 = time.process_time()
         r = run_case(dt_model, case, case_dir=ROOT / "models" / "cases", out_dir=tmp / f"{key}_{band:g}")
-        runs[band] = (r, time.process_time() - c0 - r.cpu_s, case)
+        runs[band] = (r, time.process_time() - c0, case)
     h_ref_max = min(runs[max(bands)][0].step.dt / 4, runs[max(bands)][0].step.dt)
     ref_case = case_for(duration, max(bands), level)
     p = prepare(dt_model, ref_case, ROOT / "models" / "cases", integrator="rk4", time_step=1e-9, unchecked=True)
@@ -219,7 +223,10 @@ def _model_rows(key, label, model, level, bands, duration, tmp, have_exudyn):
     names = ref.channels
     Y_ref = channel_matrix(ch_ref, names)
     for band in bands:
-        r, prep, case = runs[band]
+        r, whole, case = runs[band]
+        rec = json.loads((r.out_dir / "run.json").read_text())
+        prep, v = rec["preparation_cpu_s"], r.verification
+        verif = f"{v.cpu_s:.3g} ({100 * v.share:.3g} %)" if v is not None else "-"
         t, ch = load_run(r.out_dir)
         err = error(t, channel_matrix(ch, names), t_ref, Y_ref, names, band)
         target = TARGETS.get((key, band))
@@ -241,7 +248,8 @@ def _model_rows(key, label, model, level, bands, duration, tmp, have_exudyn):
             ex += (f" {'<=' if floor else ''}{r.cpu_s / cpu_x:.3g}x" if np.isfinite(cpu_x) and cpu_x > 0
                    else " mjdrive only")
         yield (f"{label:27s} {band:7g} {r.step.integrator:>9s} {r.step.dt:9.3g} {r.cpu_s_per_dof_per_sim_s:11.4g} "
-               f"{(f'{target:g}' if target else '-'):>7s} {err:11.3g} {prep:10.3g} {1e6 * per_step:8.2f} "
+               f"{(f'{target:g}' if target else '-'):>7s} {err:11.3g} {whole / (rec['n_dof'] * rec['time_reached_s']):8.4g} "
+               f"{prep:10.3g} {verif:>16s} {1e6 * per_step:8.2f} "
                f"{1e6 * bare:8.2f} | {ex}")
     yield f"{'':27s} reference: rk4 at {ref.step.dt:.3g} s, {ref.cpu_s_per_dof_per_sim_s:.4g} CPU-s/DOF/s"
 
