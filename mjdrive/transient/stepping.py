@@ -450,13 +450,14 @@ class WholeProcess:
         fs = 1.0 / dt
         length = window_length(band.bandwidth_hz, fs, duration)
         n, k_last = int(round(length * fs)), int(round(duration * fs))
-        self.windows = [(k, why) for k, why in mandatory_windows(ex.loads, duration, fs, length)]
+        self.windows = mandatory_windows(ex.loads, duration, fs, length)
         self.window_s = sum(min(n, k_last - k) * dt for k, _ in self.windows)  # the RK4 time the windows step
         # the response probe's RK4 reference, at least once for the scheme that passes; a turning model's at the step and
         # at its half (``Prover._converged``): three window lengths at the coarser step
         turning = prover.spinning and prover.cdt.has_rotating_coefficients()
         self.response_s = ex.duration * (3 if turning else 1)
         self.rk4 = schemes.reference()
+        self.refused = ""  # why the converged stepping's own probe refused it (then it is not tried again)
 
     def covers_run(self) -> bool:
         return self.window_s + self.response_s >= self.duration * (1 - 1e-9)
@@ -481,13 +482,16 @@ class WholeProcess:
         """MuJoCo's converged stepping over the whole run, its eigen probe passed (stability at its step; its in-band
         modes' phase over their memory: ``Prover.prove``'s bound), or None when that fails (``searched`` stands)."""
         p, h = self.prover, self.h_ref
-        n_run = int(self.duration / h)
-        r = p.eigen(self.rk4, h, n_run)
+        if self.refused:
+            return None
+        r = p.eigen(self.rk4, h, int(self.duration / h))
         if r.failure is not None:
+            self.refused = r.message
             return None
         measured = dict(r.measured) | accumulated_phase(list(r.modes), self.duration, p.participation())
         measured["a_priori_error"] = measured["phase_error_over_memory"]
         if p.damped and measured["a_priori_error"] > self.band.bounds.response_error:
+            self.refused = f"its accumulated phase {measured['a_priori_error']:.3g} > {self.band.bounds.response_error:g}"
             return None
         pred = self.prediction(searched)
         if searched is None:
@@ -500,9 +504,10 @@ class WholeProcess:
                    "mandatory shadow windows)")
         pred["chosen"] = "mujoco_converged"
         pred["why"] = why
+        turning = ", the turning coefficients refreshed at every step" if p.cdt.has_rotating_coefficients() else ""
         how = (f"MuJoCo's converged stepping, the shadow windows' reference itself (RK4 at omega*h = "
-               f"{self.band.wmax * h:.3g} at the stiffest mode, the turning coefficients refreshed at every step): "
-               f"verified by construction, no shadow window; cheaper as a whole process: {why}")
+               f"{self.band.wmax * h:.3g} at the stiffest mode{turning}): verified by construction, no shadow window; "
+               f"cheaper as a whole process: {why}")
         if searched is not None:  # what passed the probes, given way to the converged stepping
             pred["searched"] = {"scheme": searched.integrator, "rho_inf": searched.rho_inf, "time_step_s": searched.dt,
                                 "measured": searched.measured}
@@ -519,7 +524,8 @@ class WholeProcess:
         pred["chosen"] = searched.integrator
         pred["why"] = (f"predicted {pred['total']:.3g} implicitfast steps ({pred['loop']:.3g} loop + "
                        f"{pred['verification']:.3g} mandatory shadow windows) against {pred['mujoco_converged']:.3g} "
-                       f"for MuJoCo's converged stepping (RK4 at {self.h_ref:.3g} s) over the whole run")
+                       f"for MuJoCo's converged stepping (RK4 at {self.h_ref:.3g} s) over the whole run"
+                       + (f", which its own probe refused ({self.refused})" if self.refused else ""))
         return dataclasses.replace(searched, whole_process=pred)
 
 
