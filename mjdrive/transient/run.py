@@ -381,10 +381,11 @@ def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     if p.step.reference_run and status == "unstable" and message.startswith("NaN/Inf"):
         # the run is the reference the response probe would have stepped first: the same named error as there
-        raise RunError(f"the case's loads drive the model to a non-finite state within [0, {loop.times[min(k_done + 1, loop.n_out)]:.6g}] "
-                       f"s even with RK4 at {p.step.dt:.3g} s (MuJoCo's converged stepping, which this run is): check "
-                       "the load magnitudes and the model's supports (a free body under a load accelerates without "
-                       f"bound); {message}")
+        t_bad = loop.times[min(k_done + 1, loop.n_out)]
+        raise RunError(f"the case's loads drive the model to a non-finite state within [0, {t_bad:.6g}] s even with "
+                       f"RK4 at {p.step.dt:.3g} s (MuJoCo's converged stepping, which this run is): check the load "
+                       "magnitudes and the model's supports (a free body under a load accelerates without bound); "
+                       f"{message}")
     if cdt.has_rotating_coefficients():  # the coefficients of the last state kept (a blow-up may have left NaN)
         cdt.refresh(SimpleNamespace(qpos=loop.Q[k_done]))
     n_keep = k_done + 1
