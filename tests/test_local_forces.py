@@ -106,3 +106,31 @@ def test_mujoco_steppers_hold_the_wave_mean_over_the_step():
     got = wave_mean(a, b, f, lo, hi)
     want = [0.8 + 0.4 * _wave_cover(x, y, 0.6) for x, y in zip(a, b)]
     assert np.allclose(got, want, rtol=0, atol=1e-12) and np.allclose(got, [1.0, 1.0, 1.2, 0.8 + 0.4 * 0.6])
+
+
+def test_a_gear_runs_windows_cover_the_run_and_state_no_less_than_its_error(tmp_path):
+    """The accuracy contract (issue 24): a shadow window restarts from the run's state, so it sees the error the run
+    makes inside it, not the drift before it, and on a gear run (contact losses and regains, the mesh stiffness's
+    parametric forcing) that drift is not in the a-priori accumulated-phase bound either. So a gear run's windows last
+    its modes' memory (here the whole run: a given step has no probe to give it), and the error the run states is at
+    least the error of the whole run against MuJoCo's RK4 at the windows' step, each element scaled by its in-band
+    swing (measured: one window [0, 0.08] s, 7.31e-4 stated, 7.31e-4 over the run; before: windows [0, 0.02],
+    [0.018, 0.038], [0.06, 0.08] s, 6.35e-4 stated against 7.31e-4)."""
+    from mjdrive.transient.probes import lowpass
+
+    t, ch, _, rj = _run(tmp_path, "local", MESH, integrator="linear-local", time_step=2e-5)
+    v = rj["verification"]
+    windows = sorted((w["start_s"], w["start_s"] + w["length_s"]) for w in v["windows"])
+    assert windows[0][0] == 0.0 and abs(windows[-1][1] - t[-1]) < 1e-9, windows
+    assert all(b[0] <= a[1] + 1e-12 for a, b in zip(windows, windows[1:])), windows  # no gap between windows
+    h_ref = float(v["reference"].split()[2])  # "rk4 at H s"
+    tr, chr_, _, _ = _run(tmp_path, "rk4", MESH, verify=False, integrator="rk4", time_step=h_ref)
+    names, Y = _forces(ch)
+    _, Yr = _forces(chr_)
+    err, _ = element_error(t, Y, tr, Yr, names, 1000.0)  # the reference's in-band swing
+    own = {e: float(max(np.ptp(lowpass(Y[:, c], FS, 1000.0), axis=0))) for e, c in force_elements(names).items()}
+    err_own, _ = element_error(t, Y, tr, Yr, names, 1000.0, swings=own)  # the run's in-band swing (the windows')
+    stated = rj["response_error"]["stated"]
+    # the window's swing is the run's, the benchmarks' the reference's (in band both): 1.3e-5 apart here
+    assert stated >= err_own * (1 - 1e-6) and stated >= err * (1 - 1e-4), (stated, err_own, err)
+    assert stated <= 1e-2

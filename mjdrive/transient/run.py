@@ -420,7 +420,8 @@ def _verify(p: Prepared, loop: TimeLoop, status: str, k_done: int, cpu: float, v
     if status != "completed":
         return Verification(False, bound, note=f"the run did not complete ({status})")
     drift = float(p.step.measured.get("phase_error_over_memory", 0.0))  # what the windows cannot see
-    return ShadowVerifier(loop, k_done, stiffest_hz=p.stiffest_hz, bound=bound).verify(cpu, drift)
+    memory = float(p.step.measured.get("phase_memory_s", 0.0)) or p.case.duration  # a gear run's window length
+    return ShadowVerifier(loop, k_done, stiffest_hz=p.stiffest_hz, bound=bound, memory_s=memory).verify(cpu, drift)
 
 
 def run(model_path: str | Path, case_path: str | Path, out_dir: str | Path, *, csv: bool = False,

@@ -9,13 +9,21 @@ own state there (positions and velocities of the sample; the run's rigid ties; t
 at every step, at the step's midpoint pose, ``probes.midpoint_refresh``) under the
 same loads, for ``window_length`` (10 periods of the band edge, at least 20 ms and 60 output samples: what the
 low-pass's ends leave judged). The run's mesh and bearing force channels over the window are compared with the
-shadow's by the element-scaled in-band error (``probes.element_error``), each element scaled by its largest force
-swing (peak to peak, ``probes.swing``) over the whole run.
+shadow's by the element-scaled in-band error (``probes.element_error``), each element scaled by its largest in-band
+force swing (peak to peak, ``probes.swing``, of the run's forces low-passed at the band edge) over the whole run.
 
 A shadow window measures the error the run makes *inside* the window (both start from the run's state), not the
 drift a lightly damped mode accumulates over the run: that is bounded a priori by the step choice
 (``stepping.accumulated_phase``) and added to every window (``Verification.accumulated``), so the stated error covers
 it; ``Verification.record`` also reports the largest window error per second.
+
+That bound is the bulk's: it does not cover a run with gear excitation (excited meshes, dead bands:
+``loop.ex``), where contact losses and regains and the parametric forcing of the mesh stiffness amplify small
+errors (the excited NREL 5 MW grid fault on ``linear-local`` at 1.28e-5 s: windows of 50 ms at most 8.9e-3, the run
+against RK4 over its whole length 1.86e-2, growing from 0.005 at the fault to 0.019 after the high-speed mesh's
+bounces; MuJoCo's RK4 at 1.28e-5 s against itself at 1.6e-6 s: 4e-4 before the bounces, 5e-3 after). There every
+window lasts the in-band modes' memory (``memory_s``: ``stepping.accumulated_phase``'s, capped by the run's length):
+the drift after the start and after each load change is inside a window, not beside it (``long_window``).
 """
 
 from __future__ import annotations
@@ -28,8 +36,8 @@ import numpy as np
 
 from .block import BlockRecorder
 from .core import MujocoStepper
-from .probes import (ZERO_SWING, element_error, element_swings, force_elements, midpoint_refresh, model_state,
-                     set_method)
+from .probes import (ZERO_SWING, element_error, element_swings, force_elements, lowpass, midpoint_refresh,
+                     model_state, set_method)
 from .schemes import RunError, reference
 
 CPU_SHARE = 0.2  # the verification's CPU target as a share of the run's (its loop)
@@ -150,7 +158,10 @@ def reference_step(h_run: float, output_interval: float, stiffest_hz: float) -> 
 class ShadowVerifier:
     """The shadow windows of a finished run (``loop``: its ``TimeLoop`` with the samples 0..``k_done``)."""
 
-    def __init__(self, loop, k_done: int, *, stiffest_hz: float, bound: float):
+    def __init__(self, loop, k_done: int, *, stiffest_hz: float, bound: float, memory_s: float = 0.0):
+        """``memory_s``: the in-band modes' memory (``stepping.accumulated_phase``'s ``phase_memory_s``), the length
+        of every window of a run with gear excitation (module docstring; at least ``window_length``, at most the
+        run)."""
         self.loop, self.k_done, self.bound = loop, k_done, bound
         m = loop.m
         # an undamped mode's error grows with time at any step: reported, not enforced (``stepping.Prover.damped``).
@@ -170,9 +181,16 @@ class ShadowVerifier:
         reached = loop.times[k_done]
         self.length = window_length(self.band, self.fs, reached)
         self.n = int(round(self.length * self.fs))
-        # each element's swing over the whole run (the scale of its error in every window)
+        # a run with gear excitation: windows over the memory (module docstring); otherwise ``self.n``
+        self.n_long = self.n
+        if long_window(loop.ex):
+            self.n_long = int(min(max(self.n, round(memory_s * self.fs)), k_done))
+        # each element's in-band swing over the whole run (the scale of its error in every window): low-passed at the
+        # band edge as the errors are, and as the response probe's and the benchmarks' swings (the reference's,
+        # low-passed); the unfiltered swing is larger by the out-of-band ripple (excited NREL grid fault: 0.0167 of it
+        # against 0.0186 of the in-band swing over the whole run) and stated less error than the run had
         run_forces = np.asarray(loop.Y[:k_done + 1][:, self.cols])
-        self.swings = element_swings(run_forces, self.names)
+        self.swings = element_swings(lowpass(run_forces, self.fs, self.band), self.names)
         # the largest force of the run (an element swinging below ZERO_SWING of it is a numerical zero)
         self.level = float(np.nanmax(np.abs(run_forces), initial=0.0)) if run_forces.size else 0.0
 
@@ -181,12 +199,12 @@ class ShadowVerifier:
         the regression's flexible pinion at 1500 rpm missed its start transient by 69x a bearing's band while no
         window looked there), the load changes, the end, then evenly spaced ones (``verify`` adds those while the
         budget lasts)."""
-        lp, k_last = self.loop, self.k_done
+        lp, k_last, n = self.loop, self.k_done, self.n_long
         out = [(0, "start")]
         for te in load_events(lp.loads, lp.times[k_last], self.length):
             k = int(round(max(0.0, te - 0.1 * self.length) * self.fs))
-            out.append((min(k, max(k_last - self.n, 0)), "load change"))
-        out.append((max(k_last - self.n, 0), "end"))
+            out.append((min(k, max(k_last - n, 0)), "load change"))
+        out.append((max(k_last - n, 0), "end"))
         return out
 
     def verify(self, run_cpu_s: float, accumulated: float = 0.0) -> Verification:
@@ -196,18 +214,24 @@ class ShadowVerifier:
                          why_not_enforced=self.why_not_enforced, accumulated=accumulated,
                          note=f"windows of {self.length:.4g} s: the load changes and the end, then evenly spaced "
                               f"ones while the verification stays within {100 * CPU_SHARE:g} % of the run's CPU")
+        if self.n_long > self.n:
+            v.note = (f"windows of {self.n_long / self.fs:.4g} s (the in-band modes' memory, capped by the run: a run "
+                      f"with gear excitation, whose drift the accumulated-phase bound does not cover) from the start, "
+                      f"the load changes and the end, where not inside another")
         if self.n < 2 or not self.names:
             v.note = "nothing to verify (no force channel, or a run shorter than two samples)"
             return v
         taken: list[int] = []
+        n = self.n_long
         for k, why in self.samples():
             # a load change within a window length of another is the same change; it is verified even when the start
             # window (sample 0) lies just before it (a change at 0.02 s after a start window of 0.02 s was skipped)
             if why == "load change" and any(abs(k - j) < self.n for j in taken if j != 0):
                 continue
-            if k in taken:
+            # already inside a window (the long windows of a run with gear excitation: over its memory, often the run)
+            if k in taken or (n > self.n and any(j <= k and k + min(n, self.k_done - k) <= j + n for j in taken)):
                 continue
-            v.windows.append(self.window(k, why))
+            v.windows.append(self.window(k, why, n))
             taken.append(k)
         per = max(w.cpu_s for w in v.windows)
         spare = CPU_SHARE * run_cpu_s - sum(w.cpu_s for w in v.windows)
@@ -215,7 +239,7 @@ class ShadowVerifier:
         span = max(self.k_done - self.n, 0)
         for i in range(n_more):
             k = int(round((i + 0.5) * span / n_more))
-            if any(abs(k - j) < self.n for j in taken):
+            if any(abs(k - j) < self.n for j in taken) or any(j <= k < j + n for j in taken):
                 continue
             v.windows.append(self.window(k, "interval"))
             taken.append(k)
@@ -223,12 +247,12 @@ class ShadowVerifier:
         v.cpu_s = sum(w.cpu_s for w in v.windows)
         return v
 
-    def window(self, k0: int, why: str) -> Window:
-        """The shadow from sample ``k0`` over ``self.n`` samples, compared with the run's."""
+    def window(self, k0: int, why: str, n: int | None = None) -> Window:
+        """The shadow from sample ``k0`` over ``n`` samples (default ``self.n``), compared with the run's."""
         cpu0 = time.process_time()
         lp = self.loop
         cdt, m = lp.cdt, lp.m
-        n = min(self.n, self.k_done - k0)
+        n = min(self.n if n is None else n, self.k_done - k0)
         d = mujoco.MjData(m)
         scheme = reference()
         refresh = None
@@ -289,6 +313,12 @@ class ShadowVerifier:
             if sw > ZERO_SWING * top:
                 out = max(out, float(np.abs(y[cs] - y_ref[cs]).max() / sw))
         return out if np.isfinite(out) else float("inf")
+
+
+def long_window(ex) -> bool:
+    """Whether a run's windows last its modes' memory: a run with gear excitation (``ex``: its ``MeshExcitation``;
+    module docstring)."""
+    return ex is not None and (len(ex) > 0 or bool(ex.clearances))
 
 
 class VerificationError(RunError):
