@@ -74,10 +74,65 @@ def _reference(a, tmp: Path, chosen: Path, band: float, fs: float) -> None:
           f"with the peak-to-peak swing {err2:.3g} ({worst2}) (target <= 1e-2)")
     ev = json.loads((chosen / "summary.json").read_text()).get("contact_events", [])
     ev_ref = json.loads((tmp / "rk4" / "summary.json").read_text()).get("contact_events", [])
+    print(compare_events(ev, ev_ref, fs, tr, chr_))
+
+
+UNMATCHED_SAMPLES = 3.0  # the alignment's cost of a change one list has and the other has not (output samples)
+
+
+def _align(a: list[dict], b: list[dict], fs: float) -> tuple[list[tuple[int, int]], list[int], list[int]]:
+    """The least-cost alignment of two lists of one mesh's changes (dynamic programming): a pair of the same change
+    costs its time difference in output samples, a change left unmatched ``UNMATCHED_SAMPLES``. (pairs, the
+    unmatched of a, of b)."""
+    n, m = len(a), len(b)
+    D = np.full((n + 1, m + 1), np.inf)
+    D[0, :] = UNMATCHED_SAMPLES * np.arange(m + 1)
+    D[:, 0] = UNMATCHED_SAMPLES * np.arange(n + 1)
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            x, y = a[i - 1], b[j - 1]
+            pair = abs(x["time_s"] - y["time_s"]) * fs if (x["from"], x["to"]) == (y["from"], y["to"]) else np.inf
+            D[i, j] = min(D[i - 1, j - 1] + pair, D[i - 1, j] + UNMATCHED_SAMPLES, D[i, j - 1] + UNMATCHED_SAMPLES)
+    pairs, ua, ub, i, j = [], [], [], n, m
+    while i or j:
+        x, y = (a[i - 1], b[j - 1]) if i and j else (None, None)
+        if x is not None and (x["from"], x["to"]) == (y["from"], y["to"]) \
+                and np.isclose(D[i, j], D[i - 1, j - 1] + abs(x["time_s"] - y["time_s"]) * fs):
+            pairs.append((i - 1, j - 1))
+            i, j = i - 1, j - 1
+        elif i and np.isclose(D[i, j], D[i - 1, j] + UNMATCHED_SAMPLES):
+            ua.append(i - 1)
+            i -= 1
+        else:
+            ub.append(j - 1)
+            j -= 1
+    return pairs[::-1], ua[::-1], ub[::-1]
+
+
+def compare_events(ev: list[dict], ev_ref: list[dict], fs: float, t_ref=None, ch_ref=None) -> str:
+    """The run's contact events against the reference's, mesh by mesh, aligned in time (``_align``: a change one
+    list has and the other has not is unmatched and does not shift the rest): the matched ones' largest time
+    difference in output samples, and each unmatched one with the reference's mesh force at its sample and the one
+    before (``ch_ref`` at ``t_ref``): near zero where the reference's state sits at the band's edge, a grazing
+    contact that any error of the run's state moves across the edge."""
+    worst, extra = 0.0, []
+    for mesh in sorted({e["mesh"] for e in ev + ev_ref}):
+        a = [e for e in ev if e["mesh"] == mesh]
+        b = [e for e in ev_ref if e["mesh"] == mesh]
+        pairs, ua, ub = _align(a, b, fs)
+        worst = max([worst] + [abs(a[i]["time_s"] - b[j]["time_s"]) * fs for i, j in pairs])
+        for who, rows in (("run", [a[i] for i in ua]), ("RK4", [b[j] for j in ub])):
+            for e in rows:
+                f = ""
+                if ch_ref is not None and f"mesh/{mesh}/force_N" in ch_ref:
+                    y = np.asarray(ch_ref[f"mesh/{mesh}/force_N"])
+                    k = int(np.argmin(np.abs(np.asarray(t_ref) - e["time_s"])))
+                    f = f", RK4's force there {np.round(y[max(k - 1, 0):k + 1], 1).tolist()} N (swing {np.ptp(y):.3g} N)"
+                extra.append(f"{who} only: {mesh} {e['from']} -> {e['to']} at {e['time_s']:.5g} s{f}")
     same = [(e["mesh"], e["from"], e["to"]) for e in ev] == [(e["mesh"], e["from"], e["to"]) for e in ev_ref]
-    dt = max((abs(x["time_s"] - y["time_s"]) for x, y in zip(ev, ev_ref)), default=0.0)
-    print(f"contact events: {len(ev)} in the run, {len(ev_ref)} in RK4's, the same changes in order: {same}, "
-          f"largest time difference {dt:.3g} s = {dt * fs:.3g} output samples (target <= 1)")
+    return (f"contact events: {len(ev)} in the run, {len(ev_ref)} in RK4's, the same changes in order: {same}; "
+            f"aligned mesh by mesh: largest time difference {worst:.3g} output samples (target <= 1), "
+            f"unmatched: {len(extra)}" + "".join(f"\n  {x}" for x in extra))
 
 
 def main(argv=None) -> int:
