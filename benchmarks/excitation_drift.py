@@ -8,6 +8,9 @@ output samples, the changes one list has and the other has not, with the referen
     python -m benchmarks.excitation_drift [--runs linear-local:1.282e-5,rk4:1.282e-5] [--reference-step 1.6026e-6]
 
 The reference's own convergence: run it with ``--runs rk4:3.2051e-6`` (the shadow windows' step of a run at 1.28e-5 s).
+``--duration S --output-rate HZ`` run the case shortened and sampled faster, and ``--decimate 5,10`` judges the
+samples taken every 5th and 10th as well (no anti-alias filter: what a slower output rate records): how much of the
+in-band error is out-of-band motion aliased into the band by the output's sampling.
 """
 
 from __future__ import annotations
@@ -67,9 +70,19 @@ def main(argv=None) -> int:
                     help="comma-separated scheme:step of the runs judged")
     ap.add_argument("--reference-step", type=float, default=1.6025641025641e-6)
     ap.add_argument("--case", default=str(CASE))
+    ap.add_argument("--duration", type=float, default=None, help="the case shortened to this (s)")
+    ap.add_argument("--output-rate", type=float, default=None, help="the case's output rate replaced (Hz)")
+    ap.add_argument("--decimate", default="", help="comma-separated factors: also judge every k-th sample")
     a = ap.parse_args(argv)
     tmp = Path(tempfile.mkdtemp(prefix="mjdrive_exdrift_"))
     case = Path(a.case)
+    if a.duration or a.output_rate:
+        import yaml
+
+        data = yaml.safe_load(case.read_text())
+        data.update({k: v for k, v in (("duration", a.duration), ("output_rate_hz", a.output_rate)) if v})
+        case = tmp / "case.yaml"
+        case.write_text(yaml.safe_dump(data))
     ref = _run("reference", "rk4", a.reference_step, case, tmp)
     tr, chr_ = load_run(ref)
     rec = json.loads((ref / "run.json").read_text())
@@ -82,6 +95,9 @@ def main(argv=None) -> int:
         _, Yr = _forces(chr_)
         err, worst = element_error(t, Y, tr, Yr, names, band)
         print(f"  whole run: {err:.3g} ({worst})")
+        for k in (int(x) for x in a.decimate.split(",") if x):
+            e_k, w_k = element_error(t[::k], Y[::k], tr[::k], Yr[::k], names, band)
+            print(f"  whole run, every {k}th sample ({fs / k:g} Hz): {e_k:.3g} ({w_k})")
         _table(t, Y, tr, Yr, names, band)
         ev = json.loads((out / "summary.json").read_text()).get("contact_events", [])
         ev_ref = json.loads((ref / "summary.json").read_text()).get("contact_events", [])
