@@ -117,7 +117,9 @@ def test_planet_phasing_in_a_time_run(tmp_path):
     p = tmp_path / "phasing.yaml"
     p.write_text(yaml.safe_dump(case))
     c, d = load_case(p)
-    r = run_case(parse_model(data), c, case_dir=d, out_dir=tmp_path / "run")
+    # no shadow windows: not what this test checks, and a gear run's window lasts its modes' memory (here the 2.5 s
+    # run of RK4: most of the 500 s this test took with them, on 2 shared cores)
+    r = run_case(parse_model(data), c, case_dir=d, out_dir=tmp_path / "run", verify=False)
     assert r.status == "completed", r.message
     t, ch = load_run(tmp_path / "run")
     keep = t >= 1.0
@@ -182,12 +184,16 @@ def test_waterfall_of_a_runup_follows_the_mesh_order(tmp_path):
 def test_shadow_windows_of_a_dead_band_run_are_enforced_and_pass(tmp_path):
     """The torque reversal's shadow windows (MuJoCo RK4 from the run's states, ``verify.py``) are enforced like any
     run's and read the midpoint rule's own error: 0.165 before the dead band was put back into the shadow's model
-    (``MeshExcitation.install``; the run's end had taken it out, so the shadow's mesh pushed k b/2 too hard)."""
+    (``MeshExcitation.install``; the run's end had taken it out, so the shadow's mesh pushed k b/2 too hard). A gear
+    run's windows last its modes' memory (``verify.long_window``): here one window from the start over the whole run,
+    the load change at 0.02 s inside it."""
     fault = {"sum": [{"constant": 10.0},
                      {"grid_fault": {"start": 0.02, "frequency_hz": 20.0, "periods": 1, "peak": -40.0}}]}
     run_pair(tmp_path, "fault", {"stiffness": K, "damping": C, "backlash_um": B_UM}, fault, {"constant": 10.0},
              duration=0.12)
     v = json.loads((tmp_path / "fault" / "run.json").read_text())["verification"]
     assert v["enforced"] is True and "not_enforced_because" not in v
-    assert len(v["windows"]) >= 2 and any(w["why"] == "load change" for w in v["windows"])
-    assert v["max_error"] <= 1e-3  # measured 2.0e-4 (load change), 1.2e-5 (end)
+    spans = [(w["start_s"], w["start_s"] + w["length_s"]) for w in v["windows"]]
+    assert spans[0][0] == 0.0 and any(a < 0.02 < b for a, b in spans), spans  # the load change inside a window
+    assert abs(max(b for _, b in spans) - 0.12) < 1e-9, spans  # ... and the end
+    assert v["max_error"] <= 1e-3  # measured 2.9e-4 over the run (before: 2.0e-4 load change, 1.2e-5 end, 20 ms)
