@@ -20,8 +20,9 @@ it; ``Verification.record`` also reports the largest window error per second.
 That bound is the bulk's: it does not cover a run with gear excitation (excited meshes, dead bands:
 ``loop.ex``), where contact losses and regains and the parametric forcing of the mesh stiffness amplify small
 errors (the excited NREL 5 MW grid fault on ``linear-local`` at 1.28e-5 s: windows of 50 ms at most 8.9e-3, the run
-against RK4 over its whole length 1.86e-2, growing from 0.005 at the fault to 0.019 after the high-speed mesh's
-bounces; MuJoCo's RK4 at 1.28e-5 s against itself at 1.6e-6 s: 4e-4 before the bounces, 5e-3 after). There every
+against RK4 over its whole length 1.86e-2, growing from 0.005 after the fault to 0.019 after the high-speed mesh's
+bounces; MuJoCo's RK4 at 1.25e-5 s against itself at 1.6e-6 s: 4.4e-4 before the bounces, 3.5e-3 after;
+``benchmarks/excitation_cost.py``, ``benchmarks/excitation_drift.py``). There every
 window lasts the in-band modes' memory (``memory_s``: ``stepping.accumulated_phase``'s, capped by the run's length):
 the drift after the start and after each load change is inside a window, not beside it (``long_window``).
 """
