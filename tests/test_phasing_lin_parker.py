@@ -45,9 +45,9 @@ def toothed_lin_parker() -> dict:
     return data
 
 
-def run_stage(tmp_path, level: str, **options):
+def run_stage(tmp_path, level: str, verify: bool = True, **options):
     """1 s at constant carrier speed; the amplitudes of orders 1..4 of f_m of any channel over the last 2/3 s
-    (Hann window, in the channel's unit)."""
+    (Hann window, in the channel's unit). ``verify``: the run's shadow windows (``run_case``)."""
     rpm = F_MESH / ZR * 60.0
     case = {"name": level, "duration": 1.0, "output_rate_hz": 2000, "level": level, "bandwidth_hz": 300,
             "initial": {"component": "@input", "speed_rpm": rpm}, "rotor": {"component": "@input", "speed_rpm": rpm},
@@ -58,7 +58,7 @@ def run_stage(tmp_path, level: str, **options):
     p.write_text(yaml.safe_dump(case))
     c, d = load_case(p)
     data = toothed_lin_parker()
-    r = run_case(parse_model(data), c, case_dir=d, out_dir=tmp_path / level)
+    r = run_case(parse_model(data), c, case_dir=d, out_dir=tmp_path / level, verify=verify)
     assert r.status == "completed", r.message
     t, ch = load_run(tmp_path / level)
     keep = t >= 1.0 / 3.0
@@ -95,7 +95,9 @@ def test_translational_rule_on_the_toothed_lin_parker_stage(tmp_path):
     # the rule is a statement at 1e-3 of the live orders: MuJoCo's own RK4 at a step well inside the mesh wave's (at
     # the chosen scheme's 1e-2 bound its error leaves 1 % of the live orders in the forbidden ones: linear-local at
     # 1.25e-4 s, l = 2 at 1.0 %; RK4 at its stability step reads 0.027 in its end window)
-    ch, orders = run_stage(tmp_path, "planar", integrator="rk4", time_step=2.5e-6)
+    # (no shadow windows: a gear run's window lasts its modes' memory, here the whole second of RK4 at 6.25e-7 s,
+    # 334 s of this test on 2 shared cores, checking RK4 against itself)
+    ch, orders = run_stage(tmp_path, "planar", verify=False, integrator="rk4", time_step=2.5e-6)
     for name in ("sun_bearing", "carrier_bearing"):
         for axis in ("Fx_N", "Fy_N"):
             o = orders(ch[f"bearing/{name}/{axis}"])
