@@ -435,7 +435,8 @@ def _verify(p: Prepared, loop: TimeLoop, status: str, k_done: int, cpu: float, v
                             by_construction="the run is MuJoCo's converged stepping itself, the shadow windows' "
                                             f"reference (rk4 at {p.step.dt:.4g} s); chosen because "
                                             f"{p.step.whole_process.get('why', '')}")
-    v = ShadowVerifier(loop, k_done, stiffest_hz=p.stiffest_hz, bound=bound).verify(cpu, drift)
+    memory = float(p.step.measured.get("phase_memory_s", 0.0)) or p.case.duration  # a gear run's window length
+    v = ShadowVerifier(loop, k_done, stiffest_hz=p.stiffest_hz, bound=bound, memory_s=memory).verify(cpu, drift)
     v.choice = p.step.whole_process.get("why", "")
     return v
 
