@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from .sharing import load_sharing_factor, sun_planet_meshes
 from ..mjcf import REGISTRY, CompiledDriveTrain
 from .energies import element_energies
 from .linear import LinearModel, held_null_space, linearise
@@ -135,17 +136,13 @@ def pin_error_load(cdt: CompiledDriveTrain, errors: dict[str, tuple[float, float
 
 def load_sharing(cdt: CompiledDriveTrain, meshes: dict[str, dict[str, float]]) -> dict[str, float]:
     """K_gamma of each planetary stage: N max_i F_i / sum_i F_i over its sun-planet mesh forces, on the flank
-    the torque loads (ISO 6336-1, IEC 61400-4: the most loaded branch over the mean)."""
+    the torque loads (ISO 6336-1, IEC 61400-4: the most loaded branch over the mean; `sharing.load_sharing_factor`)."""
     out = {}
-    for name, st in cdt.stages.items():
-        if st.kind != "planetary" or not st.planets:
-            continue
-        sun = st.members.get("sun")
-        F = [meshes[m]["force_N"] for p in st.planets for m, e in cdt.elements.items()
-             if e.kind == "mesh" and m in meshes and set(e.components) == {sun, p}]
-        if len(F) == len(st.planets) and sum(F) != 0:
-            sense = np.sign(sum(F))  # the flank the torque loads (a mesh force is signed along its line of action)
-            out[name] = float(len(F) * max(sense * np.array(F)) / abs(sum(F)))
+    for name, names in sun_planet_meshes(cdt).items():
+        if all(m in meshes for m in names):
+            k = load_sharing_factor(np.array([[meshes[m]["force_N"] for m in names]]))[0]
+            if np.isfinite(k):
+                out[name] = float(k)
     return out
 
 

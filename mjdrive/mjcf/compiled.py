@@ -101,6 +101,9 @@ class CompiledDriveTrain:
     inertials: dict[str, tuple[float, np.ndarray, np.ndarray]] = field(default_factory=dict)
     parts: dict[str, PartShape] = field(default_factory=dict)  # what each body looks like (visuals)
     flexible: dict[str, object] = field(default_factory=dict)  # name -> mjdrive.mechanics.craig_bampton.ModalBody
+    # the rolling bearings' own laws in MuJoCo's passive forces for a transient run (`nonlinear_bearings.NonlinearBearings`,
+    # set by `mjdrive.transient.run.prepare`; None: the compiled tangent springs alone)
+    nonlinear_bearings: object | None = None
 
     @property
     def nv(self) -> int:

@@ -23,16 +23,24 @@ Verified against the static loaded equilibrium (`mjdrive.analysis.loaded`): a sl
 
 from __future__ import annotations
 
+import contextlib
+
 import mujoco
 import numpy as np
+import scipy.sparse
 
-from ..mechanics.rolling_bearing import RollingBearing, load6
+from ..mechanics.rolling_bearing import LINE_EXPONENT, RollingBearing, load6
 from .compiled import CompiledDriveTrain
 
 
 class NonlinearBearings:
     """The correction of the rolling bearings ``laws`` (name -> (element, torsional stiffness[, axial spring]), as
-    `DriveTrain.rolling_bearings` gives them) on the compiled model ``cdt`` (module docstring)."""
+    `DriveTrain.rolling_bearings` gives them) on the compiled model ``cdt`` (module docstring).
+
+    The rollers' laminae of every bearing are evaluated at once (``_Laminae``: one sparse map from the DOFs to every
+    lamina's compression, one power, one sparse map back; 16 bearings of the NREL rolling model in about 0.3 ms
+    where bearing by bearing took 4 ms); balls bearing by bearing (`load6`). ``__enter__`` is re-entrant for the
+    same object (a run's probes, loop and shadow windows each enter it); the callback acts only on ``cdt.model``."""
 
     def __init__(self, cdt: CompiledDriveTrain, laws: dict[str, tuple[RollingBearing, float]]):
         self.cdt, self.laws, self.rows, self.tangents = cdt, {}, {}, {}
@@ -43,7 +51,24 @@ class NonlinearBearings:
             self.laws[name] = (law[0], float(law[1]), float(law[2]) if len(law) > 2 else 0.0)
             self.rows[name], self.tangents[name] = np.asarray(e.rows), np.asarray(e.stiffness6)
         self.qpos0 = np.array(cdt.model.qpos0)
-        self._previous = None
+        self._depth = 0
+        names = list(self.laws)
+        self._rollers = [n for n in names if self.laws[n][0].is_roller]
+        self._balls = [n for n in names if not self.laws[n][0].is_roller]
+        nv = cdt.nv
+        # the linear part on the DOFs: the tangent springs the correction takes out, the torsional and axial springs
+        # of the laws it puts back (sum_b R_b^T (L_b - K_t,b) R_b)
+        lin = np.zeros((nv, nv))
+        for n in names:
+            R, (_, torsional, axial) = self.rows[n], self.laws[n]
+            L6 = np.zeros((6, 6))
+            L6[5, 5], L6[2, 2] = torsional, axial
+            lin += R.T @ (L6 - (self.tangents[n] if n in self._rollers else 0.0)) @ R
+        self._linear = scipy.sparse.csr_matrix(lin)
+        self._laminae = _Laminae([(self.laws[n][0], self.rows[n]) for n in self._rollers], nv)
+        # each roller bearing's 5 loads from its laminae: F5_b = B_b^T q_b (the rows of one stacked sparse map)
+        self._f5 = self._laminae.F5
+        self._owner = cdt.model
 
     def relative_motion(self, qpos) -> dict[str, np.ndarray]:
         dq = np.asarray(qpos) - self.qpos0
@@ -53,15 +78,39 @@ class NonlinearBearings:
         """Each bearing's nonlinear load [Fx, Fy, Fz, Mx, My, Mz] (its law; the spin torsional) at ``qpos``."""
         return {n: self._law(n, r)[0] for n, r in self.relative_motion(qpos).items()}
 
+    def block_loads(self, Q: np.ndarray) -> dict[str, np.ndarray]:
+        """Each bearing's nonlinear load (n, 6) at the positions ``Q`` (n, nq) (``loads``, a block of samples at once:
+        the recorded channels)."""
+        dQ = np.asarray(Q, float) - self.qpos0
+        out = {}
+        if self._rollers:
+            F5 = self._laminae.loads(dQ)  # (n, 5 per roller bearing)
+            for j, n in enumerate(self._rollers):
+                r = dQ @ self.rows[n].T
+                _, torsional, axial = self.laws[n]
+                F = np.zeros((len(dQ), 6))
+                F[:, :5] = F5[:, 5 * j:5 * j + 5]
+                F[:, 5] = torsional * r[:, 5]
+                F[:, 2] += axial * r[:, 2]
+                out[n] = F
+        for n in self._balls:
+            out[n] = np.array([self._law(n, self.rows[n] @ dq)[0] for dq in dQ])
+        return {n: out[n] for n in self.laws}
+
     def _law(self, name: str, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         bearing, torsional, axial = self.laws[name]
         return load6(bearing, r, torsional=torsional, axial=axial)
 
     def correction(self, qpos) -> np.ndarray:
         """-sum_b R_b^T (F_b(r_b) - K_t,b r_b) (nv,): what the passive forces lack of the bearings' laws."""
-        f = np.zeros(self.cdt.nv)
-        for n, r in self.relative_motion(qpos).items():
-            f -= self.rows[n].T @ (self._law(n, r)[0] - self.tangents[n] @ r)
+        dq = np.asarray(qpos) - self.qpos0
+        f = -(self._linear @ dq)
+        if self._rollers:
+            f -= self._laminae.force(dq)
+        for n in self._balls:
+            R = self.rows[n]
+            r = R @ dq
+            f -= R.T @ (self._law(n, r)[0] - self.tangents[n] @ r)
         return f
 
     def tangent(self, qpos) -> np.ndarray:
@@ -71,15 +120,88 @@ class NonlinearBearings:
             K += self.rows[n].T @ self._law(n, r)[1] @ self.rows[n]
         return K
 
+    def energy_correction(self, Q: np.ndarray) -> np.ndarray:
+        """(n,) the laws' strain energy less the compiled tangents' 1/2 r^T K_t r at the positions ``Q`` (n, nq): what
+        the tendons' spring energy lacks (a rolling element's k <d>^(n+1) / (n + 1), the linear springs' 1/2 k x^2)."""
+        dQ = np.asarray(Q, float) - self.qpos0
+        E = 0.5 * np.einsum("ni,ni->n", dQ @ self._linear.toarray(), dQ)  # the linear springs, less the rollers' K_t
+        if self._rollers:
+            E += self._laminae.energy(dQ)
+        for n in self._balls:
+            b, R = self.laws[n][0], self.rows[n]
+            K = self.tangents[n]
+            for i, dq in enumerate(dQ):
+                r = R @ dq
+                E[i] += (b.element_constant * b._ball_compression(r[:5])[2] ** (b.exponent + 1)).sum() / (b.exponent + 1)
+                E[i] -= 0.5 * r @ K @ r
+        return E
+
+    def compiled_tangent(self) -> np.ndarray:
+        """The compiled tangent springs of the bearings on the DOFs, sum_b R_b^T K_t,b R_b (nv, nv)."""
+        return sum((R.T @ self.tangents[n] @ R for n, R in self.rows.items()), np.zeros((self.cdt.nv,) * 2))
+
+    def describe(self) -> dict:
+        """What run.json says of the bearing model of a run."""
+        return {"model": "nonlinear rolling-bearing laws (mjdrive.mechanics.rolling_bearing) in MuJoCo's passive "
+                         "forces (mjcb_passive); damping linear",
+                "bearings": {n: self.laws[n][0].kind for n in self.laws}}
+
     def _passive(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        d.qfrc_passive[:] += self.correction(d.qpos)
+        if m is self._owner:  # MuJoCo's callback is global: another model stepped meanwhile keeps its own forces
+            d.qfrc_passive[:] += self.correction(d.qpos)
 
     def __enter__(self) -> "NonlinearBearings":
-        self._previous = mujoco.get_mjcb_passive()
-        if self._previous is not None:
-            raise RuntimeError("mjcb_passive: another passive-force callback is installed; MuJoCo has one")
-        mujoco.set_mjcb_passive(self._passive)
+        if self._depth == 0:
+            if mujoco.get_mjcb_passive() is not None:
+                raise RuntimeError("mjcb_passive: another passive-force callback is installed (MuJoCo has one per "
+                                   "process: run one model with nonlinear bearings at a time per process)")
+            mujoco.set_mjcb_passive(self._passive)
+        self._depth += 1
         return self
 
     def __exit__(self, *exc) -> None:
-        mujoco.set_mjcb_passive(None)
+        self._depth -= 1
+        if self._depth == 0:
+            mujoco.set_mjcb_passive(None)
+
+
+class _Laminae:
+    """Every lamina of the roller bearings ``bearings`` ((RollingBearing, its (6, nv) rows) each) as one sparse map:
+    its compression d = G dq - c/2 (G = blockdiag(B_b) R5_b), its load q = k <d>^(10/9), the generalised force G^T q
+    and each bearing's five loads B_b^T q_b (``F5``: (5 per bearing, laminae))."""
+
+    def __init__(self, bearings: list[tuple[RollingBearing, np.ndarray]], nv: int):
+        if not bearings:
+            return
+        B = scipy.sparse.block_diag([b.roller_rows for b, _ in bearings], format="csr")
+        R5 = np.vstack([R[:5] for _, R in bearings])
+        self.G = scipy.sparse.csr_matrix(B @ scipy.sparse.csr_matrix(R5))
+        self.GT = scipy.sparse.csr_matrix(self.G.T)
+        self.F5 = scipy.sparse.csr_matrix(B.T)
+        self.half = np.concatenate([np.full(len(b.roller_rows), 0.5 * b.clearance) for b, _ in bearings])
+        self.k = np.concatenate([np.full(len(b.roller_rows), b.element_constant / b.laminae) for b, _ in bearings])
+        self.n = LINE_EXPONENT
+
+    def _q(self, d: np.ndarray) -> np.ndarray:
+        return self.k * np.maximum(d, 0.0) ** self.n
+
+    def force(self, dq: np.ndarray) -> np.ndarray:
+        """sum_b R_b^T [F5_b; 0] (nv,) of the laminae at the displacement dq (nv,)."""
+        return self.GT @ self._q(self.G @ dq - self.half)
+
+    def energy(self, dQ: np.ndarray) -> np.ndarray:
+        """(n,) the laminae's strain energy, sum k <d>^(n+1) / (n + 1), at the displacements dQ (n, nv)."""
+        d = np.maximum((self.G @ dQ.T).T - self.half, 0.0)
+        return (self.k / (self.n + 1) * d ** (self.n + 1)).sum(axis=1)
+
+    def loads(self, dQ: np.ndarray) -> np.ndarray:
+        """(n, 5 per bearing) each bearing's five loads at the displacements dQ (n, nv)."""
+        q = self._q((self.G @ dQ.T).T - self.half)
+        return np.asarray((self.F5 @ q.T).T)
+
+
+def bearing_laws(cdt: CompiledDriveTrain):
+    """The context in which ``cdt.model`` is stepped: its rolling bearings' laws installed (``cdt.nonlinear_bearings``),
+    or nothing when it has none."""
+    nl = getattr(cdt, "nonlinear_bearings", None)
+    return nl if nl is not None else contextlib.nullcontext()

@@ -17,6 +17,7 @@ import scipy.sparse
 
 from ..analysis.energies import joint_stiffness, sparse_of, spring_energies
 from ..mjcf.builder import CompiledDriveTrain
+from ..mjcf.elements.base import FORCES6
 from .excitation import contact_state
 from .recorder import Recorder
 
@@ -119,6 +120,13 @@ class BlockRecorder:
         self.cont_t = np.array([t for _, t in rec.contact_rows], int)
         self.cont_term = np.array([term.get(t, -1) for t in self.cont_t], int)
         self.e_banded = np.flatnonzero(banded & (self.k_ten != 0) & ~np.isin(np.arange(m.ntendon), list(term)))
+        # the rolling bearings' force channels from their own laws (``cdt.nonlinear_bearings``): the law's load in place
+        # of the compiled tangent's K_t r (the damping stays the compiled one); name -> [(channel, component)]
+        self.laws = getattr(cdt, "nonlinear_bearings", None)
+        col = {n: i for i, n in enumerate(rec.names)}
+        self.law_cols = {} if self.laws is None else {
+            b: [(col[f"bearing/{b}/{f}"], k) for k, f in enumerate(FORCES6) if f"bearing/{b}/{f}" in col]
+            for b in self.laws.laws}
 
     def values(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray, gen_torque: np.ndarray | None = None,
                constraint: np.ndarray | None = None, pose: np.ndarray | None = None) -> np.ndarray:
@@ -144,15 +152,33 @@ class BlockRecorder:
                 state = self.ex.strain(Q, L)[2] if self.ex is not None else None
                 for i, t, j in zip(self.cont_i, self.cont_t, self.cont_term):
                     Y[:, i] = state[:, j] if j >= 0 else contact_state(L[:, t], self.band[t])
+        if self.law_cols:
+            self._bearing_laws(Y, Q)
         for i, dof in rec.tie_rows:  # without the constraint forces (a probe): not evaluated
             Y[:, i] = constraint[:, dof] if constraint is not None else np.nan
         if rec.gen_row is not None:
             Y[:, rec.gen_row] = gen_torque if gen_torque is not None else 0.0
         return Y
 
+    def _bearing_laws(self, Y: np.ndarray, Q: np.ndarray) -> None:
+        """The rolling bearings' force channels of ``Y`` (in place): F(r) - K_t r added to the compiled K_t r + C r'."""
+        nl = self.laws
+        F = nl.block_loads(Q)
+        dQ = Q - nl.qpos0
+        for b, cols in self.law_cols.items():
+            tangent = dQ @ (nl.tangents[b] @ nl.rows[b]).T
+            for i, k in cols:
+                Y[:, i] += F[b][:, k] - tangent[:, k]
+
     def elastic_energy(self, Q: np.ndarray, pose: np.ndarray | None = None) -> np.ndarray:
         """(n,) spring energy of the tendons and joint springs (MuJoCo's own springs) per sample (``pose``: as in
         ``values``)."""
+        E = self._elastic_energy(Q, pose)
+        if self.laws is not None:  # the rolling bearings' laws in place of their compiled tangents
+            E = E + self.laws.energy_correction(Q)
+        return E
+
+    def _elastic_energy(self, Q: np.ndarray, pose: np.ndarray | None) -> np.ndarray:
         L = self.tmap.apply(Q if pose is None else pose, Q)
         if not len(self.e_banded) and self.ex is None:
             return spring_energies(L, Q, self.k_ten, self.k_jnt)

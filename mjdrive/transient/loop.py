@@ -22,7 +22,9 @@ import numpy as np
 
 from ..analysis.steady import at_pose, quasi_static_state
 from ..analysis.energies import kinetic_energies
-from ..analysis.linear import computed_mass
+from ..analysis.linear import analytic_matrices, computed_mass
+from ..analysis.loaded import gravity_load
+from ..mjcf.nonlinear_bearings import bearing_laws
 from .block import BlockRecorder
 from .core import disable_unused
 from ..analysis.energies import most_strained
@@ -93,11 +95,13 @@ class TimeLoop:
         if self.torque is not None:
             d.qfrc_applied[:] += self.torque(0, d.qvel)
         integ, m.opt.integrator = m.opt.integrator, mujoco.mjtIntegrator.mjINT_EULER
-        mujoco.mj_forward(m, d)  # the continuous acceleration of the first sample
+        with bearing_laws(self.cdt):
+            mujoco.mj_forward(m, d)  # the continuous acceleration of the first sample
         m.opt.integrator = integ
         self.M = computed_mass(m, d)
         self._speeds = np.zeros(self.n_out + 1)
-        acc, con = self.stepper.start(d)  # the first sample's acceleration and tie forces (the linear map's: its own)
+        with bearing_laws(self.cdt):
+            acc, con = self.stepper.start(d)  # the first sample's acceleration and tie forces (the linear map's: its own)
         self._carry = (d.qpos.copy(), d.qvel.copy(), None, acc, con)
         self._f_prev, self._q_prev = None, None
         self.e0 = float(self.brec.elastic_energy(d.qpos[None, :], self._pose(d.qpos[None, :]))[0]
@@ -131,9 +135,11 @@ class TimeLoop:
         return nb
 
     def integrate(self, progress=None, stop_after_s: float | None = None) -> tuple[str, str, int]:
-        """(status, message, last sample kept): the samples 1..n_out, stopping at a blow-up or an interrupt."""
+        """(status, message, last sample kept): the samples 1..n_out, stopping at a blow-up or an interrupt. The
+        rolling bearings' laws act in every step (``bearing_laws``), uninstalled however the loop ends."""
         try:
-            return self._integrate(progress, stop_after_s)
+            with bearing_laws(self.cdt):
+                return self._integrate(progress, stop_after_s)
         finally:
             if self.ex is not None:  # the mean stiffness, damping and bands back for what reads the model after
                 self.ex.restore()
@@ -339,12 +345,44 @@ def initial_state(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float) -> tuple[
     if gen is not None and gen.dof is not None:
         f0[gen.dof] += gen.speed_torque(qvel0[gen.dof]) + gen.damper_torque(qvel0[gen.dof])
     qv = qvel0 if np.any(qvel0) else None
+    if qv is None and np.any(cdt.model.opt.gravity):  # at rest no bias is evaluated: the weight added here
+        f0 = f0 + gravity_load(cdt)
     with at_pose(cdt):  # the coefficients of the zero pose, not those a probe or run left in the model
         q = quasi_static_state(cdt, f0, qvel=qv)
         extra = band_load(cdt, q)  # dead bands (backlash, clearance): the loaded flank's offset, then solve again
         if extra is not None:
-            q = quasi_static_state(cdt, f0 + extra, qvel=qv)
+            f0 = f0 + extra
+            q = quasi_static_state(cdt, f0, qvel=qv)
+        if cdt.nonlinear_bearings is not None:
+            q = _with_bearing_laws(cdt, f0, q, qv)
     return q, qvel0.copy()
+
+
+BEARING_STATE_ITERATIONS = 50  # Newton iterations of a start state with the rolling bearings' laws
+
+
+def _with_bearing_laws(cdt, f0: np.ndarray, q: np.ndarray, qv) -> np.ndarray:
+    """The start state with the rolling bearings' own laws (``cdt.nonlinear_bearings``): K q - c(q) = f0, c the
+    passive forces' correction (`mjcf.nonlinear_bearings`: what the compiled tangents lack of the laws), by Newton's
+    method from the compiled model's state ``q``, each step the quasi-static solve (inertia relief, the spin's bias)
+    on the stiffness with the laws' tangent at the iterate, K + K_laws(q) - K_t, to 1e-10 of the deflection.
+    ValueError when it does not converge."""
+    nl = cdt.nonlinear_bearings
+    K0 = analytic_matrices(cdt)[0] - nl.compiled_tangent()
+    change = float("nan")
+    for _ in range(BEARING_STATE_ITERATIONS):
+        Kq = nl.tangent(q)
+        u = q - nl.qpos0
+        q_new = quasi_static_state(cdt, f0 + nl.correction(q) + (Kq + K0 - analytic_matrices(cdt)[0]) @ u,
+                                   qvel=qv, K=K0 + Kq)
+        if not np.all(np.isfinite(q_new)):
+            break
+        change = float(np.abs(q_new - q).max())
+        q = q_new
+        if change <= 1e-10 * max(float(np.abs(q - nl.qpos0).max()), 1e-300):
+            return q
+    raise ValueError(f"initial state: the rolling bearings' laws found no quasi-static start within "
+                     f"{BEARING_STATE_ITERATIONS} Newton iterations (last change {change:.3g} m or rad)")
 
 
 def response_window(loads: Loads, duration: float, bandwidth_hz: float) -> tuple[float, float]:

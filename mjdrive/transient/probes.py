@@ -22,6 +22,8 @@ nothing here switches on a scheme's name.
 
 from __future__ import annotations
 
+import contextlib
+
 import mujoco
 import numpy as np
 import scipy.interpolate
@@ -33,6 +35,7 @@ from ..analysis.energies import joint_stiffness, kinetic_energies, spring_energi
 from ..analysis.linear import forward_jacobian, mass_matrix, scaled_jacobian, unit_mass_scaling
 from ..analysis.modes import normal_modes
 from ..mjcf.builder import CompiledDriveTrain
+from ..mjcf.nonlinear_bearings import bearing_laws
 from .core import PoseAhead
 
 MUJOCO_TOLERANCE = mujoco.MjOption().tolerance  # MuJoCo's default solver tolerance (1e-8)
@@ -207,20 +210,22 @@ def midpoint_refresh(cdt: CompiledDriveTrain, span_s: float):
 
 def simulate(cdt: CompiledDriveTrain, scheme, h: float, n: int, qpos: np.ndarray,
              qvel: np.ndarray, loads, t0: float = 0.0, *, refresh_every: int = 1,
-             bias_correction: bool = False, ties_like: tuple[float, object] | None = None) -> tuple[np.ndarray, np.ndarray]:
+             bias_correction: bool = False, ties_like: tuple[float, object] | None = None,
+             laws: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """(Q, V) (n + 1, nv) at t0 + k h of ``n`` steps of ``scheme`` (a ``schemes.SteppedScheme``) from (qpos, qvel);
     ``loads(t)`` (k,) -> (k, nv) applied generalised forces (evaluated at the scheme's load times: the core's, the
     steps' middles for MuJoCo's integrators, which hold them constant over a step: the midpoint rule of the step's
     impulse). ``ties_like``: the rigid ties of that run (``set_method``); the turning coefficients refreshed as a run
     of the scheme refreshes them: at the midpoint pose of each refresh span (``midpoint_refresh``; MuJoCo's
     integrators, ``core.MujocoStepper``'s ``predict``; a reference, MuJoCo's RK4, the same way) or at the positions
-    the core predicts itself (``predicts_refresh``)."""
+    the core predicts itself (``predicts_refresh``). ``laws``: the rolling bearings' own laws act (the run's
+    ``cdt.nonlinear_bearings``, `mjcf.nonlinear_bearings`; False: their compiled tangent springs alone)."""
     m = cdt.model
     d = mujoco.MjData(m)
     refresh = None
     if cdt.has_rotating_coefficients():
         refresh = cdt.refresh if scheme.predicts_refresh else midpoint_refresh(cdt, refresh_every * h)
-    with model_state(m):
+    with model_state(m), (bearing_laws(cdt) if laws else contextlib.nullcontext()):
         set_method(m, h, scheme, ties_like=ties_like)
         d.qpos[:], d.qvel[:] = qpos, qvel
         if refresh is not None:
@@ -370,8 +375,10 @@ def spin_growth(cdt: CompiledDriveTrain, scheme, h: float, *, qvel0: np.ndarray,
     with model_state(m), undamped(m):
         Jc_s = unit_mass_scaling(m, np.zeros(m.nq))[1]  # columns: unit-mass perturbations of every DOF
         q0 = Jc_s @ (1e-7 * np.random.default_rng(7).standard_normal(m.nv))
+        # the scheme's growth on the compiled model (the rolling bearings' tangents: a perturbation of the rigid spin
+        # about the unloaded pose, where a law without preload holds nothing)
         Q, V = simulate(cdt, scheme, h, n, q0, qvel0, lambda t: np.zeros((len(t), m.nv)),
-                        bias_correction=scheme.bias_corrected)
+                        bias_correction=scheme.bias_corrected, laws=False)
     tm = tendon_map(cdt)
     k = 25
     Qs, Vs = Q[::k], V[::k] - qvel0

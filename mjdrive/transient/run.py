@@ -32,11 +32,13 @@ from ..analysis.damping import (
     modal_damping_ratios,
 )
 from ..analysis.linear import mass_matrix, operating_point
+from ..analysis.sharing import run_sharing
 from ..analysis.steady import quasi_static_state, rigid_rotation
 from ..description.case import LoadCase, check_signals, load_case, signal_function
 from ..description.loader import load_model, parse_model
 from ..description.model import DriveTrain
 from ..mjcf.builder import CompiledDriveTrain
+from ..mjcf.nonlinear_bearings import NonlinearBearings
 from . import schemes
 from .block import BlockRecorder
 from .excitation import MeshExcitation, contact_events, has_excitation
@@ -182,7 +184,7 @@ def _excitation(cdt, inputs, generator, flywheel, qvel0, rotor_speed, duration: 
     def channels(Q, V, pose=None):  # the forces [N] (the moments' floor would need their own largest channel)
         return brec.values(Q, V, np.zeros_like(V), pose=pose)[:, forces]
 
-    local = (drive_train is not None and has_excitation(drive_train)
+    local = (drive_train is not None and has_excitation(drive_train) and cdt.nonlinear_bearings is None
              and not (generator is not None and generator.speed_dependent))
     return Excitation(loads, lambda t: initial_state(cdt, generator, qvel0, loads, t), channels, t0, length,
                       tuple(rec.names[i] for i in forces),
@@ -193,12 +195,30 @@ def _nonlinear(cdt: CompiledDriveTrain, drive_train: DriveTrain, generator: Gene
     """Why the run's equations are not linear (the linear scheme then does not apply), or None."""
     if generator is not None and generator.speed_dependent:
         return f"the generator's torque depends on its speed ({type(generator).__name__})"
+    if cdt.nonlinear_bearings is not None:
+        return (f"the model's rolling bearings ({', '.join(cdt.nonlinear_bearings.laws)}) run as their nonlinear laws "
+                "(load-dependent stiffness, clearance, preload) in MuJoCo's passive forces; the linear-bulk schemes "
+                "would run their tangent springs at the model file's operating load")
     if has_excitation(drive_train):
         return "the model has excited meshes or bearing clearances (a varying stiffness, a transmission error, dead bands)"
     band = cdt.model.tendon_lengthspring
     if cdt.model.ntendon and np.any(band[:, 1] > band[:, 0]):
         return "a spring of the model has a dead band"
     return None
+
+
+def attach_bearing_laws(cdt: CompiledDriveTrain, drive_train: DriveTrain) -> None:
+    """The rolling bearings of ``drive_train`` as their own laws in every MuJoCo step of the run on ``cdt`` (its
+    ``nonlinear_bearings``: the probes' windows, the time loop, the shadow windows; `mjcf.nonlinear_bearings`)."""
+    laws = drive_train.rolling_bearings()
+    cdt.nonlinear_bearings = NonlinearBearings(cdt, laws) if laws else None
+
+
+def bearing_model(cdt: CompiledDriveTrain) -> dict:
+    """What run.json says of the bearings a run integrated."""
+    if cdt.nonlinear_bearings is not None:
+        return cdt.nonlinear_bearings.describe()
+    return {"model": "constant springs (each bearing's compiled 6x6 stiffness and damping)", "bearings": {}}
 
 
 def _check_loads(cdt: CompiledDriveTrain, case: LoadCase, loads: Loads) -> None:
@@ -225,6 +245,7 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
             raise ValueError(f"{fld}: '{n}' is not a component of model '{drive_train.name}'")
     generator = generator_model(gen, gen_name, case_dir) if gen is not None else None
     cdt = build_damped(case_model(drive_train, case, generator), level=case.level)
+    attach_bearing_laws(cdt, drive_train)
     hub_rotor = _hub_rotor(drive_train, case)
     if hub_rotor is not None:  # the polar inertia back on the spin (the mass and tilt inertia are in the hub loads)
         add_polar_armature(cdt, hub_rotor)
@@ -305,7 +326,8 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
     chosen = time_step is None and integrator is None and case.time_step is None and case.integrator is None
     redone: list[dict] = []
     user_rho_inf = rho_inf  # a spectral radius the user asked for stays with an escalated scheme
-    gears = has_excitation(drive_train)  # a failed run of another scheme moves to the gear scheme (below)
+    # (not with rolling bearings: linear-local would run their tangent springs)
+    gears = has_excitation(drive_train) and not drive_train.rolling_bearings()  # a failed run of another scheme moves to the gear scheme (below)
     with threadpool_limits(BLAS_THREADS, user_api="blas"):  # small dense matrices: one BLAS thread (cli.common)
         while True:
             try:
@@ -391,6 +413,7 @@ def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth
     record["disabled_pipeline_flags"] = int(loop.flags)
     record["warnings"] = list(p.warnings or [])
     record["preparation_cpu_s"] = prep_cpu
+    record["bearing_model"] = bearing_model(cdt)
     v = _verify(p, loop, status, k_done, cpu, verify)
     record["verification"] = v.record()
     if redone:  # the attempts before this one whose shadow windows failed (``run_case``)
@@ -473,12 +496,16 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
         return qs_cache[k]
 
     st = _channel_statistics(Y)
+    # the rolling bearings' channels are their laws' loads: the quasi-static reference of the compiled tangent is not
+    # theirs (no dynamic amplification for them)
+    laws = cdt.nonlinear_bearings.laws if cdt.nonlinear_bearings is not None else {}
+    rolling = {i for i, n in enumerate(rec.names) if n.startswith("bearing/") and n.split("/")[1] in laws}
     for i, name in enumerate(rec.names):
         k = int(st["argmax_abs"][i])
         y_k = float(Y[k, i])
         entry = {"min": float(st["min"][i]), "max": float(st["max"][i]), "mean": float(st["mean"][i]),
                  "rms": float(st["rms"][i]), "time_of_max_abs_s": float(times[k]), "max_abs": abs(y_k)}
-        if i in rec.static_S and (qs := quasi_static(k)) is not None and i in qs[1]:
+        if i in rec.static_S and i not in rolling and (qs := quasi_static(k)) is not None and i in qs[1]:
             ref = float(qs[1][i] @ qs[0])
             entry["static_at_time_of_max"] = ref
             entry["dynamic_amplification"] = abs(y_k) / abs(ref) if abs(ref) > 1e-12 * max(abs(y_k), 1e-300) else None
@@ -486,6 +513,9 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
     if rotating:  # the coefficients of the last state kept, as before the summary
         cdt.refresh(SimpleNamespace(qpos=Q[len(times) - 1]))
     _contact_summary(out, rec.names, times, Y)
+    sharing = run_sharing(cdt, rec.names, times, Y)
+    if sharing:  # K_gamma per planetary stage over the run (its time distribution: `analysis.sharing`)
+        out["load_sharing_factor"] = sharing
     return out
 
 

@@ -27,6 +27,7 @@ import mujoco
 import numpy as np
 
 from .block import BlockRecorder
+from ..mjcf.nonlinear_bearings import bearing_laws
 from .core import MujocoStepper
 from .probes import (ZERO_SWING, element_error, element_swings, force_elements, midpoint_refresh, model_state,
                      set_method)
@@ -233,7 +234,7 @@ class ShadowVerifier:
         scheme = reference()
         refresh = None
         ex = lp.ex
-        with model_state(m):
+        with model_state(m), bearing_laws(cdt):  # the rolling bearings' laws, as in the run
             set_method(m, self.h, scheme, ties_like=(lp.h, lp.p.step.scheme))  # the run's model: its ties
             d.qpos[:], d.qvel[:] = lp.Q[k0], lp.V[k0]
             # the turning coefficients refreshed at every step, at the step's midpoint pose (second order in the turning):
