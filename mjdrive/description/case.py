@@ -263,6 +263,9 @@ class LoadCase(Strict):
     loads: list[Load] = Field(default_factory=list)
     hub_loads: HubLoads | None = None
     damping: Damping = Damping()
+    # planet -> [radial, tangential] position error of its carrier pin (um, carrier frame), as `mjdrive stiffness
+    # --pin-error`: the planet bearing's spring pulls the planet towards the displaced pin (a constant load R^T K6 e)
+    pin_errors_um: dict[str, tuple[float, float]] = Field(default_factory=dict)
     stop_on_energy_factor: PosFloat = 2.0  # stop when the energy held exceeds this x (initial energy + energy the loads put in)
 
     @field_validator("rho_inf")

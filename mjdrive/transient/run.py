@@ -33,6 +33,7 @@ from ..analysis.damping import (
 )
 from ..analysis.linear import mass_matrix, operating_point
 from ..analysis.sharing import run_sharing
+from ..analysis.static import pin_error_load
 from ..analysis.steady import quasi_static_state, rigid_rotation
 from ..description.case import LoadCase, check_signals, load_case, signal_function
 from ..description.loader import load_model, parse_model
@@ -131,6 +132,19 @@ def _inputs(cdt: CompiledDriveTrain, case: LoadCase, drive_train: DriveTrain, ro
             case_dir: Path) -> list[tuple[np.ndarray, object]]:
     """(generalised-force direction, signal function) of every prescribed input (`mjdrive.transient.inputs`)."""
     return case_inputs(cdt, case, lambda name, field: _resolve(name, drive_train, field), rot_name, case_dir)
+
+
+def _pin_errors(cdt: CompiledDriveTrain, case: LoadCase) -> list[tuple[np.ndarray, object]]:
+    """The case's carrier-pin position errors as one constant generalised force (`analysis.static.pin_error_load`:
+    each planet bearing's compiled spring towards its displaced pin; a rolling planet bearing's tangent), or none."""
+    if not case.pin_errors_um:
+        return []
+    errors = {p: (1e-6 * e[0], 1e-6 * e[1]) for p, e in case.pin_errors_um.items()}
+    try:
+        f = pin_error_load(cdt, errors)
+    except ValueError as e:
+        raise ValueError(str(e).replace("--pin-error", "pin_errors_um")) from None
+    return [(f, lambda t: np.ones(np.shape(t)))]
 
 
 def _initial_velocity(cdt: CompiledDriveTrain, case: LoadCase, drive_train: DriveTrain, rot_name: str | None = None,
@@ -257,7 +271,7 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
     check_dampers(cdt)
     if generator is not None:
         generator.attach(cdt)
-    inputs = _inputs(cdt, case, drive_train, rot_name, case_dir)
+    inputs = _inputs(cdt, case, drive_train, rot_name, case_dir) + _pin_errors(cdt, case)
     rotor_speed = (signal_function(rot.speed, case_dir, unit="rad/s", field="rotor.speed")
                    if rot is not None and rot.speed is not None else None)
     aero_ref = _aero_reference(rot, case_dir)

@@ -1,0 +1,164 @@
+"""Rolling bearings in transient runs (`mjdrive simulate`): the run integrates their own laws
+(`mjcf.nonlinear_bearings`, MuJoCo's passive callback), its bearing channels are the laws' loads at its positions,
+its motion is MuJoCo's converged RK4 with the same laws (and not the tangent springs'), the callback is gone
+however the run ends, and a run's K_gamma of a three-planet stage with a pin error is the static one."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+
+import mujoco
+import numpy as np
+import pandas as pd
+import pytest
+
+import mjdrive as md
+from mjdrive.analysis.static import static_stiffness
+from mjdrive.description.case import LoadCase
+from mjdrive.transient.inputs import Loads
+from mjdrive.transient.probes import element_error
+from mjdrive.transient.run import prepare, run_case
+from mjdrive.transient.stepping import RunError
+from test_load_sharing import stage
+from test_loaded_equilibrium import shaft_model
+
+RATE = 4000.0
+BEARINGS = ("front", "rear")
+
+
+def side_case(duration: float = 0.05, damped: bool = True) -> LoadCase:
+    """A 3 kN, 30 Hz side force on the 400 kg shaft in two tapered bearings with 30 um clearance, under gravity."""
+    spec = {"name": "side", "duration": duration, "output_rate_hz": RATE,
+            "loads": [{"component": "shaft", "force": [None, {"sine": {"amplitude": 3000.0, "frequency_hz": 30.0}},
+                                                         None]}]}
+    if damped:
+        spec["damping"] = {"modal_ratio": 0.02, "at_hz": 300}
+    return LoadCase.model_validate(spec)
+
+
+def states(out) -> np.ndarray:
+    return pd.read_parquet(out / "states.parquet").drop(columns="time_s").to_numpy()
+
+
+def test_bearing_channels_are_the_laws_at_the_runs_positions(tmp_path):
+    """Undamped bearings: each recorded force and moment is the law's at the recorded displacement, exactly."""
+    dt = md.parse_model(shaft_model())
+    r = run_case(dt, side_case(damped=False), case_dir=tmp_path, out_dir=tmp_path)
+    assert r.status == "completed" and mujoco.get_mjcb_passive() is None
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["bearing_model"]["bearings"] == {"front": "tapered_roller", "rear": "tapered_roller"}
+    assert "nonlinear" in run["bearing_model"]["model"]
+    assert not run["step_choice"]["scheme"].startswith("linear")
+    Y = pd.read_parquet(tmp_path / "timeseries.parquet")
+    cdt = md.build(dt)
+    from mjdrive.mjcf.nonlinear_bearings import NonlinearBearings
+    nl = NonlinearBearings(cdt, dt.rolling_bearings())
+    Q = states(tmp_path)
+    laws = nl.block_loads(Q)
+    for b in BEARINGS:
+        for k, f in enumerate(("Fx_N", "Fy_N", "Fz_N", "Mx_Nm", "My_Nm", "Mz_Nm")):
+            got = Y[f"bearing/{b}/{f}"].to_numpy()
+            np.testing.assert_allclose(got, laws[b][:, k], rtol=1e-9, atol=1e-9 * np.abs(laws[b]).max())
+    # the weight on the lower rollers: the run starts at the loaded equilibrium of the laws (17.255 um, docs)
+    assert np.hypot(*(nl.rows["front"] @ Q[0])[:2]) == pytest.approx(17.2548e-6, rel=1e-4)
+
+
+def _rk4(cdt, loads, q0, h, n_out, laws):
+    m = cdt.model
+    m.opt.integrator, m.opt.timestep = mujoco.mjtIntegrator.mjINT_RK4, h
+    d = mujoco.MjData(m)
+    d.qpos[:] = q0
+    sub = int(round(1.0 / RATE / h))
+    out = [d.qpos.copy()]
+    with cdt.nonlinear_bearings if laws else contextlib.nullcontext():
+        for k in range(n_out):
+            U = loads((k * sub + np.arange(sub) + 0.5) * h)
+            for j in range(sub):
+                d.qfrc_applied[:] = U[j]
+                mujoco.mj_step(m, d)
+            out.append(d.qpos.copy())
+    return np.array(out)
+
+
+def test_the_run_is_mujocos_rk4_with_the_laws(tmp_path):
+    """A run at RK4 2.5e-5 s against MuJoCo's RK4 at a quarter of that step with the laws in the callback (converged:
+    measured 1e-6 of the swing from an eighth): the bearing forces agree within 1e-3 of their swing (element-scaled,
+    in band); the compiled tangent springs alone are a different motion (the clearance: >10 % here)."""
+    dt = md.parse_model(shaft_model())
+    case = side_case(0.03)
+    r = run_case(dt, case, case_dir=tmp_path, out_dir=tmp_path, integrator="rk4", time_step=2.5e-5, unchecked=True,
+                 verify=False)
+    assert r.status == "completed"
+    Q = states(tmp_path)
+    p = prepare(dt, case, tmp_path, time_step=2.5e-5, integrator="rk4", unchecked=True)
+    cdt, nl = p.cdt, p.cdt.nonlinear_bearings
+    loads = Loads(cdt, p.inputs, p.generator, p.flywheel, p.qvel0, p.rotor_speed, case.duration)
+    n = len(Q) - 1
+    t = np.arange(n + 1) / RATE
+    names = [f"bearing/{b}/F{c}_N" for b in BEARINGS for c in "xyz"]
+
+    def forces(QQ):
+        F = nl.block_loads(QQ)
+        return np.column_stack([F[b][:, i] for b in BEARINGS for i in range(3)])
+
+    ref = forces(_rk4(cdt, loads, Q[0], 2.5e-5 / 4, n, laws=True))
+    err, _ = element_error(t, forces(Q), t, ref, names, case.bandwidth_hz)
+    print(f"element-scaled in-band error against RK4 with the laws {err:.3g}")
+    assert err < 1e-3
+    tangent, _ = element_error(t, forces(_rk4(cdt, loads, Q[0], 2.5e-5 / 4, n, laws=False)), t, ref, names,
+                               case.bandwidth_hz)
+    print(f"the tangent springs' RK4 against the laws' {tangent:.3g}")
+    assert tangent > 0.1
+    assert mujoco.get_mjcb_passive() is None
+
+
+def test_linear_bulk_schemes_are_refused_with_the_reason(tmp_path):
+    dt = md.parse_model(shaft_model())
+    for scheme in ("linear", "linear-followed"):
+        with pytest.raises(RunError, match="rolling bearings .*front, rear.* nonlinear laws"):
+            run_case(dt, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path, integrator=scheme)
+        assert mujoco.get_mjcb_passive() is None
+
+
+def test_the_callback_is_removed_after_an_error_and_an_interrupt(tmp_path):
+    dt = md.parse_model(shaft_model())
+
+    def fail(t, duration):
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        run_case(dt, side_case(0.02), case_dir=tmp_path, out_dir=tmp_path, integrator="rk4", time_step=2.5e-5,
+                 unchecked=True, progress=fail)
+    assert mujoco.get_mjcb_passive() is None
+    r = run_case(dt, side_case(0.02), case_dir=tmp_path, out_dir=tmp_path / "i", integrator="rk4", time_step=2.5e-5,
+                 unchecked=True, stop_after_s=0.005, verify=False)
+    assert r.status == "interrupted" and mujoco.get_mjcb_passive() is None
+
+
+def test_run_load_sharing_with_a_pin_error_is_the_static_one(tmp_path):
+    """Lin & Parker's three planets, sun held radially, a 20 um tangential pin error of planet 1, the carrier's torque
+    ramped slowly from 500 to 1000 N m against the locked sun from the quasi-static start: K_gamma over the run
+    (summary.json) is the static one (`mjdrive stiffness --pin-error`): its max at 500 N m (the start), its time median
+    at the torque of the run's middle, 750 N m, within 1e-3."""
+    dt = md.parse_model(stage(True))
+    cdt = md.build(dt)
+
+    def static(torque):
+        return static_stiffness(cdt, torque=torque, pin_errors={"s1_planet1": (0.0, 20e-6)}).load_sharing["s1"]
+
+    assert static(500.0) - static(1000.0) > 0.1  # the error's share falls with the load
+    case = LoadCase.model_validate({
+        "name": "pin", "duration": 0.05, "output_rate_hz": 4000, "damping": {"modal_ratio": 0.02, "at_hz": 1000},
+        "inputs": [{"component": "carrier", "torque": {"ramp": {"slope": 1.0e4, "offset": 500.0}}}],
+        "generator": {"model": "fixed", "component": "sun"}, "pin_errors_um": {"s1_planet1": [0.0, 20.0]}})
+    r = run_case(dt, case, case_dir=tmp_path, out_dir=tmp_path)
+    assert r.status == "completed"
+    k = json.loads((tmp_path / "summary.json").read_text())["load_sharing_factor"]["s1"]
+    print(f"static K_gamma {static(500.0):.6f} at 500 N m, {static(750.0):.6f} at 750 N m; the run's {k}")
+    assert k["max"] == pytest.approx(static(500.0), abs=1e-3)
+    assert k["p50"] == pytest.approx(static(750.0), abs=1e-3)
+    assert static(1000.0) < k["mean"] < static(500.0)
+    bad = case.model_copy(update={"pin_errors_um": {"s1_planet9": (0.0, 20.0)}})
+    with pytest.raises(ValueError, match="pin_errors_um: 's1_planet9'"):
+        run_case(dt, bad, case_dir=tmp_path, out_dir=tmp_path / "bad")
