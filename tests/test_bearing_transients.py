@@ -162,3 +162,30 @@ def test_run_load_sharing_with_a_pin_error_is_the_static_one(tmp_path):
     bad = case.model_copy(update={"pin_errors_um": {"s1_planet9": (0.0, 20.0)}})
     with pytest.raises(ValueError, match="pin_errors_um: 's1_planet9'"):
         run_case(dt, bad, case_dir=tmp_path, out_dir=tmp_path / "bad")
+
+
+def test_two_runs_in_threads_of_one_process(tmp_path):
+    """MuJoCo's callback is global: two runs with laws in threads of one process (a Dask worker with two threads)
+    take turns with it and give the runs they give alone; a run without laws meanwhile keeps its own forces."""
+    import threading
+
+    dt = md.parse_model(shaft_model())
+    plain = md.parse_model({**shaft_model(), "bearings": [
+        {"name": "front", "component": "shaft", "offset": -0.3, "radial": 2e8, "axial": 1e8, "tilt": 1e6},
+        {"name": "rear", "component": "shaft", "offset": 0.3, "radial": 2e8, "axial": 1e8, "tilt": 1e6},
+        shaft_model()["bearings"][2]]})
+    kw = dict(integrator="rk4", time_step=2.5e-5, unchecked=True, verify=False)
+    alone = {}
+    for name, model in (("a", dt), ("p", plain)):
+        run_case(model, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path / f"alone_{name}", **kw)
+        alone[name] = states(tmp_path / f"alone_{name}")
+    threads = [threading.Thread(target=run_case, args=(model, side_case(0.01)),
+                                kwargs=dict(case_dir=tmp_path, out_dir=tmp_path / name, **kw))
+               for name, model in (("a1", dt), ("a2", dt), ("p", plain))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for name, ref in (("a1", "a"), ("a2", "a"), ("p", "p")):
+        np.testing.assert_array_equal(states(tmp_path / name), alone[ref])
+    assert mujoco.get_mjcb_passive() is None

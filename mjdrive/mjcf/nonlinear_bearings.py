@@ -24,6 +24,7 @@ Verified against the static loaded equilibrium (`mjdrive.analysis.loaded`): a sl
 from __future__ import annotations
 
 import contextlib
+import threading
 
 import mujoco
 import numpy as np
@@ -152,9 +153,13 @@ class NonlinearBearings:
 
     def __enter__(self) -> "NonlinearBearings":
         if self._depth == 0:
+            # one model with laws per process at a time: a second run's thread (a Dask worker with several threads)
+            # waits here for the first to leave; a model without laws stepped meanwhile is untouched (``_passive``)
+            _ONE_AT_A_TIME.acquire()
             if mujoco.get_mjcb_passive() is not None:
+                _ONE_AT_A_TIME.release()
                 raise RuntimeError("mjcb_passive: another passive-force callback is installed (MuJoCo has one per "
-                                   "process: run one model with nonlinear bearings at a time per process)")
+                                   "process)")
             mujoco.set_mjcb_passive(self._passive)
         self._depth += 1
         return self
@@ -163,6 +168,10 @@ class NonlinearBearings:
         self._depth -= 1
         if self._depth == 0:
             mujoco.set_mjcb_passive(None)
+            _ONE_AT_A_TIME.release()
+
+
+_ONE_AT_A_TIME = threading.Lock()  # MuJoCo's passive callback is global: one set of laws installed per process
 
 
 class _Laminae:

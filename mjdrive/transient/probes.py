@@ -373,6 +373,9 @@ def spin_growth(cdt: CompiledDriveTrain, scheme, h: float, *, qvel0: np.ndarray,
     m = cdt.model
     n = int(min(max_steps, max(2000, probe_s / h)))
     with model_state(m), undamped(m):
+        # without gravity: a constant load, which the unloaded start would turn into a sag growing from the
+        # perturbation's 1e-7 (a gravity model's every scheme 'grew' here: midpoint inf, RK4 70 % on NREL rolling)
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_GRAVITY)
         Jc_s = unit_mass_scaling(m, np.zeros(m.nq))[1]  # columns: unit-mass perturbations of every DOF
         q0 = Jc_s @ (1e-7 * np.random.default_rng(7).standard_normal(m.nv))
         # the scheme's growth on the compiled model (the rolling bearings' tangents: a perturbation of the rigid spin
