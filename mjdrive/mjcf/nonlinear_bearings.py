@@ -14,11 +14,13 @@ and the load zone as the bearing turns through it. Damping stays the compiled (l
 explicit in every integrator (MuJoCo does not differentiate a callback's force): its stable step is set by the
 bearing's largest tangent, as for any spring under RK4 or Euler.
 
-MuJoCo's callbacks are global: the correction acts on every model stepped while it is installed (``with
-NonlinearBearings(cdt, laws):``), so step only ``cdt.model`` inside. The recorded bearing channels are still the
-compiled tangent's K_t r (`mjdrive.analysis.channels`); `NonlinearBearings.loads` gives the nonlinear ones.
+MuJoCo's callbacks are global: the correction acts only on ``cdt.model`` (another model stepped while it is
+installed keeps its own forces), one set of laws is installed per process at a time (a lock: runs in threads take
+turns), and ``with NonlinearBearings(cdt, laws):`` is re-entrant. A transient run sets it as
+``cdt.nonlinear_bearings`` (`mjdrive.transient.run.prepare`) and every MuJoCo step of the run enters it
+(``bearing_laws``); its recorded bearing channels are the laws' loads (``block_loads``, `transient.block`).
 Verified against the static loaded equilibrium (`mjdrive.analysis.loaded`): a slow gravity ramp settles to it
-(tests/test_nonlinear_bearings.py).
+(tests/test_nonlinear_bearings.py); runs in tests/test_bearing_transients.py.
 """
 
 from __future__ import annotations
