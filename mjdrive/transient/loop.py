@@ -359,30 +359,36 @@ def initial_state(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float) -> tuple[
 
 
 BEARING_STATE_ITERATIONS = 50  # Newton iterations of a start state with the rolling bearings' laws
+BEARING_STATE_RTOL = 1e-8  # ... to this share of the bearings' largest relative motion
+BEARING_STATE_FLOOR = 1e-6  # ... or, where the solves' rounding stops it, to this share (the NREL rolling model: 2e-7)
 
 
 def _with_bearing_laws(cdt, f0: np.ndarray, q: np.ndarray, qv) -> np.ndarray:
     """The start state with the rolling bearings' own laws (``cdt.nonlinear_bearings``): K q - c(q) = f0, c the
     passive forces' correction (`mjcf.nonlinear_bearings`: what the compiled tangents lack of the laws), by Newton's
     method from the compiled model's state ``q``, each step the quasi-static solve (inertia relief, the spin's bias)
-    on the stiffness with the laws' tangent at the iterate, K + K_laws(q) - K_t, to 1e-10 of the deflection.
-    ValueError when it does not converge."""
+    on the stiffness with the laws' tangent at the iterate, K + K_laws(q) - K_t, until the bearings' relative motions
+    change by BEARING_STATE_RTOL of the largest (or stop changing below BEARING_STATE_FLOOR of it). ValueError when
+    they do not."""
     nl = cdt.nonlinear_bearings
-    K0 = analytic_matrices(cdt)[0] - nl.compiled_tangent()
-    change = float("nan")
+    K = analytic_matrices(cdt)[0]
+    K0 = K - nl.compiled_tangent()
+    R = np.vstack(list(nl.rows.values()))
+    change, last = float("nan"), float("inf")
     for _ in range(BEARING_STATE_ITERATIONS):
         Kq = nl.tangent(q)
-        u = q - nl.qpos0
-        q_new = quasi_static_state(cdt, f0 + nl.correction(q) + (Kq + K0 - analytic_matrices(cdt)[0]) @ u,
-                                   qvel=qv, K=K0 + Kq)
+        q_new = quasi_static_state(cdt, f0 + nl.correction(q) + (Kq + K0 - K) @ (q - nl.qpos0), qvel=qv, K=K0 + Kq)
         if not np.all(np.isfinite(q_new)):
             break
-        change = float(np.abs(q_new - q).max())
+        scale = max(float(np.abs(R @ (q_new - nl.qpos0)).max()), 1e-300)
+        change = float(np.abs(R @ (q_new - q)).max()) / scale
         q = q_new
-        if change <= 1e-10 * max(float(np.abs(q - nl.qpos0).max()), 1e-300):
+        if change <= BEARING_STATE_RTOL or (change <= BEARING_STATE_FLOOR and change >= 0.5 * last):
             return q
+        last = change
     raise ValueError(f"initial state: the rolling bearings' laws found no quasi-static start within "
-                     f"{BEARING_STATE_ITERATIONS} Newton iterations (last change {change:.3g} m or rad)")
+                     f"{BEARING_STATE_ITERATIONS} Newton iterations (last relative change of the bearings' motions "
+                     f"{change:.3g})")
 
 
 def response_window(loads: Loads, duration: float, bandwidth_hz: float) -> tuple[float, float]:
