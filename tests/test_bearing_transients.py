@@ -18,7 +18,7 @@ from mjdrive.analysis.static import static_stiffness
 from mjdrive.description.case import LoadCase
 from mjdrive.transient.inputs import Loads
 from mjdrive.transient.probes import element_error
-from mjdrive.transient.run import prepare, run_case
+from mjdrive.transient.run import prepare, run, run_case
 from mjdrive.transient.stepping import RunError
 from test_load_sharing import stage
 from test_loaded_equilibrium import shaft_model
@@ -189,3 +189,36 @@ def test_two_runs_in_threads_of_one_process(tmp_path):
     for name, ref in (("a1", "a"), ("a2", "a"), ("p", "p")):
         np.testing.assert_array_equal(states(tmp_path / name), alone[ref])
     assert mujoco.get_mjcb_passive() is None
+
+
+def test_loads_of_a_run_with_rolling_planet_bearings_and_their_axial_spring(tmp_path):
+    """Rolling planet bearings (cylindrical pairs) with the constant axial spring beside them, gravity along the
+    axis: the recorded Fz is the spring's, which the rollers do not carry; `mjdrive loads` gives each planet's
+    reference life L10r from the rest (it stopped at 'cannot carry the load ... Fz left over')."""
+    import yaml
+    from typer.testing import CliRunner
+
+    from mjdrive.cli import app
+    from test_rolling_planet_bearings import stage as rolling_stage
+
+    d = rolling_stage(gravity=True)
+    d["gravity_direction"] = [0.0, 0.3, -1.0]
+    d["planetary_stages"][0]["planets"]["bearing"]["life"] = {"dynamic_load_rating_N": 5.0e4, "type": "roller",
+                                                               "rotating_ring": "outer"}
+    model = tmp_path / "m.yaml"
+    model.write_text(yaml.safe_dump(d))
+    case = tmp_path / "c.yaml"
+    case.write_text(yaml.safe_dump({"name": "spin", "duration": 0.02, "output_rate_hz": 2000,
+                                    "initial": {"component": "@input", "speed_rpm": 60},
+                                    "rotor": {"component": "@input", "speed_rpm": 60},
+                                    "generator": {"model": "torque", "component": "@output",
+                                                  "torque_signal": {"constant": -240.7}}}))
+    run(model, case, tmp_path / "run", integrator="rk4", time_step=2e-5, unchecked=True, verify=False)
+    fz = pd.read_parquet(tmp_path / "run" / "timeseries.parquet")["bearing/s1_planet1_bearing/Fz_N"]
+    assert np.abs(fz).max() > 1.0  # the planets' weight on the axial spring
+    res = CliRunner().invoke(app, ["loads", str(tmp_path / "run"), "--model", str(model), "--out",
+                                   str(tmp_path / "loads")])
+    assert res.exit_code == 0, res.output
+    lives = json.loads((tmp_path / "loads" / "loads.json").read_text())["bearings"]
+    planets = [b for n, b in lives.items() if n.startswith("s1_planet")]
+    assert len(planets) == 3 and all(b["L10r_revolutions"] > 0 for b in planets), planets

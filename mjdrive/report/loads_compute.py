@@ -205,7 +205,7 @@ def _reference(item: BearingItem, runs: list[RunData], revs: list[np.ndarray]) -
     factor), from its element loads under each recorded load vector."""
     if item.rolling is None:
         return None
-    F = np.concatenate([item.load_vectors(r) for r in runs])
+    F = np.concatenate([item.element_load_vectors(r) for r in runs])  # the rolling elements' share
     return reference_life_spectrum(item.rolling.geometry(), F, np.concatenate(revs),
                                    dynamic_load_rating=item.life.dynamic_load_rating_N,
                                    rotating=item.life.rotating_ring)

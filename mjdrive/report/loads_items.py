@@ -66,12 +66,24 @@ class BearingItem:
     body: str
     other_body: str | None
     rolling: RollingBearingData | None = None  # its internal geometry: the reference life L10r too
+    axial_spring: float = 0.0  # N/m of a linear axial spring beside its rolling elements (a rolling planet bearing's)
 
     def load_vectors(self, run: RunData) -> np.ndarray:
         """(n, 5) [Fx, Fy, Fz, Mx, My] per bearing of ``count`` (a direction without stiffness: 0)."""
         zero = np.zeros_like(run.time)
         cols = [run.channels.get(self.channel(q), zero) for q in ("Fx_N", "Fy_N", "Fz_N", "Mx_Nm", "My_Nm")]
         return np.column_stack(cols) / self.life.count
+
+    def element_load_vectors(self, run: RunData) -> np.ndarray:
+        """``load_vectors`` less the axial spring beside the rolling elements (its k dz): what the elements carry
+        (a cylindrical roller bearing's law carries no axial load; the recorded Fz is the spring's)."""
+        F = self.load_vectors(run)
+        if self.axial_spring:
+            dz = run.channels.get(self.channel("dz_m"))
+            if dz is None:
+                raise MissingChannel(f"{self.channel('dz_m')}: the axial spring's deflection is not recorded")
+            F[:, 2] -= self.axial_spring * dz / self.life.count
+        return F
 
     def channel(self, quantity: str) -> str:
         return f"bearing/{self.name}/{quantity}"
@@ -142,16 +154,17 @@ def bearing_items(dt: DriveTrain, cdt: CompiledDriveTrain) -> tuple[list[Bearing
             if e.kind != kind:
                 continue
             g = e.geometry
-            rolling = None
+            rolling, axial = None, 0.0
             if kind == ElementKind.BEARING:
                 life, rolling = described[name].life, described[name].rolling
             else:
                 pb = planetary[cdt.components[g.host].stage].planets.bearing
-                life, rolling = pb.life, pb.rolling
+                life, rolling, axial = pb.life, pb.rolling, (float(pb.axial) if pb.rolling is not None else 0.0)
             if life is None:
                 skipped.append(f"{name}: no life data in the model file")
                 continue
-            items.append(BearingItem(name, life, host(g.host), host(g.other) if g.other is not None else None, rolling))
+            items.append(BearingItem(name, life, host(g.host), host(g.other) if g.other is not None else None, rolling,
+                                     axial))
     return items, skipped
 
 
