@@ -1,6 +1,7 @@
 """ElastoDyn blade input files (``*_Blade.dat``, OpenFAST/FAST): the distributed blade properties (BlFract,
 PitchAxis, StrcTwst, BMassDen, FlpStff, EdgStff), the mass and stiffness adjustment factors and the mode-shape
-polynomial coefficients (x^2 ... x^6 of the normalised span). Read into SI arrays (twist in rad), no physics."""
+polynomial coefficients (x^2 ... x^6 of the normalised span); and AeroDyn 15 blade files (``*_AeroDyn_blade.dat``: the
+span, aerodynamic twist and chord of each node). Read into SI arrays (twist in rad), no physics."""
 
 from __future__ import annotations
 
@@ -63,4 +64,34 @@ def read_blade(path: str | Path) -> BladeProperties:
     return props
 
 
-__all__ = ["BladeProperties", "ElastoDynError", "read_blade"]
+@dataclass(frozen=True)
+class AeroBlade:
+    """One blade as AeroDyn 15 reads it: its nodes (n,) along the span from the blade root."""
+
+    span: np.ndarray  # BlSpn (n,) [m], rising from 0
+    twist_rad: np.ndarray  # BlTwist (n,) [rad]
+    chord: np.ndarray  # BlChord (n,) [m]
+
+
+def read_aerodyn_blade(path: str | Path) -> AeroBlade:
+    """The AeroDyn 15 blade file at ``path`` (NumBlNds rows of BlSpn ... BlChord after the two header lines);
+    ElastoDynError naming it if it is not one."""
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="latin-1").splitlines()
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        raise ElastoDynError(f"{path}: cannot read the AeroDyn blade file ({exc.strerror})") from None
+    try:
+        n = int(_value(lines, "NumBlNds"))
+        head = next(i for i, s in enumerate(lines) if "NumBlNds" in s)
+        table = np.array([[float(x) for x in lines[head + 3 + k].split()[:6]] for k in range(n)])
+    except (KeyError, StopIteration, ValueError, IndexError):
+        raise ElastoDynError(f"{path}: not an AeroDyn blade file (NumBlNds and its table of BlSpn, BlCrvAC, BlSwpAC, "
+                             "BlCrvAng, BlTwist, BlChord)") from None
+    blade = AeroBlade(table[:, 0], np.radians(table[:, 4]), table[:, 5])
+    if np.any(np.diff(blade.span) <= 0) or blade.span[0] != 0.0 or np.any(blade.chord <= 0):
+        raise ElastoDynError(f"{path}: BlSpn must rise from 0 and every BlChord be > 0")
+    return blade
+
+
+__all__ = ["AeroBlade", "BladeProperties", "ElastoDynError", "read_aerodyn_blade", "read_blade"]

@@ -7,7 +7,16 @@ r = r_hub + s from the shaft axis), T = 1/2 J theta'^2 + N S theta' q' + 1/2 N M
 M = int m phi^2 ds, K = int EI phi''^2 ds, S = int m r phi ds and J the rotor's polar inertia. The same energies
 are those of a disc of inertia J_m = N S^2 / M on a torsional spring k_e = J_m K / M to a hub of J - J_m (the
 disc's angle theta + (M / S) q): J_m is the blades' participating (modal) inertia, the rest turns rigidly with the
-hub, and k_e / J_m is the blade's own edgewise frequency squared on a hub held still."""
+hub, and k_e / J_m is the blade's own edgewise frequency squared on a hub held still.
+
+Aerodynamic loads act on the blade sections, whose in-plane velocity is the hub's plus the modal one:
+v(r) = r theta' + phi(r) q' = a phi psi' + (r - a phi) theta' in the equivalent's angles (psi the disc's, a = S / M).
+A quasi-steady section damper c(r) per unit span (-dF/dv) therefore reaches the disc and the hub as the matrix
+int c [a phi, r - a phi]^T [a phi, r - a phi] dr (`AeroShares`), and a load f(r) as the torques
+(int a phi f, int (r - a phi) f): the rigid rotor's aerodynamic damping D = -dQ/dOmega (int c r^2) is not one damper
+on one inertia. When the edge mode's direction leaves the rotor plane (the blade's structural twist plus its pitch),
+its motion also changes the sections' angle of attack: the lift's damping of that component
+(`edgewise_lift_damping`), which the rigid rotor's Cq slope does not contain."""
 
 from __future__ import annotations
 
@@ -81,4 +90,80 @@ def edgewise_mode(fraction, mass_per_length, edge_stiffness, shape, *, span: flo
                         float(np.sqrt(K / M) / (2 * np.pi)), blades)
 
 
-__all__ = ["EdgewiseMode", "edgewise_mode"]
+def mode_shape(shape, x) -> np.ndarray:
+    """phi at the span fractions ``x`` of the x^2 ... x^6 coefficients ``shape``."""
+    return _poly(np.asarray(shape, float), np.asarray(x, float))
+
+
+@dataclass(frozen=True)
+class AeroShares:
+    """How quasi-steady section loads spread over the span reach the two-inertia equivalent (disc of the blades'
+    modal inertia, hub): ``torque`` = int a phi f / int r f, the share of the aerodynamic torque on the disc (the
+    hub takes 1 - torque; > 1 where the tip's modal motion exceeds the rigid one, a phi > r), and
+    ``damping`` = int c (a phi)^2 / int c r^2."""
+
+    torque: float
+    damping: float
+
+    def damping_matrix(self, rotor_damping: float) -> np.ndarray:
+        """(2, 2) on the (disc, hub) spins of the rigid rotor's aerodynamic damping D = -dQ/dOmega = int c r^2
+        spread over the sections: D [[g2, g1 - g2], [g1 - g2, 1 - 2 g1 + g2]] (g1 = ``torque``, g2 = ``damping``;
+        all entries sum to D: a rigid rotation sees D)."""
+        g1, g2 = self.torque, self.damping
+        return rotor_damping * np.array([[g2, g1 - g2], [g1 - g2, 1.0 - 2.0 * g1 + g2]])
+
+    def relative_damping(self, rotor_damping: float) -> float:
+        """The part of ``damping_matrix`` beyond the rank-one damper on the torque-weighted speed
+        g1 psi' + (1 - g1) theta': D (g2 - g1^2) on the relative angle psi - theta (>= 0, Cauchy-Schwarz)."""
+        return rotor_damping * (self.damping - self.torque ** 2)
+
+
+def aero_shares(shape, *, span: float, hub_radius: float, modal_ratio: float, radius, section_damping) -> AeroShares:
+    """`AeroShares` of section dampers ``section_damping`` (n,) (-dF/dv per unit span, any common scale) at the radii
+    ``radius`` (n,) [m] from the shaft axis on the flexible span (hub_radius ... hub_radius + span), the load at
+    each section c(r) r (a section's tangential force and its slope in the tangential speed scale alike);
+    ``modal_ratio`` a = S / M [m] (`EdgewiseMode`), ``shape`` the mode's x^2 ... x^6 coefficients. Trapezoidal rule
+    over the given sections."""
+    r = np.asarray(radius, float)
+    c = np.asarray(section_damping, float)
+    if r.shape != c.shape or r.size < 1 or np.any(c < 0) or not np.any(c > 0):
+        raise ValueError("aero shares: radius and section_damping need the same (n,) shape, dampers >= 0, one > 0")
+    x = (r - hub_radius) / span
+    if np.any(x < -1e-9) or np.any(x > 1 + 1e-9):
+        raise ValueError(f"aero shares: radii {r.min():g}-{r.max():g} m leave the flexible span "
+                         f"{hub_radius:g}-{hub_radius + span:g} m")
+    u = modal_ratio * mode_shape(shape, x)
+    integ = (lambda y: float(np.trapezoid(y, r))) if r.size > 1 else (lambda y: float(y[0]))
+    d = integ(c * r * r)
+    return AeroShares(integ(c * r * u) / d, integ(c * u * u) / d)
+
+
+def edgewise_lift_damping(shape, *, span: float, hub_radius: float, modal_ratio: float, blades: int, radius, chord,
+                          twist, pitch: float, omega: float, wind: float, density: float,
+                          lift_slope: float = 2 * np.pi, induction: float = 0.0) -> float:
+    """The lift's damping [N m s/rad] of the blades' edge mode on the equivalent's relative angle psi - theta when the
+    mode's direction is at theta_e = pitch + twist(r) to the rotor plane: a section moving at u along it changes its
+    angle of attack by u sin(theta_e - phi) / W (phi = atan(V (1 - a_i) / (Omega r)) the inflow angle, W its speed
+    sqrt((Omega r)^2 + (V (1 - a_i))^2)), the lift 1/2 rho c W^2 C_L,alpha of that acts back along it with
+    sin(theta_e - phi) (the edge direction lies along the chord: theta_e - phi is minus the angle of attack). Less
+    the in-plane motion's own lift term (theta_e = 0, already in the rigid rotor's dQ/dOmega):
+    N a^2 int 1/2 rho c W C_L,alpha phi_m^2 [sin^2(theta_e - phi) - sin^2(phi)] dr.
+    Quasi-steady; ``induction`` a_i the rotor's mean axial induction factor, the same at every section (momentum
+    theory from the thrust coefficient: a_i = (1 - sqrt(1 - C_T)) / 2); the lift slope ``lift_slope`` [1/rad]
+    uniform (thin aerofoil 2 pi), no stall; the mode's coupling to the hub kept at its in-plane value. ``radius``,
+    ``chord`` [m], ``twist`` [rad]: (n,) along the flexible span."""
+    r, c, tw = (np.asarray(v, float) for v in (radius, chord, twist))
+    if not (r.shape == c.shape == tw.shape) or r.size < 2:
+        raise ValueError("edgewise lift damping: radius, chord and twist need the same (n,) shape, n >= 2")
+    if omega < 0 or wind < 0 or density <= 0 or not 0.0 <= induction < 1.0:
+        raise ValueError(f"edgewise lift damping: omega {omega:g}, wind {wind:g} must be >= 0, density > 0, "
+                         f"induction {induction:g} in [0, 1)")
+    phi_m = mode_shape(shape, (r - hub_radius) / span)
+    axial = wind * (1.0 - induction)
+    W = np.hypot(omega * r, axial)
+    inflow = np.arctan2(axial, omega * r)
+    lift = np.sin(pitch + tw - inflow) ** 2 - np.sin(inflow) ** 2
+    return float(blades * modal_ratio ** 2 * np.trapezoid(0.5 * density * c * W * lift_slope * phi_m ** 2 * lift, r))
+
+
+__all__ = ["AeroShares", "EdgewiseMode", "aero_shares", "edgewise_lift_damping", "edgewise_mode", "mode_shape"]
