@@ -8,7 +8,10 @@ Printed: the fit over 3, 4 and 5 s (how much the reference's frequency and dampi
 the blades' in-plane root moments (RootMxc1-3: the blades' torque on the hub) and their in-plane tip deflection
 (IPDefl1-3) against RotTorq (the blades in the ring); the generator's speed (GenSpeed / gearbox ratio) and the hub's
 (RotSpeed) rings, the generator-side inertia they imply, T / (w |w_g|), and the hub's ring over the generator's
-(what a drive-train model's mode shape must reproduce)."""
+(what a drive-train model's mode shape must reproduce); and the ring in the channels a torsional chain on a rigid
+nacelle does not have, per MN m of RotTorq's ring: the tower-top and tower-base roll moments (YawBrMxp, TwrBsMxt: the
+gearbox's reaction on the nacelle and what the tower makes of it), the tower-top side-side deflection (TTDspSS) and
+blade 1's out-of-plane against its in-plane tip deflection (OoPDefl1, IPDefl1)."""
 
 from __future__ import annotations
 
@@ -75,6 +78,11 @@ def main(argv=None) -> int:
     print(f"generator speed ring (low-speed side) {abs(g):.4f} rad/s, hub speed ring {abs(h):.4f} rad/s")
     print(f"generator-side inertia T / (w |w_g|) = {abs(aT) / (w * abs(g)):.4g} kg m^2 (low-speed side)")
     print(f"hub / generator speed ring: {abs(h / g):.3f} at {np.degrees(np.angle(h / g)):+.1f} deg")
+    for name, unit in (("YawBrMxp", "N-m"), ("TwrBsMxt", "N-m"), ("TTDspSS", "m"), ("IPDefl1", "m"), ("OoPDefl1", "m")):
+        if name in names:
+            x = amp(channel(rec, name, unit)) / aT
+            scale, shown = (1.0, "N m per N m") if unit == "N-m" else (1e6, "m per MN m")
+            print(f"{name} ring / RotTorq's: {abs(x) * scale:.4g} {shown} at {np.degrees(np.angle(x)):+.1f} deg")
     return 0
 
 

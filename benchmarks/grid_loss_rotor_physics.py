@@ -37,7 +37,7 @@ from mjdrive.description.case import load_case
 from mjdrive.io.elastodyn import read_aerodyn_blade, read_blade
 from mjdrive.io.openfast import channel, read_openfast
 from mjdrive.loads.ring import compare_torque, drop_time
-from mjdrive.mechanics.blade_modes import aero_shares, edgewise_lift_damping, edgewise_mode
+from mjdrive.mechanics.blade_modes import aero_shares, edgewise_lift_damping, edgewise_mode, mode_shape
 from mjdrive.io.rotor_performance import read_rotor_table
 from mjdrive.mechanics.rotor_aero import CqSurface, aero_damping
 from mjdrive.transient.generators import generator_model
@@ -82,6 +82,110 @@ def induction_of(table_file):
     return a
 
 
+def rotor_matrices(dt):
+    """(compiled model, tie reduction T, the reduced (M, C, K), the reduced unit spins of (disc, hub, generator)) of
+    an edgewise model (the hub: the other member of its ``blade_edgewise`` coupling)."""
+    cdt = build(dt)
+    edge = next(c for c in dt.couplings if c.name == "blade_edgewise")
+    hub = next(n for n in edge.between if n != dt.drive.input)
+    lin = linearise(cdt)
+    T = lin.T
+    unit = lambda name: T.T @ np.eye(cdt.nv)[cdt.components[name].dofs["spin"]]  # noqa: E731
+    return cdt, T, tuple(T.T @ X @ T for X in (lin.M, lin.C, lin.K)), tuple(unit(n) for n in (dt.drive.input, hub,
+                                                                                              dt.drive.output))
+
+
+def _rings(M, C, K):
+    """(frequency [Hz], damping ratio, eigenvector) of each complex mode, ascending."""
+    n = len(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    lam, X = np.linalg.eig(A)
+    keep = lam.imag > 1e-6
+    return sorted(((abs(x) / (2 * np.pi), -x.real / abs(x), X[:n, k]) for k, x in zip(np.flatnonzero(keep), lam[keep])),
+                  key=lambda m: m[0])
+
+
+def flap_estimate(model: Path, case_path: Path, blade: Blade, t_s: float) -> list[str]:
+    """Eigen estimate at the case's operating point at run time ``t_s``: the ring with the rotor's aerodynamic
+    damping spread over the span, then with the blades' collective first flap mode (ElastoDyn's BldFl1Sh, FlpStff,
+    centrifugal stiffening at the reference speed, BldFlDmp 0.477 %) coupled to the in-plane motion by the rotor's
+    aerodynamic derivatives dQ/dOmega, dQ/dV, dT/dOmega, dT/dV (the Cq and Ct surfaces, spread over the span as
+    chord x r: a flap velocity is a change of the section's axial inflow)."""
+    case, _ = load_case(case_path)
+    case_dir = case_path.resolve().parent
+    aero = AeroRotor(case.rotor.aerodynamics, case_dir, 0.0)
+    tt = np.array([t_s])
+    Om, V, beta = float(aero.reference(tt)[0]), float(aero._wind(tt)[0]), float(aero.pitch(tt)[0])
+    table = read_rotor_table(case.rotor.aerodynamics.file)
+    surf = {k: CqSurface(table.tsr, table.pitch_rad, getattr(table, k)) for k in ("cq", "ct")}
+    R, rho = aero.R, aero.rho
+    Q = lambda w, v: 0.5 * rho * np.pi * R ** 3 * v * v * surf["cq"].coefficient(w * R / v, beta)  # noqa: E731
+    Th = lambda w, v: 0.5 * rho * np.pi * R ** 2 * v * v * surf["ct"].coefficient(w * R / v, beta)  # noqa: E731
+    dw, dv = 1e-3, 1e-2
+    dQdW, dQdV = (Q(Om + dw, V) - Q(Om - dw, V)) / (2 * dw), (Q(Om, V + dv) - Q(Om, V - dv)) / (2 * dv)
+    dTdW, dTdV = (Th(Om + dw, V) - Th(Om - dw, V)) / (2 * dw), (Th(Om, V + dv) - Th(Om, V - dv)) / (2 * dv)
+    b = read_blade(INPUTS / "NRELOffshrBsline5MW_Blade.dat")
+    m = b.mass_per_length * b.adj_mass
+    flap = edgewise_mode(b.fraction, m, b.flap_stiffness * b.adj_flap, b.shapes["BldFl1Sh"], span=SPAN,
+                         hub_radius=HUB_RADIUS)
+    r, tr = blade.r, np.trapezoid
+    x = (r - HUB_RADIUS) / SPAN
+    phf, phe = mode_shape(b.shapes["BldFl1Sh"], x), mode_shape(blade.shape, x)
+    mr = np.interp(x, b.fraction, m) * r
+    outboard = np.concatenate([[tr(mr[k:], r[k:]) for k in range(len(r) - 1)], [0.0]])  # int_r^R m r' dr'
+    Kf = flap.modal_stiffness + Om ** 2 * tr(outboard * np.gradient(phf, r) ** 2, r)
+    dt = load_model(model)
+    _, _, (M, C, K), (e_disc, e_hub, _) = rotor_matrices(dt)
+    n = len(M)
+    w = blade.chord * r
+    # per-span derivatives, each scaled to its rigid-rotor total: dF_t = ktt w v_t - ktn w v_n, dF_n = knt w v_t - knn w v_n
+    ktt, ktn = dQdW / (BLADES * tr(w * r * r, r)), dQdV / (BLADES * tr(w * r, r))
+    knt, knn = dTdW / (BLADES * tr(w * r, r)), dTdV / (BLADES * tr(w, r))
+    At = np.zeros((len(r), n + 1))
+    At[:, :n] = np.outer(blade.a * phe, e_disc) + np.outer(r - blade.a * phe, e_hub)
+    An = np.zeros((len(r), n + 1))
+    An[:, n] = phf
+    g = lambda B, c, A: BLADES * np.einsum("ri,r,rj->ij", B, c * np.gradient(r), A)  # noqa: E731
+    Ca = -(g(At, ktt * w, At) - g(At, ktn * w, An) + g(An, knt * w, At) - g(An, knn * w, An))
+    Mx, Cx, Kx = (np.zeros((n + 1, n + 1)) for _ in range(3))
+    Mx[:n, :n], Cx[:n, :n], Kx[:n, :n] = M, C, K
+    Mx[n, n], Kx[n, n] = BLADES * flap.modal_mass, BLADES * Kf
+    Cx[n, n] = 2 * b.edge_damping_ratio * np.sqrt(Kx[n, n] * Mx[n, n])  # BldFlDmp(1) = BldEdDmp(1) in this file
+    ring = lambda modes: max(modes, key=lambda md: md[0] if md[0] < 2.5 else -1)  # noqa: E731  the 1.5-2 Hz ring
+    inplane = Ca.copy()
+    inplane[n, :n] = inplane[:n, n] = 0.0
+    out = [f"at run time {t_s:g} s: {Om:.4g} rad/s, {V:.3g} m/s, pitch {np.degrees(beta):.3g} deg, "
+           f"D = -dQ/dOmega {-dQdW:.4g} N m s/rad; flap mode "
+           f"{np.sqrt(Kf / flap.modal_mass) / (2 * np.pi):.3f} Hz spinning (aerodynamic damping ratio "
+           f"{Ca[n, n] / (2 * np.sqrt(Kx[n, n] * Mx[n, n])):.2f})"]
+    for label, CC in (("structure only", Cx), ("+ aerodynamic damping spread over the span", Cx + inplane),
+                      ("+ the collective flap mode coupled by dQ/dV, dT/dOmega", Cx + Ca)):
+        f, z, vec = ring(_rings(Mx, CC, Kx))
+        qe = blade.a * (vec[:n] @ e_disc - vec[:n] @ e_hub) / float(e_disc @ e_disc)
+        out.append(f"  {label:55s} {f:.3f} Hz, zeta {100 * z:.2f} %, flap / edge tip deflection {abs(vec[n] / qe):.3f}")
+    return out
+
+
+def coefficients_along(case_path: Path, blade: Blade, drop_s: float) -> list[str]:
+    """D(t) and the edge lift damping at the drop and where the pitch first reaches 10, 20, 30 deg after it."""
+    case, _ = load_case(case_path)
+    aero = AeroRotor(case.rotor.aerodynamics, case_path.resolve().parent, 0.0)
+    induction = induction_of(case.rotor.aerodynamics.file)
+    t = np.linspace(drop_s, case.duration, 4001)
+    pitch = np.degrees(aero.pitch(t))
+    out = []
+    for deg in (None, 10.0, 20.0, 30.0):
+        k = 0 if deg is None else int(np.argmax(pitch >= deg))
+        tt = t[k:k + 1]
+        w, V, b = float(aero.reference(tt)[0]), float(aero._wind(tt)[0]), float(aero.pitch(tt)[0])
+        D = float(aero_damping(aero.surface, np.array([w]), np.array([V]), np.array([b]), radius=aero.R,
+                               density=aero.rho)[0])
+        lift = blade.lift_damping(b, w, V, aero.rho, induction(w * aero.R / V, b))
+        out.append(f"  {tt[0] - drop_s:5.2f} s after the drop, pitch {np.degrees(b):5.1f} deg: D {D:.3g}, edge lift "
+                   f"damping {lift:.3g} N m s/rad")
+    return out
+
+
 def simulate(model: Path, case_path: Path, blade: Blade, *, spread=False, exact=False, lift=False, scale=None):
     """(run times, the shaft torque) of the case on the model; ``scale``: {'generator'|'shaft_k'|'shaft_c': factor}."""
     case, _ = load_case(case_path)
@@ -99,14 +203,8 @@ def simulate(model: Path, case_path: Path, blade: Blade, *, spread=False, exact=
                 c["torsional_damping"] *= scale.get("shaft_c", 1.0)
         from mjdrive.description.loader import parse_model
         dt = parse_model(data)
-    cdt = build(dt)
-    edge = next(c for c in dt.couplings if c.name == "blade_edgewise")
-    disc, hub = dt.drive.input, next(n for n in edge.between if n != dt.drive.input)
-    lin = linearise(cdt)
-    T = lin.T
-    M, C, K = (T.T @ X @ T for X in (lin.M, lin.C, lin.K))
-    unit = lambda name: T.T @ np.eye(cdt.nv)[cdt.components[name].dofs["spin"]]  # noqa: E731
-    e_disc, e_hub, e_gen = unit(disc), unit(hub), unit(dt.drive.output)
+    cdt, T, (M, C, K), (e_disc, e_hub, e_gen) = rotor_matrices(dt)
+    disc = dt.drive.input
     g1 = blade.shares.torque if spread else 1.0
     u, v = g1 * e_disc + (1 - g1) * e_hub, e_disc - e_hub
     rel = (blade.shares.damping - blade.shares.torque ** 2) if spread else 0.0
@@ -158,6 +256,7 @@ ROWS = [
                                                   "scale": {"generator": 4.437e6 / 5.0255e6}}),
     ("sensitivity: shaft spring x 0.925", {"spread": True, "exact": True, "lift": True, "scale": {"shaft_k": 0.925}}),
     ("sensitivity: DTTorDmp x 1.6", {"spread": True, "exact": True, "lift": True, "scale": {"shaft_c": 1.6}}),
+    ("sensitivity: both", {"spread": True, "exact": True, "lift": True, "scale": {"shaft_k": 0.925, "shaft_c": 1.6}}),
 ]
 
 
@@ -187,6 +286,14 @@ def main(argv=None) -> int:
     print(f"{'OpenFAST RotTorq':44s} {ref.frequency_hz:6.3f} {100 * ref.damping_ratio:7.2f} {ref.minimum / 1e3:9.0f} "
           f"{ref.reversals:4d} {ref.del_m4 / 1e3:9.0f}")
     print("acceptance (issue 26), one-DOF free rotor: frequency +-5 %, damping +-1 point, RMS difference <= 0.30")
+    print("along the run (the reference speed, the file's wind and pitch): the rotor's D = -dQ/dOmega and the edge "
+          "mode's lift damping, against the blades' structural edge damper 2.2067e6 N m s/rad")
+    for line in coefficients_along(Path(a.case), blade, event - sig.window[0]):
+        print(line)
+    print("eigen estimate with the blades' collective flap mode (OpenFAST's file: OoPDefl1 / IPDefl1 = 1.00 at the "
+          "ring, benchmarks.grid_loss_file_modes):")
+    for line in flap_estimate(Path(a.model), Path(a.case), blade, event - sig.window[0]):
+        print(line)
     return 0
 
 

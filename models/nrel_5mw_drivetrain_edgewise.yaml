@@ -5,6 +5,8 @@
 # ElastoDyn's blade input (models/inputs/NRELOffshrBsline5MW_Blade.dat: distributed mass and edgewise stiffness, the
 # 1st edge mode shape; participation 3 S^2 / M = 0.8704 of the blades' inertia, 1.0958 Hz with the root held; Jonkman
 # et al. 2009). The drive input is the blades (the aerodynamic torque acts on them); hub loads act on `rotor`.
+# (The torque on the blades' disc alone is an assumption; spread over the span it changes the ElastoDyn-equivalent
+# model's ring damping by 0.05 points: models/nrel_5mw_elastodyn_edgewise.yaml.)
 # `mjdrive modes`: the drive-train mode 1.40 Hz, zeta 4.1 % (DTTorDmp; rigid blades 1.60 Hz, 6.3 %). Everything else, and every note below, as
 # models/nrel_5mw_drivetrain.yaml.
 #

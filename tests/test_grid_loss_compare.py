@@ -68,6 +68,28 @@ def test_free_rotor_grid_loss_against_rottorq(tmp_path, model, f_hz, zeta, minim
     assert cmp.run.mean_before == pytest.approx(2.57e6, rel=0.01)  # OpenFAST 2.51 MN m
 
 
+def test_rotor_physics_benchmark_reproduces_the_run_and_spreads_the_torque():
+    """`benchmarks.grid_loss_rotor_physics` integrates the edgewise model's linear equations outside the time loop: its
+    first row (torque and damper on the blades' disc) is the run's (1.746 Hz, 2.34 %, -1.47 MN m, as pinned above);
+    the aerodynamic load spread over the span moves the ring by less than 0.1 point."""
+    from benchmarks.grid_loss_rotor_physics import Blade, simulate
+    from mjdrive.io.openfast import channel, read_openfast
+    from mjdrive.loads.ring import compare_torque
+
+    model = ROOT / "models" / "nrel_5mw_elastodyn_edgewise.yaml"
+    case = ROOT / "models" / "cases" / "openfast_grid_loss_free_rotor.yaml"
+    rec = read_openfast(ROOT / "models" / "inputs" / "DLC2.3_1.out")
+    blade = Blade()
+    assert blade.shares.torque == pytest.approx(1.0643, abs=1e-4) and blade.shares.damping == pytest.approx(1.2082, abs=1e-4)
+    out = []
+    for spread in (False, True):
+        t, y = simulate(model, case, blade, spread=spread)
+        out.append(compare_torque(t, y, rec.time, channel(rec, "RotTorq", "N-m"), 60.05, run_offset_s=55.0).run)
+    assert out[0].frequency_hz == pytest.approx(1.746, abs=0.005) and out[0].damping_ratio == pytest.approx(0.0234, abs=5e-4)
+    assert out[0].minimum == pytest.approx(-1.472e6, rel=0.01)
+    assert 0.0 < out[1].damping_ratio - out[0].damping_ratio < 1e-3
+
+
 def _shifted_copy(src: Path, dst: Path, shift_s: float) -> None:
     """The text output ``src`` with its time column moved by ``shift_s`` (header, names and units unchanged)."""
     lines = src.read_text(encoding="latin-1").splitlines()
