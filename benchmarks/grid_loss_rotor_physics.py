@@ -166,6 +166,24 @@ def flap_estimate(model: Path, case_path: Path, blade: Blade, t_s: float) -> lis
     return out
 
 
+def rms_split(t_run, y_run, t_ref, y_ref, event: float, offset: float) -> str:
+    """Where the RMS difference over the 10 s after the drop comes from: its mean square split by time (0-1, 1-4,
+    4-10 s after the drop) and into the difference's slow part (below 0.8 Hz, zero-phase Butterworth: the mean level)
+    and the rest (the ring: depth, phase, decay), as shares of the total."""
+    from scipy.signal import butter, filtfilt
+
+    keep = (t_ref > event) & (t_ref <= event + 10.0 + 1e-9)
+    tf = t_ref[keep]
+    diff = np.interp(tf, np.asarray(t_run) + offset, y_run) - y_ref[keep]
+    total = float(np.sum(diff ** 2))
+    dt = float(np.median(np.diff(tf)))
+    slow = filtfilt(*butter(2, 0.8 * 2 * dt), diff)
+    parts = [f"{a:g}-{b:g} s {np.sum(diff[(tf - event > a) & (tf - event <= b)] ** 2) / total:.2f}"
+             for a, b in ((0, 1), (1, 4), (4, 10))]
+    return (f"mean square of the difference: by time {', '.join(parts)}; below 0.8 Hz (the level) "
+            f"{np.sum(slow ** 2) / total:.2f}, the rest (the ring) {np.sum((diff - slow) ** 2) / total:.2f}")
+
+
 def coefficients_along(case_path: Path, blade: Blade, drop_s: float) -> list[str]:
     """D(t) and the edge lift damping at the drop and where the pitch first reaches 10, 20, 30 deg after it."""
     case, _ = load_case(case_path)
@@ -260,6 +278,9 @@ ROWS = [
 ]
 
 
+SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0])  # the rows whose RMS difference is split (`rms_split`)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--model", default=str(ROOT / "models" / "nrel_5mw_elastodyn_edgewise.yaml"))
@@ -283,6 +304,8 @@ def main(argv=None) -> int:
         r = c.run
         print(f"{label:44s} {r.frequency_hz:6.3f} {100 * r.damping_ratio:7.2f} {r.minimum / 1e3:9.0f} {r.reversals:4d} "
               f"{r.del_m4 / 1e3:9.0f} {c.rms_difference:9.3f}", flush=True)
+        if label in SPLIT:
+            print("    " + rms_split(t, y, rec.time, channel(rec, "RotTorq", "N-m"), event, sig.window[0]))
     print(f"{'OpenFAST RotTorq':44s} {ref.frequency_hz:6.3f} {100 * ref.damping_ratio:7.2f} {ref.minimum / 1e3:9.0f} "
           f"{ref.reversals:4d} {ref.del_m4 / 1e3:9.0f}")
     print("acceptance (issue 26), one-DOF free rotor: frequency +-5 %, damping +-1 point, RMS difference <= 0.30")
