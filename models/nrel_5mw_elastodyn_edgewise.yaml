@@ -16,9 +16,9 @@
 # rigid blades: 2.22 Hz). DTTorSpr, DTTorDmp, GBRatio and the generator as the one-DOF model. The aerodynamic torque
 # acts on the blades: they are the drive input; `rotor` is the hub (where hub loads act, as on the other models).
 # Assumption: the torque and its damper -dQ/dOmega act on the blades' disc alone. Spread over the sections instead
-# (a section's in-plane speed is the hub's plus the modal one; AeroDyn's chord, models/inputs/
-# NRELOffshrBsline5MW_AeroDyn_blade.dat; `mjdrive.mechanics.blade_modes.aero_shares`) the disc takes 1.064 of the torque
-# and the hub -0.064, and the grid-loss ring's damping moves from 2.34 to 2.39 % (`python -m
+# (a section's in-plane speed is the hub's plus the modal one; section dampers chord x r, loads chord x r^2, AeroDyn's
+# chord, models/inputs/NRELOffshrBsline5MW_AeroDyn_blade.dat; `mjdrive.mechanics.blade_modes.aero_shares`) the disc
+# takes 1.064 of the torque and the hub -0.064, and the grid-loss ring's damping moves from 2.34 to 2.39 % (`python -m
 # benchmarks.grid_loss_rotor_physics`): the disc alone is within 0.05 points of it.
 name: nrel_5mw_elastodyn_edgewise
 description: ElastoDyn-equivalent NREL 5 MW drive train with the blades' collective edgewise mode (two torsional DOFs + rigid gearbox)
