@@ -125,6 +125,8 @@ def main(argv=None) -> int:
     gen_side = a.gearbox_ratio * (channel(rec, "GenTq", "N-m") + a.generator_inertia * np.gradient(ws, t))
     print(f"before the drop: RotTorq / (GBRatio (GenTq + GenIner dOmega_g/dt)) = {T[pre].mean() / gen_side[pre].mean():.5f} "
           f"(1: a lossless gearbox, GBoxEff 100 %)")
+    if "HSSBrTq" in names:
+        print(f"HSS brake torque, largest over the file: {np.abs(channel(rec, 'HSSBrTq', 'N-m')).max():g} N m")
     if "GenPwr" in names:
         eff = channel(rec, "GenPwr", "W")[pre] / (channel(rec, "GenTq", "N-m")[pre] * ws[pre])
         print(f"before the drop: GenPwr / (GenTq GenSpeed) = {eff.mean():.4f} (the generator's electrical efficiency)")
