@@ -16,7 +16,13 @@ Rows, each adding to the one before:
 - ``+ edge lift damping``: the edge mode's direction leaves the rotor plane as the blades pitch (pitch + structural
   twist): the lift's damping of that component (`edgewise_lift_damping`, C_L,alpha 2 pi, no induction);
 then sensitivities, not models: the generator-side inertia the file implies (4.44e6, `benchmarks.grid_loss_file_modes`),
-the drive-shaft spring scaled to OpenFAST's ring frequency, DTTorDmp scaled to OpenFAST's damping.
+the drive-shaft spring scaled to OpenFAST's ring frequency, DTTorDmp scaled to OpenFAST's damping;
+then the blades' modes in their pitched frame (`simulate_pitched`, `mjdrive.mechanics.blade_modes.PitchedModes`):
+collective edge and first flap modal DOFs with ElastoDyn's twisted shape functions, their coupling to the hub
+turning with the file's pitch (Lagrange's equations with the pitch prescribed), the torque and thrust of the Cq and
+Ct surfaces on the sections' in-plane and out-of-plane speeds; its first row (pitch and twist zero, no flap) must
+reproduce ``+ torque exact each step``. Each prints the modes' tip deflection at the ring against the file's
+IPDefl1 / OoPDefl1 (0.114 / 0.115 m per MN m at +162.5 / -57.9 deg, `benchmarks.grid_loss_file_modes`).
 
 scipy's solve_ivp (RK45, rtol 1e-7, max step 5 ms); metrics of `mjdrive.loads.ring.compare_torque`."""
 
@@ -37,7 +43,8 @@ from mjdrive.description.case import load_case
 from mjdrive.io.elastodyn import read_aerodyn_blade, read_blade
 from mjdrive.io.openfast import channel, read_openfast
 from mjdrive.loads.ring import compare_torque, drop_time
-from mjdrive.mechanics.blade_modes import aero_shares, edgewise_lift_damping, edgewise_mode, mode_shape
+from mjdrive.mechanics.blade_modes import (aero_shares, edgewise_lift_damping, edgewise_mode, mode_shape,
+                                          pitched_modes)
 from mjdrive.io.rotor_performance import read_rotor_table
 from mjdrive.mechanics.rotor_aero import CqSurface, aero_damping
 from mjdrive.transient.generators import generator_model
@@ -265,6 +272,182 @@ def simulate(model: Path, case_path: Path, blade: Blade, *, spread=False, exact=
     return ts, np.array([ch.value(T @ sol.y[:n, k], T @ sol.y[n:, k]) for k in range(len(ts))])
 
 
+def pitched_rotor(blade: Blade, *, twist: bool = True):
+    """The blades' first flap and edge modes with ElastoDyn's twisted shape functions (`pitched_modes`), and their
+    parts in the pitched frame at the aerodynamic sections ``blade.r``."""
+    b = read_blade(INPUTS / "NRELOffshrBsline5MW_Blade.dat")
+    pm = pitched_modes(b.fraction, b.mass_per_length * b.adj_mass, b.flap_stiffness * b.adj_flap,
+                       b.edge_stiffness * b.adj_edge, b.shapes["BldFl1Sh"], b.shapes["BldEdgSh"],
+                       b.twist_rad * (1.0 if twist else 0.0), span=SPAN, hub_radius=HUB_RADIUS)
+    at = lambda y: np.array([np.interp(blade.r, pm.radius, row) for row in y])  # noqa: E731
+    return pm, at(pm.out_of_plane), at(pm.in_plane), b.flap_damping_ratio
+
+
+def _smooth_pitch(aero, duration: float):
+    """The file's pitch low-passed at 5 Hz (zero-phase) as a cubic spline: beta, beta', beta'' for the modes' frame."""
+    from scipy.interpolate import CubicSpline
+    from scipy.signal import butter, filtfilt
+
+    t = np.linspace(0.0, duration, int(round(duration / 0.01)) + 1)
+    beta = filtfilt(*butter(2, 5.0 * 2 * 0.01), aero.pitch(t))
+    return CubicSpline(t, beta)
+
+
+def simulate_pitched(model: Path, case_path: Path, blade: Blade, *, flap: bool = True, turns: bool = True,
+                     twist: bool = True, linear_at=None):
+    """(run times, the shaft torque) with the blades' collective edge (and with ``flap`` first flap) modal DOFs in
+    their pitched, twisted frame (`PitchedModes.rotor_equations`: their coupling to the hub turns with the pitch,
+    ``turns``; False: frozen at the start's, None: at zero) instead of the model's edge disc; the drive train (DTTorSpr, DTTorDmp,
+    GBRatio, generator) and the edge spring and damper the model's. The blades' inertia scaled so that at zero pitch
+    and twist the edge mode is the model's disc exactly (its modal inertia 3 S^2 / M). Aerodynamics on the sections
+    (chord x r, as `aero_shares`): the torque Q(Omega, V, beta) and the thrust T(Omega, V, beta) of the Cq and Ct
+    surfaces exact at the torque-weighted speed, distributed as chord x r^2 along the in-plane and out-of-plane
+    parts; the rest linear: a section's tangential and axial loads' slopes in its in-plane and axial speeds from the
+    surfaces' dQ/dOmega (at the state), dQ/dV, dT/dOmega, dT/dV (at the reference speed), spread as in
+    `flap_estimate`. Flap: BldFlDmp, centrifugal stiffening at the start's speed. ``linear_at``: run times at which
+    to return instead the ring's (frequency [Hz], damping ratio) of the equations linearised there (the pitch frozen,
+    the aerodynamic slopes at the reference speed, the generator's torque signal left out: GenTq 0 after the drop)."""
+    case, _ = load_case(case_path)
+    case_dir = case_path.resolve().parent
+    dt = load_model(model)
+    cdt, T, (My, Cy, Ky), (e_disc, e_hub, e_gen) = rotor_matrices(dt)
+    gen = generator_model(case.generator, dt.drive.output, case_dir)
+    gen.attach(cdt)
+    aero = AeroRotor(case.rotor.aerodynamics, case_dir, 0.0)
+    rho, R = aero.rho, aero.R
+    table = read_rotor_table(case.rotor.aerodynamics.file)
+    ct = CqSurface(table.tsr, table.pitch_rad, table.ct)
+    pm, p_s, q_s, zeta_f = pitched_rotor(blade, twist=twist)
+    pm0, _, _, _ = pitched_rotor(blade, twist=False)
+    J_disc, J = My[0, 0], My[0, 0] + My[1, 1]
+    S0, M0 = pm0.coupling(0.0)[1], pm0.mass_matrix[1, 1]
+    a, lam = S0 / M0, J_disc / (BLADES * S0 ** 2 / M0)
+    # z = (hub angle, q_flap, q_edge, the model's generator coordinate); the model's y = P z (disc = hub + q_e / a)
+    P = np.array([[1.0, 0.0, 1.0 / a, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    Mz0, Cz0, Kz0 = (P.T @ X @ P for X in (My, Cy, Ky))
+    rot = [0, 1, 2]
+    Mr0, _, Kr0 = pm0.rotor_equations(J, 0.0, scale=lam)
+    Mr0[1, :] = Mr0[:, 1] = 0.0
+    Kr0[1, :] = Kr0[:, 1] = 0.0
+    Om0 = float(aero.reference(np.zeros(1))[0])
+    spline = _smooth_pitch(aero, case.duration)
+    beta_frozen = float(spline(0.0)) if turns is not None else 0.0
+    keep = [0, 1, 2, 3] if flap else [0, 2, 3]
+    nz = len(keep)
+
+    def structure(t):
+        b, bd, bdd = (float(spline(t)), float(spline(t, 1)), float(spline(t, 2))) if turns else (beta_frozen, 0, 0)
+        Mr, Cr, Kr = pm.rotor_equations(J, b, bd, bdd, scale=lam)
+        Mz, Cz, Kz = Mz0.copy(), Cz0.copy(), Kz0.copy()
+        ix = np.ix_(rot, rot)
+        Mz[ix] += Mr - Mr0
+        Cz[ix] += Cr
+        Kz[ix] += Kr - Kr0
+        kf = lam * BLADES * (pm.stiffness[0] + Om0 ** 2 * pm.geometric[0, 0])
+        Kz[1, 1] += kf - lam * BLADES * pm.stiffness[0]
+        Cz[1, 1] += 2 * zeta_f * np.sqrt(kf * Mz[1, 1])
+        sel = np.ix_(keep, keep)
+        return b, Mz[sel], Cz[sel], Kz[sel]
+
+    def structure_frozen(t):  # the frame at t's pitch, not turning (for ``linear_at``)
+        b = float(spline(t))
+        Mr, Cr, Kr = pm.rotor_equations(J, b, scale=lam)
+        Mz, Cz, Kz = Mz0.copy(), Cz0.copy(), Kz0.copy()
+        ix = np.ix_(rot, rot)
+        Mz[ix] += Mr - Mr0
+        Kz[ix] += Kr - Kr0
+        kf = lam * BLADES * (pm.stiffness[0] + Om0 ** 2 * pm.geometric[0, 0])
+        Kz[1, 1] += kf - lam * BLADES * pm.stiffness[0]
+        Cz[1, 1] += 2 * zeta_f * np.sqrt(kf * Mz[1, 1])
+        sel = np.ix_(keep, keep)
+        return b, Mz[sel], Cz[sel], Kz[sel]
+
+    # sections: rows of A_t, A_n map the velocities z' to each section's in-plane and downwind speed
+    r = blade.r
+    Wt = BLADES * blade.chord * r * np.gradient(r)  # N w dr, w = chord x r
+
+    def sections(b):
+        c, sn = np.cos(b), np.sin(b)
+        ut, un = q_s * c + p_s * sn, p_s * c - q_s * sn
+        At = np.zeros((len(r), 4))
+        An = np.zeros((len(r), 4))
+        At[:, 0], At[:, 1], At[:, 2] = r, ut[0], ut[1]
+        An[:, 1], An[:, 2] = un[0], un[1]
+        return At[:, keep], An[:, keep]
+
+    tg = np.linspace(0.0, case.duration, int(round(case.duration / 0.02)) + 1)
+    Qf = lambda w, v, bb: 0.5 * rho * np.pi * R ** 3 * v * v * aero.surface.coefficient(w * R / v, bb, outside="linear")  # noqa: E731
+    Tf = lambda w, v, bb: 0.5 * rho * np.pi * R ** 2 * v * v * ct.coefficient(w * R / v, bb, outside="linear")  # noqa: E731
+    wg, vg, bg = aero.reference(tg), aero._wind(tg), aero.pitch(tg)
+    dQdV = (Qf(wg, vg + 1e-2, bg) - Qf(wg, vg - 1e-2, bg)) / 2e-2
+    dTdW = (Tf(wg + 1e-3, vg, bg) - Tf(wg - 1e-3, vg, bg)) / 2e-3
+    dTdV = (Tf(wg, vg + 1e-2, bg) - Tf(wg, vg - 1e-2, bg)) / 2e-2
+    sr2, sr1, sr0 = float(Wt @ (r * r)), float(Wt @ r), float(Wt.sum())
+    e_g = np.zeros(4)
+    e_g[3] = e_gen[2]
+    e_g = e_g[keep]
+    n = nz
+
+    def force(t, z, zd):
+        tt = np.array([t])
+        b_raw = float(aero.pitch(tt)[0])
+        b, Mz, Cz, Kz = structure(t)
+        At, An = sections(b)
+        gt = At.T @ (Wt * r) / sr2
+        gn = An.T @ (Wt * r) / sr1
+        w = float(gt @ zd)
+        V = float(aero._wind(tt)[0])
+        Q = float(aero.torque(tt, np.array([w]))[0])
+        Th = float(Tf(w, V, b_raw))
+        dQdW = -float(aero_damping(aero.surface, np.array([w]), np.array([V]), np.array([b_raw]), radius=R,
+                                   density=rho)[0])
+        k = lambda arr: float(np.interp(t, tg, arr))  # noqa: E731
+        AtW, AnW = At.T * Wt, An.T * Wt
+        Rm = (dQdW / sr2 * (AtW @ At) - dQdW * np.outer(gt, gt) + k(dTdW) / sr1 * (AnW @ At)
+              - k(dTdW) * np.outer(gn, gt) - k(dQdV) / sr1 * (AtW @ An) - k(dTdV) / sr0 * (AnW @ An))
+        F = gt * Q + gn * Th + Rm @ zd + e_g * float(gen.signal_torque(tt)[0])
+        return F, Mz, Cz, Kz
+
+    def rhs(t, y):
+        z, zd = y[:n], y[n:]
+        F, Mz, Cz, Kz = force(t, z, zd)
+        return np.concatenate([zd, np.linalg.solve(Mz, F - Cz @ zd - Kz @ z)])
+
+    if linear_at is not None:
+        out = []
+        for t in linear_at:
+            tt = np.array([t])
+            b_raw = float(aero.pitch(tt)[0])
+            b, Ms, Cs, Ks = structure_frozen(t) if turns else structure(t)  # the frame frozen at t
+            At, An = sections(b)
+            AtW, AnW = At.T * Wt, An.T * Wt
+            w0, V = float(aero.reference(tt)[0]), float(aero._wind(tt)[0])
+            dQdW = -float(aero_damping(aero.surface, np.array([w0]), np.array([V]), np.array([b_raw]), radius=R,
+                                       density=rho)[0])
+            k = lambda arr: float(np.interp(t, tg, arr))  # noqa: E731
+            Ca = (dQdW / sr2 * (AtW @ At) + k(dTdW) / sr1 * (AnW @ At) - k(dQdV) / sr1 * (AtW @ An)
+                  - k(dTdV) / sr0 * (AnW @ An))
+            modes = _rings(Ms, Cs - Ca, Ks)
+            f, z, _ = min(modes, key=lambda md: abs(md[0] - 1.7))
+            out.append((b_raw, f, z))
+        return out
+
+    ry = T.T @ rigid_rotation(cdt, dt.drive.input)
+    rz = np.array([1.0, 0.0, 0.0, ry[2] / ry[1]])[keep]
+    v0 = rz * Om0
+    f0, Mz, Cz, Kz = force(0.0, np.zeros(n), v0)
+    acc = float(rz @ f0) / float(rz @ Mz @ rz)
+    z0 = np.linalg.lstsq(Kz, f0 - Mz @ rz * acc - Cz @ v0, rcond=None)[0]
+    ts = np.linspace(0.0, case.duration, int(round(case.duration * case.output_rate_hz)) + 1)
+    sol = solve_ivp(rhs, (0.0, case.duration), np.concatenate([z0, v0]), t_eval=ts, rtol=1e-7, atol=1e-10,
+                    max_step=0.005)
+    Pk = P[:, keep]
+    ch = catalogue(cdt)[TORQUE]
+    y = np.array([ch.value(T @ Pk @ sol.y[:n, j], T @ Pk @ sol.y[n:, j]) for j in range(len(ts))])
+    tip = {"flap": sol.y[1] if flap else None, "edge": sol.y[2 if flap else 1]}
+    return ts, y, tip
+
+
 ROWS = [
     ("as the run (torque, D(start) on the disc)", {}),
     ("spread over the span", {"spread": True}),
@@ -278,7 +461,34 @@ ROWS = [
 ]
 
 
-SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0])  # the rows whose RMS difference is split (`rms_split`)
+PITCHED_ROWS = [
+    ("frame: edge only, pitch, twist 0 (= exact)", {"flap": False, "twist": False, "turns": None}),
+    ("edge turning with pitch + twist (no flap)", {"flap": False}),
+    ("edge + flap, frame frozen at the start", {"turns": False}),
+    ("edge + flap, frame turning with the pitch", {}),
+]
+
+
+def tip_ring(t, y, tip, blade: Blade, aero, event: float, run) -> str:
+    """The modes' tip deflection in and out of the rotor plane at the ring, per MN m of the torque's ring (the run's
+    fitted frequency and damping over 4 s, `benchmarks.grid_loss_file_modes.ring_amplitude`), as the file's
+    IPDefl1 / OoPDefl1 line."""
+    from benchmarks.grid_loss_file_modes import ring_amplitude
+
+    _, p_s, q_s, _ = pitched_rotor(blade)
+    b = aero.pitch(t)
+    c, sn = np.cos(b), np.sin(b)
+    ip = sum((q_s[k, -1] * c + p_s[k, -1] * sn) * tip[m] for k, m in enumerate(("flap", "edge")))
+    oop = sum((p_s[k, -1] * c - q_s[k, -1] * sn) * tip[m] for k, m in enumerate(("flap", "edge")))
+    aT = ring_amplitude(t, y, event, run.frequency_hz, run.damping_ratio, 4.0)
+    out = []
+    for name, x in (("in-plane", ip), ("out-of-plane", oop)):
+        a = ring_amplitude(t, x, event, run.frequency_hz, run.damping_ratio, 4.0) / aT
+        out.append(f"{name} {abs(a) * 1e6:.3f} m per MN m at {np.degrees(np.angle(a)):+.1f} deg")
+    return "tip deflection at the ring: " + ", ".join(out)
+
+
+SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0], PITCHED_ROWS[-1][0])  # the rows whose RMS difference is split (`rms_split`)
 
 
 def main(argv=None) -> int:
@@ -306,6 +516,27 @@ def main(argv=None) -> int:
               f"{r.del_m4 / 1e3:9.0f} {c.rms_difference:9.3f}", flush=True)
         if label in SPLIT:
             print("    " + rms_split(t, y, rec.time, channel(rec, "RotTorq", "N-m"), event, sig.window[0]))
+    aero = AeroRotor(case.rotor.aerodynamics, Path(a.case).resolve().parent, 0.0)
+    print(f"the blades' flap and edge modes in their pitched, twisted frame (pitch at the start "
+          f"{np.degrees(float(aero.pitch(np.zeros(1))[0])):.2f} deg, {np.degrees(float(aero.pitch(np.array([case.duration]))[0])):.1f} "
+          f"deg at the end; simulate_pitched):")
+    for label, kw in PITCHED_ROWS:
+        t, y, tip = simulate_pitched(Path(a.model), Path(a.case), blade, **kw)
+        c = compare_torque(t, y, rec.time, channel(rec, "RotTorq", "N-m"), event, run_offset_s=sig.window[0])
+        r = c.run
+        print(f"{label:44s} {r.frequency_hz:6.3f} {100 * r.damping_ratio:7.2f} {r.minimum / 1e3:9.0f} {r.reversals:4d} "
+              f"{r.del_m4 / 1e3:9.0f} {c.rms_difference:9.3f}", flush=True)
+        if label in SPLIT:
+            print("    " + rms_split(t, y, rec.time, channel(rec, "RotTorq", "N-m"), event, sig.window[0]))
+            print("    " + tip_ring(t, y, tip, blade, aero, event - sig.window[0], r))
+    drop = event - sig.window[0]
+    tl = np.linspace(drop, case.duration, 4001)
+    pl = np.degrees(aero.pitch(tl))
+    at = [drop + 0.01] + [float(tl[np.argmax(pl >= d)]) for d in (5.0, 10.0, 20.0, 30.0)]
+    print("  the ring of the equations linearised with the frame frozen at the pitch of the time (eigenvalues):")
+    for label, kw in PITCHED_ROWS[1:2] + PITCHED_ROWS[3:]:
+        est = simulate_pitched(Path(a.model), Path(a.case), blade, linear_at=at, **kw)
+        print(f"  {label:42s} " + ", ".join(f"{np.degrees(b):.0f} deg {f:.3f} Hz {100 * z:.2f} %" for b, f, z in est))
     print(f"{'OpenFAST RotTorq':44s} {ref.frequency_hz:6.3f} {100 * ref.damping_ratio:7.2f} {ref.minimum / 1e3:9.0f} "
           f"{ref.reversals:4d} {ref.del_m4 / 1e3:9.0f}")
     print("acceptance (issue 26), one-DOF free rotor: frequency +-5 %, damping +-1 point, RMS difference <= 0.30")

@@ -9,12 +9,16 @@
 # 1.59106e9 N m/rad; the hub side keeps 3.8677e7 - J_b = 5.11370e6 (the hub and the blades' non-participating
 # inertia). Blade damping: ElastoDyn's BldEdDmp 0.477465 % of the edge mode, c = 2 zeta J_b w_e = 2.2067e6 N m s/rad.
 # Not included: centrifugal stiffening at 12 rpm (+0.4 % in frequency), precone (-2.5 deg) and the structural twist's
-# share of the edge mode out of the rotor plane (S -0.3 %), the pitch turning the edge mode out of the plane as the
-# blades feather. (The previous version took J_b = 0.9638 J from the 0.6205 Hz locked-generator torsion of Table 9-1,
-# a frequency that hardly depends on J_b: 0.50-0.99 of J give 0.661-0.620 Hz; the free-free ring, which depends on it
-# strongly, came out at 1.80 Hz.) With the generator free the coupled drive-train mode is 1.75 Hz (`mjdrive modes`;
-# rigid blades: 2.22 Hz). DTTorSpr, DTTorDmp, GBRatio and the generator as the one-DOF model. The aerodynamic torque
-# acts on the blades: they are the drive input; `rotor` is the hub (where hub loads act, as on the other models).
+# share of the edge mode out of the rotor plane (S -0.3 %; -1.9 % with ElastoDyn's twisted shape functions,
+# `pitched_modes`), the pitch turning the edge mode out of the plane as the blades feather and the flap mode into it
+# (measured outside the time loop with ElastoDyn's twisted flap and edge modes turning with the file's pitch:
+# grid-loss ring 1.745 -> 1.709 Hz, 2.55 -> 2.77 %, RMS difference 0.438 -> 0.390; `python -m
+# benchmarks.grid_loss_rotor_physics`, docs/study.md). (The previous version took J_b = 0.9638 J from the 0.6205 Hz
+# locked-generator torsion of Table 9-1, a frequency that hardly depends on J_b: 0.50-0.99 of J give 0.661-0.620 Hz;
+# the free-free ring, which depends on it strongly, came out at 1.80 Hz.) With the generator free the coupled
+# drive-train mode is 1.75 Hz (`mjdrive modes`; rigid blades: 2.22 Hz). DTTorSpr, DTTorDmp, GBRatio and the generator
+# as the one-DOF model. The aerodynamic torque acts on the blades: they are the drive input; `rotor` is the hub (where
+# hub loads act, as on the other models).
 # Assumption: the torque and its damper -dQ/dOmega act on the blades' disc alone. Spread over the sections instead
 # (a section's in-plane speed is the hub's plus the modal one; section dampers chord x r, loads chord x r^2, AeroDyn's
 # chord, models/inputs/NRELOffshrBsline5MW_AeroDyn_blade.dat; `mjdrive.mechanics.blade_modes.aero_shares`) the disc

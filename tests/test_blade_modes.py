@@ -205,3 +205,117 @@ def test_edgewise_lift_damping_closed_form():
     assert got == pytest.approx(expect, rel=1e-6)
     assert edgewise_lift_damping([1.0, 0, 0, 0, 0], pitch=0.0, **kw) == pytest.approx(0.0, abs=1e-9 * expect)
     assert edgewise_lift_damping([1.0, 0, 0, 0, 0], pitch=-beta, **kw) == pytest.approx(got, rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def pitched():
+    from mjdrive.mechanics.blade_modes import pitched_modes
+    b = read_blade(BLADE)
+    assert b.flap_damping_ratio == pytest.approx(0.00477465)
+    args = (b.fraction, b.mass_per_length * b.adj_mass, b.flap_stiffness * b.adj_flap, b.edge_stiffness * b.adj_edge,
+            b.shapes["BldFl1Sh"], b.shapes["BldEdgSh"])
+    kw = dict(span=61.5, hub_radius=1.5)
+    return pitched_modes(*args, b.twist_rad, **kw), pitched_modes(*args, 0.0 * b.twist_rad, **kw), b
+
+
+def _eig_hz(M, K):
+    from scipy.linalg import eigh
+    w2 = eigh(K, M, eigvals_only=True)
+    return np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
+
+
+def test_untwisted_unpitched_modes_are_todays_edgewise_model(pitched, mode):
+    """Twist and pitch zero: the flap mode all out of plane and decoupled from the hub, the edge mode all in plane with
+    the `edgewise_mode` integrals, and the (hub, flap, edge) equations' ring the two-inertia disc's closed form
+    w^2 = k_e (1 / J_m + 1 / (J - J_m)), J_m = N S^2 / M, k_e = J_m K / M."""
+    from mjdrive.mechanics.blade_modes import mode_shape
+    _, flat, b = pitched
+    e, _ = mode
+    x = flat.s / 61.5
+    assert np.abs(flat.out_of_plane[0] - mode_shape(b.shapes["BldFl1Sh"], x)).max() < 1e-6
+    assert np.abs(flat.in_plane[1] - mode_shape(b.shapes["BldEdgSh"], x)).max() < 1e-6
+    assert np.abs(flat.in_plane[0]).max() == 0.0 and np.abs(flat.out_of_plane[1]).max() == 0.0
+    assert flat.mass_matrix[1, 1] == pytest.approx(e.modal_mass, rel=1e-5)
+    assert flat.coupling(0.0)[1] == pytest.approx(e.coupling, rel=1e-5) and flat.coupling(0.0)[0] == 0.0
+    assert flat.stiffness[1] == pytest.approx(e.modal_stiffness, rel=1e-4)
+    M, C, K = flat.rotor_equations(ROTOR_INERTIA, 0.0)
+    assert M[0, 1] == M[1, 2] == 0.0 and not C.any()
+    S, Mm, Kk = flat.coupling(0.0)[1], flat.mass_matrix[1, 1], flat.stiffness[1]
+    Jm = 3 * S ** 2 / Mm
+    ring = np.sqrt(Jm * Kk / Mm * (1 / Jm + 1 / (ROTOR_INERTIA - Jm))) / (2 * np.pi)
+    f = _eig_hz(M, K)
+    assert f[0] < 1e-6 and f[2] == pytest.approx(ring, rel=1e-9)
+    assert f[1] == pytest.approx(np.sqrt(flat.stiffness[0] / flat.mass_matrix[0, 0]) / (2 * np.pi), rel=1e-9)
+
+
+def _rotation(axis, angle):
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    A = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * A + (1 - np.cos(angle)) * A @ A
+
+
+@pytest.mark.parametrize("pitch_deg", [0.0, 12.0, 35.0])
+def test_frozen_pitch_against_three_physical_blades(pitched, pitch_deg):
+    """At a frozen pitch the collective (hub, flap, edge) equations' frequencies (a hub spring to ground added) are
+    among those of a physical model built from energies: a hub and three blades at 120 deg, each with its own flap
+    and edge coordinates, the sections' 3-D displacement the mode's curvature (along the chord's normal / the chord,
+    turned about the blade axis by pitch + structural twist with a rotation matrix) integrated twice; the other
+    four frequencies are the blades' own, hub held."""
+    from scipy.integrate import cumulative_trapezoid as cum
+    pm, _, b = pitched
+    beta = np.radians(pitch_deg)
+    from mjdrive.mechanics.blade_modes import _poly
+    s = pm.s
+    x = s / 61.5
+    th = np.interp(x, b.fraction, b.twist_rad)
+    k_hub = 5e8
+    n = 7
+    Mp, Kp = np.zeros((n, n)), np.zeros((n, n))
+    Mp[0, 0] = ROTOR_INERTIA
+    Kp[0, 0] = k_hub
+    axial = np.array([0.0, 0.0, 1.0])  # downwind, along the shaft
+    for blade in range(3):
+        az = 2 * np.pi * blade / 3
+        radial = np.array([np.cos(az), np.sin(az), 0.0])
+        tang = np.cross(axial, radial)  # the direction of rotation about +axial
+        cols = [np.outer(pm.radius, tang)]  # hub rotation: r t
+        for k, (key, unit) in enumerate((("BldFl1Sh", axial), ("BldEdgSh", tang))):
+            curv = _poly(b.shapes[key], x, 2) / 61.5 ** 2
+            # turning towards feather takes the chord (in the plane) towards upwind, -axial
+            vec = np.array([_rotation(radial, -(beta + t)) @ unit for t in th])
+            u = cum(cum(curv[:, None] * vec, s, axis=0, initial=0.0), s, axis=0, initial=0.0)
+            cols.append(u)
+            Kp[1 + 2 * blade + k, 1 + 2 * blade + k] = pm.stiffness[k]
+        idx = [0, 1 + 2 * blade, 2 + 2 * blade]
+        for i, ci in zip(idx, cols):
+            for j, cj in zip(idx, cols):
+                if i or j:  # the blades' own polar inertia is in ROTOR_INERTIA
+                    Mp[i, j] += np.trapezoid(pm.mass * np.einsum("sd,sd->s", ci, cj), s)
+    M, _, K = pm.rotor_equations(ROTOR_INERTIA, beta)
+    K[0, 0] += k_hub
+    full = _eig_hz(Mp, Kp)
+    for f in _eig_hz(M, K):
+        assert np.min(np.abs(full - f)) / f < 1e-6, (f, full)
+
+
+def test_turning_pitch_keeps_the_rotors_angular_momentum(pitched):
+    """Free rotor, no damping, the pitch swept 0 -> 40 deg and back: the hub row of the equations is d/dt of the
+    rotor's angular momentum J theta' + N S(beta) . q' + N beta' dS/dbeta . q, which stays at its start value."""
+    from scipy.integrate import solve_ivp
+    pm, _, _ = pitched
+    A, nu = np.radians(20.0), 2.0
+    pitch = lambda t: (A - A * np.cos(nu * t), A * nu * np.sin(nu * t), A * nu * nu * np.cos(nu * t))  # noqa: E731
+
+    def rhs(t, y):
+        M, C, K = pm.rotor_equations(ROTOR_INERTIA, *pitch(t), omega=1.2)
+        return np.concatenate([y[3:], np.linalg.solve(M, -C @ y[3:] - K @ y[:3])])
+
+    def momentum(t, y):
+        b, bd, _ = pitch(t)
+        return ROTOR_INERTIA * y[3] + 3 * (pm.coupling(b) @ y[4:] + bd * pm.coupling_rate(b) @ y[1:3])
+
+    y0 = np.array([0.0, 0.3, 0.05, 1.2, 0.5, -0.2])
+    sol = solve_ivp(rhs, (0.0, 4.0), y0, rtol=1e-10, atol=1e-12, dense_output=True)
+    h = [momentum(t, sol.sol(t)) for t in np.linspace(0, 4, 41)]
+    assert np.ptp(h) < 1e-7 * abs(h[0])
+    assert np.ptp(sol.y[3]) > 1e-3  # the hub's speed does change: the momentum is carried by the blades

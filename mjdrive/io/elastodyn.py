@@ -29,6 +29,7 @@ class BladeProperties:
     adj_edge: float  # AdjEdSt
     edge_damping_ratio: float  # BldEdDmp(1) / 100
     shapes: dict  # 'BldFl1Sh', 'BldFl2Sh', 'BldEdgSh' -> (5,) coefficients of x^2 ... x^6
+    flap_damping_ratio: float = 0.0  # BldFlDmp(1) / 100
 
 
 def _value(lines: list[str], name: str) -> float:
@@ -55,10 +56,10 @@ def read_blade(path: str | Path) -> BladeProperties:
             shapes[key] = np.array([_value(lines, f"{key}({p})") for p in range(2, 7)])
         props = BladeProperties(table[:, 0], np.radians(table[:, 2]), table[:, 3], table[:, 4], table[:, 5],
                                 _value(lines, "AdjBlMs"), _value(lines, "AdjFlSt"), _value(lines, "AdjEdSt"),
-                                _value(lines, "BldEdDmp(1)") / 100.0, shapes)
+                                _value(lines, "BldEdDmp(1)") / 100.0, shapes, _value(lines, "BldFlDmp(1)") / 100.0)
     except (KeyError, StopIteration, ValueError, IndexError):
         raise ElastoDynError(f"{path}: not an ElastoDyn blade file (NBlInpSt, the DISTRIBUTED BLADE PROPERTIES table, "
-                             "AdjBlMs/AdjFlSt/AdjEdSt, BldEdDmp(1) and the mode-shape coefficients)") from None
+                             "AdjBlMs/AdjFlSt/AdjEdSt, BldFlDmp(1), BldEdDmp(1) and the mode-shape coefficients)") from None
     if np.any(np.diff(props.fraction) <= 0) or props.fraction[0] != 0.0 or props.fraction[-1] != 1.0:
         raise ElastoDynError(f"{path}: BlFract must rise from 0 to 1")
     return props

@@ -16,11 +16,18 @@ int c [a phi, r - a phi]^T [a phi, r - a phi] dr (`AeroShares`), and a load f(r)
 (int a phi f, int (r - a phi) f): the rigid rotor's aerodynamic damping D = -dQ/dOmega (int c r^2) is not one damper
 on one inertia. When the edge mode's direction leaves the rotor plane (the blade's structural twist plus its pitch),
 its motion also changes the sections' angle of attack: the lift's damping of that component
-(`edgewise_lift_damping`), which the rigid rotor's Cq slope does not contain."""
+(`edgewise_lift_damping`), which the rigid rotor's Cq slope does not contain.
+
+`PitchedModes` / `pitched_modes`: the first flap and edge modes together, with ElastoDyn's twisted shape functions
+(each mode's curvature about the section's principal axes, turned by the structural twist, integrated twice), in the
+blade's pitched frame: as the blades feather the edge mode turns out of the rotor plane and the flap mode into it, so
+the hub couples to both through S_k(beta) = int m r u_t,k (cos beta, sin beta of the pitched-frame moments), and
+`PitchedModes.rotor_equations` gives the collective (hub, flap, edge) equations with the pitch prescribed in time."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -166,4 +173,117 @@ def edgewise_lift_damping(shape, *, span: float, hub_radius: float, modal_ratio:
     return float(blades * modal_ratio ** 2 * np.trapezoid(0.5 * density * c * W * lift_slope * phi_m ** 2 * lift, r))
 
 
-__all__ = ["AeroShares", "EdgewiseMode", "aero_shares", "edgewise_lift_damping", "edgewise_mode", "mode_shape"]
+@dataclass(frozen=True)
+class PitchedModes:
+    """One blade's first flap and first edge modes (index 0 flap, 1 edge) with ElastoDyn's twisted shape functions:
+    each mode's curvature phi''(s) acts about the section's principal axes, turned by the structural twist
+    theta_s(s) (ElastoDyn's TwistedSF: flap curvature (cos, -sin) theta_s, edge (sin, cos) theta_s on (j1, j2)), and
+    is integrated twice from the root, so a mode's deflection has an out-of-plane part ``out_of_plane`` p(s) and an
+    in-plane part ``in_plane`` q(s) in the blade's pitched frame (at zero pitch: p downwind, q in the direction of
+    rotation). The pitch beta turns that frame about the blade axis in the same sense as the twist (both towards
+    feather): in the rotor plane u_t = q cos beta + p sin beta, out of it u_n = p cos beta - q sin beta, so the flap
+    mode moves into the plane as the blades feather (theta = beta + theta_s: flap in-plane sin theta, edge cos theta
+    in the untwisted limit). Per blade, SI; stations ``s`` along the flexible span, r = hub radius + s (no precone)."""
+
+    s: np.ndarray  # (n,) [m] from the blade root
+    radius: np.ndarray  # (n,) [m] from the shaft axis
+    mass: np.ndarray  # (n,) [kg/m]
+    out_of_plane: np.ndarray  # (2, n) p of (flap, edge) [m per m of the mode's coordinate]
+    in_plane: np.ndarray  # (2, n) q
+    stiffness: np.ndarray  # (2,) [N/m] bending: int FlpStff phi_f''^2, int EdgStff phi_e''^2 (ElastoDyn's KBF, KBE)
+    geometric: np.ndarray  # (2, 2) [kg]: int (int_s^L m r ds') (p_j' p_k' + q_j' q_k') ds; x Omega^2: centrifugal stiffening
+    blades: int
+
+    def components(self, pitch: float) -> tuple[np.ndarray, np.ndarray]:
+        """(u_t, u_n) (2, n) of the two modes at blade pitch ``pitch`` [rad]: in the rotor plane (direction of
+        rotation) and out of it (downwind)."""
+        c, sn = np.cos(pitch), np.sin(pitch)
+        return self.in_plane * c + self.out_of_plane * sn, self.out_of_plane * c - self.in_plane * sn
+
+    @cached_property
+    def mass_matrix(self) -> np.ndarray:
+        """(2, 2) int m (p_j p_k + q_j q_k) ds [kg] (pitch-independent: the pitch turns both parts)."""
+        p, q = self.out_of_plane, self.in_plane
+        return np.trapezoid(self.mass * (p[:, None] * p[None] + q[:, None] * q[None]), self.s, axis=-1)
+
+    @cached_property
+    def _moments(self) -> tuple[np.ndarray, np.ndarray]:
+        mr = self.mass * self.radius
+        return np.trapezoid(mr * self.in_plane, self.s, axis=-1), np.trapezoid(mr * self.out_of_plane, self.s, axis=-1)
+
+    def coupling(self, pitch: float) -> np.ndarray:
+        """(2,) S_k = int m r u_t,k ds [kg m]: each mode's coupling to the hub's rotation."""
+        sq, sp = self._moments
+        return sq * np.cos(pitch) + sp * np.sin(pitch)
+
+    def coupling_rate(self, pitch: float) -> np.ndarray:
+        """(2,) dS_k / dbeta = int m r u_n,k ds (d u_t / dbeta = u_n, d u_n / dbeta = -u_t)."""
+        sq, sp = self._moments
+        return sp * np.cos(pitch) - sq * np.sin(pitch)
+
+    @cached_property
+    def gyroscopic(self) -> np.ndarray:
+        """(2, 2) int m (q_j p_k - p_j q_k) ds [kg] (antisymmetric, pitch-independent): the modes' velocities' coupling
+        when the pitch turns their deflections about the blade axis."""
+        p, q = self.out_of_plane, self.in_plane
+        return np.trapezoid(self.mass * (q[:, None] * p[None] - p[:, None] * q[None]), self.s, axis=-1)
+
+    def rotor_equations(self, rotor_inertia: float, pitch: float, rate: float = 0.0, acceleration: float = 0.0,
+                        omega: float = 0.0, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M, C, K) (3, 3) on (hub angle, collective flap q_f, collective edge q_e) of a rotor of total polar inertia
+        ``rotor_inertia`` whose ``blades`` blades move alike, with the pitch beta(t) prescribed (value, ``rate``,
+        ``acceleration``): M x'' + C x' + K x = generalized forces, from Lagrange's equations of
+        T = 1/2 x'^T M(beta) x' + beta' x'^T G(beta) x + 1/2 beta'^2 x^T H x (a section's velocity r theta' t +
+        sum_k q_k' u_k + beta' q_k du_k/dbeta), so C = dM/dt + beta' (G - G^T) (Coriolis of the turning deflection)
+        and K = beta'' G + beta' dG/dt - beta'^2 H + the bending stiffness and the centrifugal stiffening at the
+        rotor speed ``omega`` (the flexible modes' in-plane centrifugal softening, -omega^2 int m u_t^2, and the
+        modes' structural damping are left out). The hub row is d/dt (J theta' + N sum_k d/dt (S_k(beta) q_k)): the
+        rotor's angular momentum. ``scale`` multiplies the blades' inertia and stiffness alike (frequencies kept)."""
+        N = self.blades
+        S, dS, Mb, Gb = self.coupling(pitch), self.coupling_rate(pitch), self.mass_matrix, self.gyroscopic
+        M = np.zeros((3, 3))
+        M[0, 0] = rotor_inertia
+        M[0, 1:] = M[1:, 0] = scale * N * S
+        M[1:, 1:] = scale * N * Mb
+        C = np.zeros((3, 3))
+        C[0, 1:] = 2.0 * rate * scale * N * dS
+        C[1:, 1:] = 2.0 * rate * scale * N * Gb
+        K = np.zeros((3, 3))
+        K[0, 1:] = scale * N * (acceleration * dS - rate ** 2 * S)
+        K[1:, 1:] = scale * N * (acceleration * Gb - rate ** 2 * Mb + np.diag(self.stiffness) + omega ** 2 * self.geometric)
+        return M, C, K
+
+
+def pitched_modes(fraction, mass_per_length, flap_stiffness, edge_stiffness, flap_shape, edge_shape, twist, *,
+                  span: float, hub_radius: float, blades: int = 3, points: int = 4001) -> PitchedModes:
+    """`PitchedModes` from ElastoDyn's blade data (stations ``fraction`` (n,), ``mass_per_length``,
+    ``flap_stiffness``, ``edge_stiffness`` with the adjustment factors applied, the structural ``twist`` [rad], the
+    x^2 ... x^6 coefficients of BldFl1Sh and BldEdgSh), on ``points`` stations (properties linear between the file's);
+    the twisted curvatures integrated twice by the trapezoidal rule. With the twist zero the parts are the
+    polynomials themselves (flap all out of plane, edge all in plane)."""
+    from scipy.integrate import cumulative_trapezoid as cum
+
+    x = np.linspace(0.0, 1.0, points)
+    s = x * span
+    r = hub_radius + s
+    m = np.interp(x, fraction, mass_per_length)
+    th = np.interp(x, fraction, twist)
+    c, sn = np.cos(th), np.sin(th)
+    curv = {k: _poly(np.asarray(v, float), x, 2) / span ** 2 for k, v in (("flap", flap_shape), ("edge", edge_shape))}
+    # (p, q) curvatures: flap (cos, sin) theta_s, edge (-sin, cos) theta_s (ElastoDyn's j1, -j2: q along the rotation)
+    kp = np.array([curv["flap"] * c, -curv["edge"] * sn])
+    kq = np.array([curv["flap"] * sn, curv["edge"] * c])
+    twice = lambda k: cum(cum(k, s, axis=-1, initial=0.0), s, axis=-1, initial=0.0)  # noqa: E731
+    slope = lambda k: cum(k, s, axis=-1, initial=0.0)  # noqa: E731
+    p, q = twice(kp), twice(kq)
+    dp, dq = slope(kp), slope(kq)
+    EI = np.array([np.interp(x, fraction, flap_stiffness), np.interp(x, fraction, edge_stiffness)])
+    K = np.trapezoid(EI * np.array([curv["flap"], curv["edge"]]) ** 2, s, axis=-1)
+    mr = m * r
+    outboard = np.trapezoid(mr, s) - cum(mr, s, initial=0.0)  # int_s^L m r ds'
+    geo = np.trapezoid(outboard * (dp[:, None] * dp[None] + dq[:, None] * dq[None]), s, axis=-1)
+    return PitchedModes(s, r, m, p, q, K, geo, blades)
+
+
+__all__ = ["AeroShares", "EdgewiseMode", "PitchedModes", "aero_shares", "edgewise_lift_damping", "edgewise_mode",
+           "mode_shape", "pitched_modes"]
