@@ -466,6 +466,7 @@ PITCHED_ROWS = [
     ("edge turning with pitch + twist (no flap)", {"flap": False}),
     ("edge + flap, frame frozen at the start", {"turns": False}),
     ("edge + flap, frame turning with the pitch", {}),
+    ("sensitivity: the same without structural twist", {"twist": False}),
 ]
 
 
@@ -488,7 +489,7 @@ def tip_ring(t, y, tip, blade: Blade, aero, event: float, run) -> str:
     return "tip deflection at the ring: " + ", ".join(out)
 
 
-SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0], PITCHED_ROWS[-1][0])  # the rows whose RMS difference is split (`rms_split`)
+SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0], PITCHED_ROWS[3][0])  # the rows whose RMS difference is split (`rms_split`)
 
 
 def main(argv=None) -> int:
@@ -534,7 +535,7 @@ def main(argv=None) -> int:
     pl = np.degrees(aero.pitch(tl))
     at = [drop + 0.01] + [float(tl[np.argmax(pl >= d)]) for d in (5.0, 10.0, 20.0, 30.0)]
     print("  the ring of the equations linearised with the frame frozen at the pitch of the time (eigenvalues):")
-    for label, kw in PITCHED_ROWS[1:2] + PITCHED_ROWS[3:]:
+    for label, kw in PITCHED_ROWS[1:2] + PITCHED_ROWS[3:4]:
         est = simulate_pitched(Path(a.model), Path(a.case), blade, linear_at=at, **kw)
         print(f"  {label:42s} " + ", ".join(f"{np.degrees(b):.0f} deg {f:.3f} Hz {100 * z:.2f} %" for b, f, z in est))
     print(f"{'OpenFAST RotTorq':44s} {ref.frequency_hz:6.3f} {100 * ref.damping_ratio:7.2f} {ref.minimum / 1e3:9.0f} "

@@ -126,3 +126,29 @@ def test_the_comparison_refuses_a_file_without_a_drop(capsys):
 
     assert main(["--openfast", str(ROOT / "models" / "inputs" / "DLC1.1_0_NREL5MW_OC3_spar_0.outb")]) == 2
     assert "--openfast" in capsys.readouterr().err
+
+
+def test_pitched_modes_benchmark_at_zero_pitch_and_twist_is_the_edgewise_model():
+    """`benchmarks.grid_loss_rotor_physics.simulate_pitched` with the edge mode alone, pitch and twist zero, linearised
+    at the drop: its ring is that of the edgewise model's own matrices with the rigid rotor's aerodynamic damping
+    spread over the sections by `AeroShares.damping_matrix` (an independent assembly)."""
+    import numpy as np
+    from benchmarks.grid_loss_rotor_physics import Blade, _rings, rotor_matrices, simulate_pitched
+    from mjdrive import load_model
+    from mjdrive.description.case import load_case
+    from mjdrive.mechanics.rotor_aero import aero_damping
+    from mjdrive.transient.rotor_aero import AeroRotor
+
+    model = ROOT / "models" / "nrel_5mw_elastodyn_edgewise.yaml"
+    case = ROOT / "models" / "cases" / "openfast_grid_loss_free_rotor.yaml"
+    blade = Blade()
+    t = 5.06
+    (_, f, z), = simulate_pitched(model, case, blade, flap=False, twist=False, turns=None, linear_at=[t])
+    aero = AeroRotor(load_case(case)[0].rotor.aerodynamics, case.resolve().parent, 0.0)
+    tt = np.array([t])
+    D = float(aero_damping(aero.surface, aero.reference(tt), aero._wind(tt), aero.pitch(tt), radius=aero.R,
+                           density=aero.rho)[0])
+    _, _, (M, C, K), (e_disc, e_hub, _) = rotor_matrices(load_model(model))
+    E = np.column_stack([e_disc, e_hub])
+    ring = min(_rings(M, C + E @ blade.shares.damping_matrix(D) @ E.T, K), key=lambda m: abs(m[0] - 1.7))
+    assert f == pytest.approx(ring[0], rel=1e-5) and z == pytest.approx(ring[1], rel=5e-4)
