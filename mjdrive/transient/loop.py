@@ -98,11 +98,10 @@ class TimeLoop:
         integ, m.opt.integrator = m.opt.integrator, mujoco.mjtIntegrator.mjINT_EULER
         with bearing_laws(self.cdt):
             mujoco.mj_forward(m, d)  # the continuous acceleration of the first sample
-        m.opt.integrator = integ
-        self.M = computed_mass(m, d)
-        self._speeds = np.zeros(self.n_out + 1)
-        with bearing_laws(self.cdt):
+            m.opt.integrator = integ
+            self.M = computed_mass(m, d)
             acc, con = self.stepper.start(d)  # the first sample's acceleration and tie forces (the linear map's: its own)
+        self._speeds = np.zeros(self.n_out + 1)
         self._carry = (d.qpos.copy(), d.qvel.copy(), None, acc, con)
         self._f_prev, self._q_prev = None, None
         self.e0 = float(self.brec.elastic_energy(d.qpos[None, :], self._pose(d.qpos[None, :]))[0]
