@@ -33,6 +33,7 @@ import scipy.linalg
 from ..analysis.linear import StateLinearisation, linearise_state
 from ..mjcf.builder import CompiledDriveTrain
 from .angle_follow import FollowingMap, Turning, TurningInertia
+from .gauss_follow import GaussFollowingMap
 
 CLUSTER = 1e-6  # eigenvalues below this fraction of the largest |s| (and below 1e-3 rad/s) form the rigid block
 MAX_CONDITION = 1e10  # the diagonalising basis of the rest must be at least this well conditioned
@@ -262,11 +263,16 @@ class LinearMap:
 
 
 class LinearStepper:
-    """The time loop's stepper for the linear scheme: blocks of output samples at once."""
+    """The time loop's stepper for the linear scheme: blocks of output samples at once; ``stages``: the followed
+    equations stepped by the Gauss-Legendre rule of that many stages (``gauss_follow.py``; None: the trapezoidal rule,
+    ``angle_follow.FollowingMap``)."""
 
-    def __init__(self, lm: LinearEquations, h: float, ties: bool):
+    def __init__(self, lm: LinearEquations, h: float, ties: bool, stages: int | None = None):
         self.lm, self.h, self.ties, self.w = lm, h, ties, None
-        self.map = FollowingMap(lm, h, LinearMap(lm, h)) if lm.follow else LinearMap(lm, h)
+        if lm.follow and stages:
+            self.map = GaussFollowingMap(lm, h, stages)
+        else:
+            self.map = FollowingMap(lm, h, LinearMap(lm, h)) if lm.follow else LinearMap(lm, h)
 
     def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Start at (q, v) at t = 0 under the loads f (nv,): (acceleration, tie forces or None) of that sample."""
@@ -283,7 +289,11 @@ class LinearStepper:
         t = t0 + self.h * np.arange(samples * sub + 1)
         F = loads(t)
         keep = np.arange(sub, samples * sub + 1, sub)
-        if self.lm.follow:
+        if isinstance(self.map, GaussFollowingMap):
+            ts = self.map.stage_times(t)
+            W, G = self.map.run(self.w, F, keep, t, loads(ts.ravel()).reshape(ts.shape + (F.shape[1],)))
+            Fk = F[keep] + G
+        elif self.lm.follow:
             W, G = self.map.run(self.w, F, keep, t)
             Fk = F[keep] + G
         else:

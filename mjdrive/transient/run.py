@@ -319,7 +319,8 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                 choice = json.loads((Path(out_dir) / "run.json").read_text())["step_choice"]
                 w = e.window
                 scheme = choice["scheme"]
-                # a step's error falls as h^2 (trapezoidal rule, midpoint, generalized-alpha): a step that brings the
+                # a step's error falls as h^order (2: trapezoidal rule, midpoint, generalized-alpha; 4: the Gauss
+                # followed map, ``Scheme.order``): a step that brings the
                 # window to half the bound, at least halved, at most a tenth. The exact linear map has no step error,
                 # and an error a smaller step did not halve is the equations' (a turning the linear map leaves out,
                 # a nonlinearity): then the scheme's ``escalation``, at the step the chooser proves for it (not a
@@ -330,7 +331,8 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                 stalled = (sch.stalls and bool(redone) and redone[-1]["scheme"] == scheme
                            and w.error > 0.5 * (redone[-1]["error"] or 0.0))
                 stated = w.error + e.verification.accumulated  # the window's error and the drift it cannot see
-                ratio = float(np.clip(np.sqrt(0.5 * e.verification.bound / max(stated, 1e-300)), 0.1, 0.5))
+                ratio = float(np.clip((0.5 * e.verification.bound / max(stated, 1e-300)) ** (1.0 / sch.order), 0.1,
+                                      0.5))
                 move = not sch.step_error or stalled
                 nxt = sch.escalation if move else None
                 if gears and not sch.excited_gears and not any(schemes.get(x["scheme"]).excited_gears for x in redone):

@@ -429,10 +429,12 @@ def _search(queue: list[Candidate], prover, band: Band, *, duration: float, swit
         for follow in c.scheme.follow_ups(c, result, band, switch=switch and band.time_step is None):
             heapq.heappush(queue, follow)
         if band.time_step is None and c.attempt < c.scheme.retries and result.failure in RETRIED:
-            # accuracy failures: the errors are second order (halve for instability): the step that meets the
-            # bound with 5 % to spare, a whole number of steps per sample
+            # accuracy failures: the errors are of the scheme's order (``Scheme.order``; halve for instability): the
+            # step that meets the bound with 5 % to spare, a whole number of steps per sample
             ratio = result.ratio if result.ratio is not None else schemes.base.UNSTABLE_RATIO
-            m = max(c.n + 1, int(np.ceil(c.n * 1.05 * np.sqrt(ratio))))
+            order = c.scheme.order if result.ratio is not None else 2
+            # (5 % of the step at order 2, i.e. 10 % of the error: the same 10 % of the error at any order)
+            m = max(c.n + 1, int(np.ceil(c.n * 1.05 ** (2.0 / order) * ratio ** (1.0 / order))))
             # a MuJoCo-stepped scheme (RK4 aside: the last resort) failing on its in-band modes (frequency, amplitude,
             # accumulated phase) not below
             # 1 / omega_max when the stiffest mode is far above the band: there RK4 (stable to omega h = 2.8 at the

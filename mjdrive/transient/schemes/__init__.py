@@ -73,6 +73,8 @@ def mujoco_names() -> tuple[str, ...]:
 register("linear", lambda rho: linear.LinearScheme(), "the exact map of the linearised equations")
 register("linear-followed", lambda rho: linear.FollowedScheme(),
          "the linearised equations, the carrier angles followed: the trapezoidal rule")
+register("linear-gauss", lambda rho: linear.GaussScheme(),
+         "the linearised equations, the carrier angles followed: the 2-stage Gauss-Legendre rule (order 4)")
 register("linear-local", lambda rho: linear_local.LocalScheme(),
          "the linearised equations, the carrier angles followed, the excited meshes and dead bands as local forces")
 register("midpoint", alpha.midpoint, "mjdrive's core at rho_inf 1: the implicit midpoint rule")

@@ -140,7 +140,8 @@ class Scheme(ABC):
     its error (False: the exact linear map); ``escalation``: the scheme a redo of a chosen run whose shadow window
     failed moves to when a smaller step does not help (``run.run_case``; None: none); ``stalls``: a redo whose
     smaller step did not halve the error moves on to ``escalation`` (False: it steps on down); ``excited_gears``: its
-    probes and stepper carry the gear excitation (varying mesh stiffness, dead bands)."""
+    probes and stepper carry the gear excitation (varying mesh stiffness, dead bands); ``order``: the order of its step
+    error (the retries' and the redo's step scale: the error's ratio to the bound to the power 1 / order)."""
 
     name: str
     cost_per_step: float
@@ -150,6 +151,7 @@ class Scheme(ABC):
     spinning_flexible = True
     rho_inf: float | None = None
     step_error = True
+    order = 2
     escalation: str | None = None
     stalls = True
     excited_gears = False

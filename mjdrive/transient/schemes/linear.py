@@ -9,12 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..gauss_follow import STAGES, gauss_mode_errors
 from ..linear_map import LinearEquations, LinearStepper
 from .base import Band, Candidate, Failure, ProbeResult, RunContext, Scheme, Stepper
+from .linear_probes import _trapezoid_mode_errors
 
 # cost per step relative to implicitfast: the linear map's recursion and the block's projections, 0.05 (Lin & Parker)
 # to 0.2 (NREL) of an implicitfast step; with the carrier angles followed 52 us a step on NREL 5 MW (implicitfast ~70)
 LINEAR_COST, FOLLOWED_COST = 0.2, 0.75
+GAUSS_COST = 1.5  # the 2-stage Gauss followed map: XXX
 
 
 class LinearScheme(Scheme):
@@ -47,8 +50,7 @@ class LinearScheme(Scheme):
             return [Candidate(f.cost_per_step * c.n, f.name, c.n, c.how, 0, None, f)]
         if result.failure is not Failure.ANGLES:
             return []
-        f = FollowedScheme()
-        return [Candidate(f.cost_per_step * c.n, f.name, c.n, c.how, 0, None, f)]
+        return [Candidate(f.cost_per_step * c.n, f.name, c.n, c.how, 0, None, f) for f in (FollowedScheme(), GaussScheme())]
 
     def equations(self, prover) -> LinearEquations:
         return prover.linear.frozen()
@@ -67,23 +69,47 @@ class FollowedScheme(LinearScheme):
 
     name, cost_per_step, retries = "linear-followed", FOLLOWED_COST, 3
     step_error, escalation = True, "generalized-alpha"  # a redo whose smaller step did not help: the core
+    rule = "the trapezoidal rule"
+    stages = None  # the Gauss-Legendre stages (None: the trapezoidal rule, ``angle_follow.FollowingMap``)
+
+    @staticmethod
+    def mode_errors(f: np.ndarray, z: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+        """(frequency error, amplitude change per 100 periods) of the rule's map at h on the modes (f [Hz], zeta): the
+        followed eigen probe's per-mode errors, which the accuracy and accumulated-phase bounds take."""
+        return _trapezoid_mode_errors(f, z, h)
 
     def probes(self, prover) -> tuple:
         return prover.linear.followed_eigen, prover.response, prover.linear.speed
+
+    def response_window(self, prover, h: float):
+        return prover.linear.window(self.equations(prover), h, stages=self.stages)
 
     def follow_ups(self, c, result, band, *, switch):
         return []
 
     def chosen_how(self, c: Candidate, h: float, band: Band) -> str:
         return ("the linearised equations with the carrier angles followed (the frozen map depends on them): "
-                f"the trapezoidal rule, omega*h = {2 * np.pi * band.bandwidth_hz * h:.3g} at the band edge "
+                f"{self.rule}, omega*h = {2 * np.pi * band.bandwidth_hz * h:.3g} at the band edge "
                 f"{band.bandwidth_hz:g} Hz, the turning tendons' forces implicit")
 
     def equations(self, prover) -> LinearEquations:
         return prover.linear.followed()
 
     def stepper(self, run: RunContext) -> Stepper:
-        return LinearBlocks(run, follow=True)
+        return LinearBlocks(run, follow=True, stages=self.stages)
+
+
+class GaussScheme(FollowedScheme):
+    """The followed equations stepped by the 2-stage Gauss-Legendre rule (``gauss_follow.py``: order 4, A-stable,
+    frequency error -(omega h)^4 / 720): a larger step than the trapezoidal rule's where the whole-run phase bound asks
+    for a tiny frequency error (lightly damped in-band modes), at about twice its cost per step."""
+
+    name, cost_per_step, order = "linear-gauss", GAUSS_COST, 2 * STAGES
+    rule, stages = f"the {STAGES}-stage Gauss-Legendre rule (order {2 * STAGES})", STAGES
+
+    @staticmethod
+    def mode_errors(f: np.ndarray, z: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+        return gauss_mode_errors(f, z, h, STAGES)
 
 
 class LinearBlocks(Stepper):
@@ -92,15 +118,17 @@ class LinearBlocks(Stepper):
 
     exact_accelerations = True
 
-    def __init__(self, run: RunContext, follow: bool):
-        self.cdt, self.h, self.follow = run.cdt, run.h, follow
+    def __init__(self, run: RunContext, follow: bool, stages: int | None = None):
+        self.cdt, self.h, self.follow, self.stages = run.cdt, run.h, follow, stages
         self.ties = bool(run.cdt.model.neq)
-        self.stepper = LinearStepper(run.equations, run.h, ties=self.ties) if run.equations is not None else None
+        self.stepper = (LinearStepper(run.equations, run.h, ties=self.ties, stages=stages)
+                        if run.equations is not None else None)
 
     def start(self, d) -> tuple[np.ndarray, np.ndarray | None]:
         if self.stepper is None:
             lm = LinearEquations(self.cdt, d.qpos.copy(), d.qvel.copy())
-            self.stepper = LinearStepper(lm.following() if self.follow else lm, self.h, ties=self.ties)
+            self.stepper = LinearStepper(lm.following() if self.follow else lm, self.h, ties=self.ties,
+                                         stages=self.stages)
         return self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy())
 
     def block(self, buf: dict, t0: float, nb: int, sub: int, loads, *, refresh_every: int, stop: int | None) -> bool:

@@ -15,6 +15,7 @@ import numpy as np
 
 from ...analysis.linear import LinearisationError
 from ..angle_follow import FollowingMap, trapezoid_errors
+from ..gauss_follow import GaussFollowingMap
 from ..linear_map import LinearEquations, LinearMap, NotLinear
 from ..probes import inband_error
 from .base import Failure, ProbeResult, bound_ratio
@@ -89,14 +90,15 @@ class LinearProver:
         return ProbeResult(r, res.modes)
 
     def followed_eigen(self, scheme, h: float, n_run: int) -> ProbeResult:
-        """The map that follows the carrier angles is the trapezoidal rule: its in-band errors at h."""
+        """The map that follows the carrier angles is the scheme's rule (``scheme.mode_errors``: the trapezoidal rule's,
+        the Gauss-Legendre rule's): its in-band errors at h."""
         res = self._roots(h, n_run)
         if res.failure:
             return res
         r = res.measured | self.angles
         f, z = self.frozen().frequencies()
         inside = f <= self.band
-        fe, ae = _trapezoid_mode_errors(f[inside], z[inside], h)
+        fe, ae = getattr(scheme, "mode_errors", _trapezoid_mode_errors)(f[inside], z[inside], h)
         for x, a, b in zip(res.modes, fe, ae):
             x.update(frequency_error=float(a), amplitude_change_per_100_periods=float(b))
         r.update(max_frequency_error=float(np.abs(fe).max(initial=0.0)),
@@ -105,23 +107,24 @@ class LinearProver:
         if ratio > 1:
             return ProbeResult.fail(Failure.ACCURACY, f"in-band frequency error {100 * r['max_frequency_error']:.3g} %, "
                                     f"amplitude change {100 * r['max_amplitude_change']:.3g} % per 100 periods (the "
-                                    "carrier angles followed: the trapezoidal rule)", r, modes=res.modes, ratio=ratio)
+                                    f"carrier angles followed: {getattr(scheme, 'rule', 'the trapezoidal rule')})", r, modes=res.modes, ratio=ratio)
         return ProbeResult(r, res.modes)
 
-    def window(self, lm: LinearEquations, h: float, turn: np.ndarray | None = None):
+    def window(self, lm: LinearEquations, h: float, turn: np.ndarray | None = None, stages: int | None = None):
         """(t, channels) of the response window stepped by the map of ``lm``; ``turn``: the window's start state
-        turned rigidly by these positions (the angle probe). The run's own windows (the frozen or the followed
-        equations, no turn) are computed once per step: the response, speed and angle probes all read them."""
+        turned rigidly by these positions (the angle probe); ``stages``: the followed equations by the Gauss-Legendre
+        rule of that many stages (None: the trapezoidal rule). The run's own windows (the frozen or the followed
+        equations, no turn) are computed once per step and rule: the response, speed and angle probes all read them."""
         own = turn is None and (lm is self._lm or lm is self._followed)
-        key = (lm is self._followed, h)
+        key = (lm is self._followed, h, stages if lm.follow else None)
         if own and key in self._window:
             return self._window[key]
-        out = self._window_of(lm, h, turn)
+        out = self._window_of(lm, h, turn, stages)
         if own:
             self._window[key] = out
         return out
 
-    def _window_of(self, lm: LinearEquations, h: float, turn: np.ndarray | None):
+    def _window_of(self, lm: LinearEquations, h: float, turn: np.ndarray | None, stages: int | None = None):
         ex = self.ex
         q, v = ex.state(ex.t0)
         if turn is not None:
@@ -129,8 +132,14 @@ class LinearProver:
         n = int(round(ex.duration / h))
         t = h * np.arange(n + 1)
         w0, F, keep = lm.to_w(q, v, 0.0), ex.loads(ex.t0 + t), np.arange(n + 1)
-        exact = LinearMap(lm, h)
-        W = FollowingMap(lm, h, exact).run(w0, F, keep, t)[0] if lm.follow else exact.run(w0, F, keep)
+        if lm.follow and stages:
+            gm = GaussFollowingMap(lm, h, stages)
+            ts = gm.stage_times(t)
+            W = gm.run(w0, F, keep, t, ex.loads(ex.t0 + ts.ravel()).reshape(ts.shape + (F.shape[1],)))[0]
+        elif lm.follow:
+            W = FollowingMap(lm, h, LinearMap(lm, h)).run(w0, F, keep, t)[0]
+        else:
+            W = LinearMap(lm, h).run(w0, F, keep)
         Q, V = lm.physical(W, t)
         return ex.t0 + t, ex.channels(Q, V, lm.frozen(Q))
 

@@ -1,0 +1,487 @@
+"""The followed map by Gauss-Legendre collocation: the linearised equations with the carrier angles followed
+(``angle_follow.py``: the turning tendons' and the turning inertia's difference g from the start pose taken implicitly
+on the few DOFs they touch), stepped by the s-stage Gauss-Legendre rule instead of the trapezoidal one.
+
+The equations are those of ``angle_follow.FollowingMap`` in the block coordinates w of the start pose: w' = L w + B (F0
++ f(t) + g(t, x)), L the rigid block A1 and the diagonal roots s, x = Re(O w) the DOFs' displacements, velocities and
+the turning angles, g affine in (e, e', e'') at a given angle. One step is the collocation at the Gauss nodes
+t + c_i h (Butcher tableau A, b, c; order 2 s, A-stable, symplectic): the stage states W_i = w + h sum_j a_ij W'_j.
+The map is linear except for g, so per root (z = s h) and for the rigid block (a Kronecker product) the stage states and
+the step's end are closed forms in w and the stage forces u_j = F0 + f_j + g_j:
+
+    W = N(z) (1 w + h A B u),   w_{k+1} = R(z) w + h b^T N(z) B u,   N(z) = (I - z A)^-1,   R(z) = 1 + z b^T N 1,
+
+R the (s, s) Pade approximant of exp(z) (s = 2: (1 + z/2 + z^2/12) / (1 - z/2 + z^2/12)). Each step solves the s nl
+stage forces g_i (nl the DOFs g acts on): g_i at the stage's angle depends on the stage's displacements, velocities and
+accelerations, which depend on every g_j through the constant matrices P_ij = Re(O h N A B) (of L, B and h only, like
+the trapezoidal map's P), so the solve is (I + H P) g = g* on s nl unknowns, H block-diagonal (each stage's stiffness,
+damping and inertia difference at its angle), factorised when the angles have moved ``REFACTOR_RAD`` and refined with
+the step's own H (``angle_follow.REFINED``). The loads are taken at the stage times from the case's inputs (no
+interpolation). The stage angles are predicted from the step's start (phi + phi' c h + phi'' (c h)^2 / 2, phi'' the
+backward difference of the angle rate: an O(h^3) angle, far below a micro-radian at the steps taken).
+
+Its error per root is that of R against exp(s h) (``gauss_errors``): s = 2 frequency error -(omega h)^4 / 720, no
+amplitude change of an undamped mode (|R(i y)| = 1), so at the accuracy the whole-run phase bound asks of lightly damped
+modes (``stepping.accumulated_phase``: delta ~ 1e-5) its step is (omega h) ~ 0.3, against the trapezoidal rule's 0.01.
+The order of convergence against MuJoCo's RK4, the A-stability at a turned pose and the formula against the map's own
+roots: tests/test_gauss_follow.py. Only the followed map without local forces (excited meshes, dead bands: the
+trapezoidal kernel, ``angle_follow._steps``).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from .angle_follow import (REFINED, REFINEMENTS, TINY, _add_rows, _coefficients, _flush, _Inertia,
+                           _inertia_at)
+
+STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
+# the stage solve refactorised once the angles move this far: its 120 x 120 inverse on the NREL 5 MW gearbox costs 1.1 ms,
+# about ten of its refinements; at 0.03 rad it ran 249 us a step against 322 at 0.01 (angle_follow's), the states
+# within 1.1e-9 of each other (refined to ``REFINED`` either way)
+REFACTOR_RAD = 0.03
+
+
+def gauss_tableau(stages: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, b, c) of the s-stage Gauss-Legendre collocation: c the Gauss nodes on [0, 1], b their weights, a_ij the
+    integral from 0 to c_i of the j-th Lagrange polynomial on the nodes."""
+    x, wts = np.polynomial.legendre.leggauss(stages)
+    c, b = (x + 1) / 2, wts / 2
+    A = np.empty((stages, stages))
+    for j in range(stages):
+        others = np.delete(c, j)
+        lj = np.polynomial.Polynomial.fromroots(others) / np.prod(c[j] - others)
+        Lj = lj.integ()
+        A[:, j] = Lj(c) - Lj(0.0)
+    return A, b, c
+
+
+def gauss_root(z: np.ndarray, stages: int = STAGES) -> np.ndarray:
+    """R(z) = 1 + z b^T (I - z A)^-1 1 of the rule (elementwise on complex z): its map of a root s at z = s h."""
+    A, b, _ = gauss_tableau(stages)
+    z = np.asarray(z, complex)
+    N = np.linalg.inv(np.eye(stages)[None] - z.reshape(-1, 1, 1) * A[None])
+    return (1 + z.ravel() * (N.sum(axis=2) @ b)).reshape(z.shape)
+
+
+def gauss_errors(s: np.ndarray, h: float, stages: int = STAGES) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency error, amplitude change per 100 periods) of the rule at step h on the oscillating continuous roots s
+    (complex, Im > 0): its root R(s h) against exp(s h), as ``angle_follow.trapezoid_errors``."""
+    mu = gauss_root(s * h, stages)
+    steps = np.minimum(200 * np.pi / s.imag, 1.0 / np.maximum(-s.real, 1e-300)) / h
+    return np.angle(mu) / (s.imag * h) - 1, np.expm1(steps * (np.log(np.abs(mu)) - s.real * h))
+
+
+def gauss_mode_errors(f: np.ndarray, z: np.ndarray, h: float, stages: int = STAGES) -> tuple[np.ndarray, np.ndarray]:
+    """``gauss_errors`` on the modes of natural frequency ``f`` [Hz] and damping ratio ``z`` (an overdamped mode,
+    zeta >= 1: zero, A-stable on its real roots, as ``linear_probes._trapezoid_mode_errors``)."""
+    fe, ae = np.zeros(len(f)), np.zeros(len(f))
+    osc = z < 1
+    if osc.any():
+        s = 2 * np.pi * f[osc] * (-z[osc] + 1j * np.sqrt(1 - z[osc] ** 2))
+        fe[osc], ae[osc] = gauss_errors(s, h, stages)
+    return fe, ae
+
+
+def _blocks(lm, h: float, stages: int):
+    """The rule's closed forms on the block coordinates of ``lm``: per stage i the stage state's map of w (S[i], (nw,
+    nw) complex), per stages (i, j) the stage state's map of the stage force B u_j (Q[i][j]), the end's map of w (R) and
+    of B u_j (E[j]); the rigid block dense (a Kronecker product), the roots diagonal."""
+    A, b, c = gauss_tableau(stages)
+    r, s = lm.r, lm.s
+    z = s * h
+    nw = r + len(s)
+    N = np.linalg.inv(np.eye(stages)[None] - z[:, None, None] * A[None])  # (k, stages, stages)
+    Sd, Qd = N.sum(axis=2), h * N @ A
+    Rd, Ed = 1 + z * (Sd @ b), h * np.einsum("i,kij->kj", b, N)
+    S = [np.zeros((nw, nw), complex) for _ in range(stages)]
+    Q = [[np.zeros((nw, nw), complex) for _ in range(stages)] for _ in range(stages)]
+    E = [np.zeros((nw, nw), complex) for _ in range(stages)]
+    R = np.zeros((nw, nw), complex)
+    d = np.arange(r, nw)
+    for i in range(stages):
+        S[i][d, d] = Sd[:, i]
+        E[i][d, d] = Ed[:, i]
+        for j in range(stages):
+            Q[i][j][d, d] = Qd[:, i, j]
+    R[d, d] = Rd
+    if r:
+        A1 = np.real(lm.A1)
+        K = np.linalg.inv(np.eye(stages * r) - h * np.kron(A, A1))
+        S1, Q1 = K @ np.kron(np.ones((stages, 1)), np.eye(r)), h * K @ np.kron(A, np.eye(r))
+        blk = slice(0, r)
+        R[blk, blk] = np.eye(r) + h * sum(b[i] * A1 @ S1[i * r:(i + 1) * r] for i in range(stages))
+        for i in range(stages):
+            S[i][blk, blk] = S1[i * r:(i + 1) * r]
+            for j in range(stages):
+                Q[i][j][blk, blk] = Q1[i * r:(i + 1) * r, j * r:(j + 1) * r]
+        for j in range(stages):
+            E[j][blk, blk] = h * b[j] * np.eye(r) + h * sum(b[i] * A1 @ Q1[i * r:(i + 1) * r, j * r:(j + 1) * r]
+                                                            for i in range(stages))
+    return S, Q, R, E, c
+
+
+def _real(X: np.ndarray) -> np.ndarray:
+    """Re(X w) = [Re X, -Im X] [Re w; Im w]."""
+    return np.ascontiguousarray(np.hstack([X.real, -X.imag]))
+
+
+class GaussFollowingMap:
+    """The s-stage Gauss-Legendre rule, step h, of the followed equations ``lm`` (``LinearEquations.following``: its
+    ``turning_parts`` and ``turning_inertia``), in the block coordinates w of ``lm`` (module docstring). Same use as
+    ``angle_follow.FollowingMap``, the loads also at the stage times (``stage_times``, ``run``)."""
+
+    def __init__(self, lm, h: float, stages: int = STAGES):
+        if getattr(lm, "local_forces", None) is not None:
+            raise ValueError("the Gauss followed map takes no local forces (excited meshes, dead bands): the "
+                             "trapezoidal map (angle_follow.FollowingMap) steps them")
+        self.lm, self.h, self.stages = lm, h, stages
+        self.refactor, self.refined = REFACTOR_RAD, REFINED
+        self.tt = tt = lm.turning_parts
+        S, Q, R, E, self.c = _blocks(lm, h, stages)
+        r = lm.r
+        self.r = r
+        self.Sd = np.array([np.diag(S[i])[r:] for i in range(stages)])  # (stages, k) the roots' stage maps
+        self.S1 = np.array([np.real(S[i][:r, :r]) for i in range(stages)])  # (stages, r, r) the rigid block's
+        self.Ed = np.array([np.diag(E[j])[r:] for j in range(stages)])
+        self.E1 = np.array([np.real(E[j][:r, :r]) for j in range(stages)])
+        self.R, self.R1 = np.diag(R)[r:].copy(), np.real(R[:r, :r]).copy()
+        dofs, ang = tt.dofs, tt.angles
+        nr, na = len(dofs), len(ang)
+        self.nr, self.na = nr, na
+        self.O = np.vstack([lm.MQ[dofs], lm.MV[dofs], lm.MQ[ang], lm.MV[ang]])  # (nout, nw) complex
+        ti = getattr(lm, "turning_inertia", None)
+        self.inertia = ti.arrays(dofs) if ti is not None and len(ti.dofs) else None
+        cols = self.inertia.cols if self.inertia is not None else np.zeros(0, np.int64)
+        self.ac = cols[cols >= 2 * nr] - 2 * nr  # the accelerations the turning inertia acts on
+        # the stage rows: e, e' on the DOFs and the accelerations ``ac``; y (H's columns) among them
+        self.Ox = np.vstack([self.O[:2 * nr], lm.MA[dofs][self.ac]])
+        self.yidx = np.where(cols < 2 * nr, cols, 2 * nr + np.searchsorted(self.ac, cols - 2 * nr)).astype(np.int64)
+        B = lm.B_w
+        self.QB = [[Q[i][j] @ B for j in range(stages)] for i in range(stages)]  # (nw, nv): stage i of B u_j
+        self.EB = [E[j] @ B for j in range(stages)]
+        Minv = lm.Minv[np.ix_(dofs, dofs)][self.ac]
+        # per stage i, the stage rows' response to (g_1 .. g_s) side by side (the accelerations' own Minv g_i)
+        self.Z = np.array([np.hstack([np.real(self.Ox @ self.QB[i][j][:, dofs])
+                                      + (np.vstack([np.zeros((2 * nr, nr)), Minv]) if i == j else 0.0)
+                                      for j in range(stages)]) for i in range(stages)])
+        self.BR = lm.B_w[:, dofs]  # (nw, nr) g into the block coordinates
+        self.MinvR = lm.Minv[dofs]
+
+    def first(self, w: np.ndarray, t: float, f: np.ndarray | None = None) -> np.ndarray:
+        """g (dofs,) of the state w at time t at its own angle, under the loads f (nv,) (``FollowingMap.first``)."""
+        nv = self.lm.cdt.nv
+        f = np.zeros(nv) if f is None else np.asarray(f, float)
+        _, G = self.run(w, f[None], np.zeros(1, np.int64), np.array([float(t)]), np.zeros((0, self.stages, nv)))
+        return G[0, self.tt.dofs]
+
+    def stage_times(self, t: np.ndarray) -> np.ndarray:
+        """(steps, stages) the stage times of the steps starting at t[:-1]."""
+        t = np.asarray(t, float)
+        return t[:-1, None] + self.h * self.c[None, :]
+
+    def _arrays(self):
+        """The compiled steps' constant arrays (``_GaussStep``, ``_Inertia``), built once."""
+        if getattr(self, "_step", None) is not None:
+            return self._step, self._inertia
+        tt, ns, nr, na, c = self.tt, self.stages, self.nr, self.na, np.ascontiguousarray
+        KC0 = np.hstack([tt.Kv0, tt.Cv0])
+        HP0 = np.array([KC0 @ self.Z[i, :2 * nr] for i in range(ns)])  # the start pose's part, constant
+        if self.inertia is not None:
+            inertia = self.inertia
+            Zy = [self.Z[i][self.yidx] for i in range(ns)]
+            HZ0 = np.array([inertia.H0 @ Zy[i] for i in range(ns)])
+            HZc = np.array([[inertia.Hc[a] @ Zy[i] for a in range(na)] for i in range(ns)])
+            HZs = np.array([[inertia.Hs[a] @ Zy[i] for a in range(na)] for i in range(ns)])
+            # a kept state's (I + H Minv) g = g* (``_state_force``): H's acceleration columns times Minv, by harmonic
+            MinvA = self.MinvR[self.ac][:, tt.dofs]
+            ned = int(np.sum(inertia.cols < 2 * nr))
+            XA = (c(inertia.H0[:, ned:] @ MinvA), c(np.array([inertia.Hc[a][:, ned:] @ MinvA for a in range(na)])),
+                  c(np.array([inertia.Hs[a][:, ned:] @ MinvA for a in range(na)])))
+        else:
+            inertia = _Inertia(np.zeros((0, 0)), np.zeros((na, 0, 0)), np.zeros((na, 0, 0)), np.zeros((na, 0)),
+                               np.zeros((na, 0)), np.zeros(na), np.zeros(0, np.int64), np.zeros(0, np.int64))
+            HZ0, HZc, HZs = np.zeros((ns, 0, ns * nr)), np.zeros((ns, na, 0, ns * nr)), np.zeros((ns, na, 0, ns * nr))
+            XA = (np.zeros((0, nr)), np.zeros((na, 0, nr)), np.zeros((na, 0, nr)))
+        lm = self.lm
+        self._step = _GaussStep(
+            self.R.real.copy(), self.R.imag.copy(), c(self.R1), self.r, c(self.Sd.real), c(self.Sd.imag), c(self.S1),
+            c(self.Ed.real), c(self.Ed.imag), c(self.E1), c(_real(self.Ox)), c(self.Z), c(HP0), c(HZ0), c(HZc),
+            c(HZs), c(KC0), c(self.BR.real), c(self.BR.imag), c(_real(self.O)), c(_real(lm.MA[tt.dofs][self.ac])),
+            c(self.MinvR[self.ac][:, tt.dofs]), self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
+            *XA)
+        self._inertia = inertia
+        return self._step, inertia
+
+    def run(self, w0: np.ndarray, F: np.ndarray, keep: np.ndarray, t: np.ndarray, Fs: np.ndarray):
+        """(W, G) at the step indices ``keep`` (ascending, 0 = the start w0) of len(t) - 1 steps, the generalised forces
+        F (steps + 1, nv) at the step times t (the kept states' accelerations) and Fs (steps, stages, nv) at the stage
+        times (``stage_times``); G (len(keep), nv) the force g at the kept states (to be added to the loads for the
+        outputs, as ``FollowingMap.run``)."""
+        lm, tt, ns, nr = self.lm, self.tt, self.stages, self.nr
+        nw = len(w0)
+        F0 = lm.F0
+        steps = len(t) - 1
+        cols = np.flatnonzero(np.any(np.asarray(Fs).reshape(-1, F.shape[1]) != 0, axis=0) | (F0 != 0))
+        U = Fs[:, :, cols] + F0[cols]  # (steps, stages, cols) the stage forces without g
+        nx = self.Ox.shape[0]
+        XD = np.zeros((steps, ns, nx))  # the stage rows' drive by the loads
+        De = np.zeros((steps, nw), complex)
+        for j in range(ns):
+            De += U[:, j] @ self.EB[j][:, cols].T
+            for i in range(ns):
+                XD[:, i] += U[:, j] @ np.real(self.Ox @ self.QB[i][j][:, cols]).T
+        Mac = self.MinvR[self.ac][:, cols]
+        for i in range(ns):
+            XD[:, i, 2 * nr:] += U[:, i] @ Mac.T
+        keep = np.asarray(keep, np.int64)
+        Fk = F[keep]
+        kc = np.flatnonzero(np.any(Fk != 0, axis=0) | (F0 != 0))
+        ADk = (Fk[:, kc] + F0[kc]) @ self.MinvR[self.ac][:, kc].T
+        step, inertia = self._arrays()
+        tendons = (tt.rows, tt.cols, tt.c0, tt.cc, tt.cs, tt.which, tt.k, tt.b, tt.L0, tt.q0R, tt.f0, tt.Kv0, tt.Cv0,
+                   tt.q0a, tt.v0a)
+        self.stats = np.zeros(2, np.int64)  # refinements, factorisations
+        out_re, out_im, G = np.zeros((len(keep), nw)), np.zeros((len(keep), nw)), np.zeros((len(keep), nr))
+        w = np.array(w0, complex)
+        c = np.ascontiguousarray
+        _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), c(XD), c(De.real), c(De.imag), c(ADk),
+                     np.asarray(t, float), keep, out_re, out_im, G, self.stats)
+        Gf = np.zeros((len(keep), F.shape[1]))
+        Gf[:, tt.dofs] = G
+        return out_re + 1j * out_im, Gf
+
+
+class _GaussStep(NamedTuple):
+    """``GaussFollowingMap``'s arrays for ``_gauss_steps``: the end's map of the roots (Rr + i Ri) and of the rigid
+    block (R1, r rows); the stage states' maps of the state (Sdr + i Sdi per root, S1 the rigid block's) and the end's
+    of the stage forces (Edr + i Edi, E1); the stage rows (e, e' on the DOFs and the accelerations H acts on) of the
+    state (Ox) and their response to (g_1 .. g_s) per stage (Z); the start pose's H Z (HP0), the turning inertia's H Z
+    by harmonic (HZ0, HZc, HZs: H(phi) Z without products per step), [Kv0 Cv0]; g into the block coordinates (BRr + i
+    BRi); the outputs (Oe) and accelerations (AE) of a kept state and the accelerations' response to g there (MinvA);
+    H's columns among the stage rows (yidx); the nodes c, the step, the refactorisation angle, the flush floor."""
+
+    Rr: np.ndarray
+    Ri: np.ndarray
+    R1: np.ndarray
+    r: int
+    Sdr: np.ndarray
+    Sdi: np.ndarray
+    S1: np.ndarray
+    Edr: np.ndarray
+    Edi: np.ndarray
+    E1: np.ndarray
+    Ox: np.ndarray
+    Z: np.ndarray
+    HP0: np.ndarray
+    HZ0: np.ndarray
+    HZc: np.ndarray
+    HZs: np.ndarray
+    KC0: np.ndarray
+    BRr: np.ndarray
+    BRi: np.ndarray
+    Oe: np.ndarray
+    AE: np.ndarray
+    MinvA: np.ndarray
+    yidx: np.ndarray
+    c: np.ndarray
+    h: float
+    refactor: float
+    tiny: float
+    refined: float
+    XA0: np.ndarray
+    XAc: np.ndarray
+    XAs: np.ndarray
+
+
+@numba.njit(cache=True)
+def _tendon_force(J, e, de, k, b, L0, q0R, f0, Kv0, Cv0):
+    """The turning tendons' force at coefficients J minus the start pose's linearised one (``Turning.force``)."""
+    return f0 + Kv0 @ e + Cv0 @ de - J.T @ (k * (J @ (q0R + e) - L0) + b * (J @ de))
+
+
+@numba.njit(cache=True)
+def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr):
+    """g at a state (outputs x, real state wv) at its own angle phi: the tendons' difference and, with the turning
+    inertia, its part with the accelerations solved for ((I + H Minv) g = g*, ``FollowingMap.first``; H Minv by
+    harmonic, ``_GaussStep.XA0``)."""
+    rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
+    _coefficients(J, phi, rows, cols, c0, cc, cs, which)
+    g = _tendon_force(J, x[:nr], x[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
+    hr, hc = inertia.rows, inertia.cols
+    if len(hr) == 0:
+        return g
+    delta = phi - inertia.p0
+    _inertia_fast(H, dc, delta, inertia)
+    ned = int(np.sum(hc < 2 * nr))
+    y = np.empty(len(hc))
+    y[:ned] = x[hc[:ned]]
+    y[ned:] = step.AE @ wv + acc_load
+    _add_rows(g, hr, -(H @ y + dc))
+    X = step.XA0.copy()
+    for a in range(len(delta)):
+        X += (np.cos(delta[a]) - 1.0) * step.XAc[a] + np.sin(delta[a]) * step.XAs[a]
+    A = np.eye(nr)
+    _add_rows(A, hr, X)
+    return np.linalg.solve(A, g)
+
+
+@numba.njit(cache=True)
+def _inertia_fast(H, dc, delta, inertia):
+    """``angle_follow._inertia_at`` (the same sums) in whole-array operations, the harmonics' entries contiguous."""
+    c, s = np.cos(delta) - 1.0, np.sin(delta)
+    H[:] = inertia.H0
+    dc[:] = 0.0
+    for a in range(len(delta)):
+        H += c[a] * inertia.Hc[a] + s[a] * inertia.Hs[a]
+        dc += c[a] * inertia.cc[a] + s[a] * inertia.cs[a]
+
+
+@numba.njit(cache=True)
+def _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, out):
+    """out = (H P) g of the stage forces g with each stage's own coefficients Js and inertia Hs (``_gauss_steps``)."""
+    Z, KC0, yidx = step.Z, step.KC0, step.yidx
+    for i in range(ns):
+        zi = Z[i] @ g
+        J = Js[i]
+        o = J.T @ (k * (J @ zi[:nr]) + b * (J @ zi[nr:2 * nr])) - KC0 @ zi[:2 * nr]
+        if turning:
+            _add_rows(o, hr, Hs[i] @ zi[yidx])
+        out[i * nr:(i + 1) * nr] = o
+
+
+@numba.njit(cache=True)
+def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr):
+    """(I + H P)^-1 of the stage system at the stages' coefficients Js and the inertia's harmonics cosd - 1, sind of
+    each stage's angles (H Z by harmonic, no product with Z per factorisation)."""
+    n2 = ns * nr
+    M = np.eye(n2)
+    Z = step.Z
+    for i in range(ns):
+        J = Js[i]
+        blk = J.T @ (np.expand_dims(k, 1) * (J @ Z[i, :nr]) + np.expand_dims(b, 1) * (J @ Z[i, nr:2 * nr])) - step.HP0[i]
+        if turning:
+            Hz = step.HZ0[i].copy()
+            for a in range(cosd.shape[1]):
+                Hz += cosd[i, a] * step.HZc[i, a] + sind[i, a] * step.HZs[i, a]
+            _add_rows(blk, hr, Hz)
+        M[i * nr:(i + 1) * nr] += blk
+    return np.ascontiguousarray(np.linalg.inv(M))
+
+
+@numba.njit(cache=True)
+def _gauss_steps(step, tendons, inertia, wr, wi, XD, Der, Dei, ADk, t, keep, out_re, out_im, G, stats):  # pragma: no cover
+    """``GaussFollowingMap.run``'s steps, compiled: per step the stage angles predicted, each stage's coefficients and
+    inertia there, the stage rows without g (the stage states' map of the state, one product for all stages, plus the
+    loads' drive XD), the s nl solve for the stage forces (factorised when the angles moved ``refactor``, refined with
+    each stage's own coefficients until the correction, or the next one its rate predicts, is below ``REFINED`` of g),
+    the end state; at the kept steps the state and its own g (``_state_force``)."""
+    rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
+    Rr, Ri, R1, r, Sdr, Sdi, S1 = step.Rr, step.Ri, step.R1, step.r, step.Sdr, step.Sdi, step.S1
+    Edr, Edi, E1, Ox, BRr, BRi, Oe = step.Edr, step.Edi, step.E1, step.Ox, step.BRr, step.BRi, step.Oe
+    cn, h, yidx = step.c, step.h, step.yidx
+    ns = len(cn)
+    nr, na = len(q0R), len(q0a)
+    nw = len(wr)
+    hr = inertia.rows
+    turning = len(hr) > 0
+    nt = int(rows.max()) + 1 if len(rows) else 0
+    Js = np.zeros((ns, nt, nr))
+    Hs = np.zeros((ns, inertia.H0.shape[0], inertia.H0.shape[1]))
+    dcs = np.zeros((ns, len(hr)))
+    H1 = np.empty_like(inertia.H0)
+    dc1 = np.empty(len(hr))
+    cosd, sind = np.zeros((ns, na)), np.zeros((ns, na))
+    Jk = np.zeros((nt, nr))
+    wv = np.empty(2 * nw)
+    n2 = ns * nr
+    inv = np.eye(n2)
+    at = np.full(na, np.inf)
+    gs = np.empty(n2)
+    hg = np.empty(n2)
+    WS = np.empty((ns, 2 * nw))
+    XS = np.empty((ns, Ox.shape[0]))
+    Gm = np.empty((nr, ns))
+    Oang = np.ascontiguousarray(Oe[2 * nr:])
+    wv[:nw], wv[nw:] = wr, wi
+    xa = Oang @ wv  # the angles and their rates (displacements from the start spin)
+    rate_prev = xa[na:].copy()
+    j = 0
+    if len(keep) and keep[0] == 0:
+        x = Oe @ wv
+        phi = q0a + v0a * t[0] + x[2 * nr:2 * nr + na]
+        G[0] = _state_force(x, wv, ADk[0], phi, Jk, H1, dc1, tendons, inertia, step, nr)
+        out_re[0], out_im[0] = wr, wi
+        j = 1
+    phis = np.empty((ns, na))
+    for s in range(len(t) - 1):
+        acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
+        for i in range(ns):  # the stage states of w (no g, no load): per root S_i w, the rigid block S1_i y
+            if r:
+                WS[i, :r] = S1[i] @ wr[:r]
+                WS[i, nw:nw + r] = 0.0
+            WS[i, r:nw] = Sdr[i] * wr[r:] - Sdi[i] * wi[r:]
+            WS[i, nw + r:] = Sdr[i] * wi[r:] + Sdi[i] * wr[r:]
+            XS[i] = Ox @ WS[i]  # the stage rows (a product per stage: faster than one with a thin matrix)
+        for i in range(ns):
+            ch = cn[i] * h
+            phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
+            _coefficients(Js[i], phis[i], rows, cols, c0, cc, cs, which)
+            xi = XS[i] + XD[s, i]
+            gi = _tendon_force(Js[i], xi[:nr], xi[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
+            if turning:
+                _inertia_fast(Hs[i], dcs[i], phis[i] - inertia.p0, inertia)
+                _add_rows(gi, hr, -(Hs[i] @ xi[yidx] + dcs[i]))
+            gs[i * nr:(i + 1) * nr] = gi
+        if s == 0 or (na > 0 and np.abs(phis[0] - at).max() > step.refactor):
+            if turning:
+                for i in range(ns):
+                    cosd[i] = np.cos(phis[i] - inertia.p0) - 1.0
+                    sind[i] = np.sin(phis[i] - inertia.p0)
+            inv = _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr)
+            at = phis[0].copy()
+            stats[1] += 1
+        g = inv @ gs
+        prev = 0.0  # the last correction (none yet)
+        for _ in range(REFINEMENTS):
+            _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
+            dg = inv @ (gs - g - hg)
+            g = g + dg
+            stats[0] += 1
+            d, top = np.abs(dg).max(), step.refined * np.abs(g).max()
+            if d <= top or d * d <= top * prev:  # converged, or the next correction (at this rate) below it
+                break
+            prev = d
+        # the end: R w + the loads' drive + the stage forces' response E_j B g_j
+        for jj in range(ns):
+            Gm[:, jj] = g[jj * nr:(jj + 1) * nr]
+        Bgr, Bgi = BRr @ Gm, BRi @ Gm  # (nw, stages)
+        nwr = np.empty(nw)
+        nwi = np.zeros(nw)
+        if r:
+            nwr[:r] = R1 @ wr[:r] + Der[s, :r]
+            for jj in range(ns):
+                nwr[:r] += E1[jj] @ Bgr[:r, jj]
+        nwr[r:] = Rr * wr[r:] - Ri * wi[r:] + Der[s, r:]
+        nwi[r:] = Rr * wi[r:] + Ri * wr[r:] + Dei[s, r:]
+        for jj in range(ns):
+            nwr[r:] += Edr[jj] * Bgr[r:, jj] - Edi[jj] * Bgi[r:, jj]
+            nwi[r:] += Edr[jj] * Bgi[r:, jj] + Edi[jj] * Bgr[r:, jj]
+        wr, wi = nwr, nwi
+        if s % 256 == 0:
+            _flush(wr, wi, step.tiny)
+        wv[:nw], wv[nw:] = wr, wi
+        rate_prev = xa[na:].copy()
+        xa = Oang @ wv
+        if j < len(keep) and keep[j] == s + 1:
+            x = Oe @ wv
+            phi = q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na]
+            G[j] = _state_force(x, wv, ADk[j], phi, Jk, H1, dc1, tendons, inertia, step, nr)
+            out_re[j], out_im[j] = wr, wi
+            j += 1
+
+
+__all__ = ["GaussFollowingMap", "STAGES", "gauss_errors", "gauss_mode_errors", "gauss_root", "gauss_tableau"]

@@ -1,0 +1,144 @@
+"""The followed map by Gauss-Legendre collocation (mjdrive.transient.gauss_follow, the scheme ``linear-gauss``).
+
+Claims checked against independent numbers:
+- its root is the (2, 2) Pade approximant of exp(z) and its per-root errors (``gauss_errors``, what the step choice's
+  accuracy and accumulated-phase bounds take) are those of that root: frequency error -(omega h)^4 / 720 + ..., no
+  amplitude change of an undamped mode;
+- the map's own roots at a turned pose (the one-step map of Lin & Parker's stage with the carrier turned 1 rad and held)
+  are R(s h) of the continuous roots s of that pose's equations, built independently (``LinearEquations`` there), and
+  none lies outside the unit circle (to 1e-8) at a step where the stiffest mode has omega h >> 2 (A-stability);
+- over 0.2 s of the side-load case (the carrier at 60 rpm, a ground-fixed side force: each planet's share turns with
+  it) its element-scaled in-band error against MuJoCo's RK4 at 2.5e-6 s falls as h^4 (measured 0.0273, 0.0018, 1.15e-4
+  at 1.6e-4, 8e-5, 4e-5 s; the trapezoidal followed map at the same steps 0.80, 0.35, 0.098, as h^2).
+"""
+
+import numpy as np
+import pytest
+import yaml
+from conftest import MODELS, model_path
+
+import mjdrive as md
+from mjdrive.analysis.turning import mujoco_rk4
+from mjdrive.description.case import load_case
+from mjdrive.transient.angle_follow import FollowingMap, trapezoid_errors
+from mjdrive.transient.block import BlockRecorder
+from mjdrive.transient.gauss_follow import GaussFollowingMap, gauss_errors, gauss_mode_errors, gauss_root
+from mjdrive.transient.inputs import Loads
+from mjdrive.transient.linear_map import LinearEquations, LinearMap
+from mjdrive.transient.loop import initial_state
+from mjdrive.transient.probes import element_error
+from mjdrive.transient.recorder import make_recorder
+
+
+@pytest.mark.parametrize("wh", [0.05, 0.3, 1.0])
+def test_the_root_and_its_errors_are_the_pade_approximants(wh):
+    z = 1j * wh
+    assert gauss_root(np.array([z]))[0] == pytest.approx((1 + z / 2 + z * z / 12) / (1 - z / 2 + z * z / 12), rel=1e-13)
+    w = 2 * np.pi * 50.0
+    fe, ae = gauss_errors(np.array([1j * w]), wh / w)
+    exact = 2 * np.arctan((wh / 2) / (1 - wh ** 2 / 12)) / wh - 1  # arg of the Pade root
+    assert fe[0] == pytest.approx(exact, rel=1e-9)
+    assert abs(fe[0] + wh ** 4 / 720) < wh ** 6 / 1000  # the leading term; the next is (omega h)^6 / 4480 ... 1/2000
+    assert abs(ae[0]) < 1e-9  # |R(i y)| = 1
+    zeta = 0.05
+    s = w * (-zeta + 1j * np.sqrt(1 - zeta ** 2))
+    _, ad = gauss_errors(np.array([s]), wh / w)
+    mu = gauss_root(np.array([s * wh / w]))[0]
+    steps = 1 / (zeta * w) / (wh / w)
+    assert ad[0] == pytest.approx(np.abs(mu) ** steps / np.exp(s.real * wh / w * steps) - 1, rel=1e-9, abs=1e-12)
+    fo, ao = gauss_mode_errors(np.array([50.0, 50.0]), np.array([0.0, 1.5]), wh / w)  # an overdamped mode: zero
+    assert fo[0] == pytest.approx(fe[0]) and fo[1] == 0.0 and ao[1] == 0.0
+
+
+def _turned_map(cdt, lm, h, turn):
+    """The one-step map X (2n, 2n) in the state x = (eta, eta') of the Gauss followed map with the carrier turned by
+    ``turn`` and held there (no rate), the equations homogeneous."""
+    fm = GaussFollowingMap(lm, h)
+    fm.tt.q0a = fm.tt.q0a + turn
+    fm.O[2 * fm.nr:] = 0.0  # the angle rows: the pose held
+    fm.tt.f0, fm.tt.q0R, fm.tt.L0 = 0 * fm.tt.f0, 0 * fm.tt.q0R, 0 * fm.tt.L0
+    lm.F0 = 0 * lm.F0
+    n2 = 2 * lm.n
+    X = np.empty((n2, n2))
+    z = np.zeros((2, cdt.nv))
+    for i in range(n2):
+        W, _ = fm.run(lm.P_inv[:, i], z, np.array([1]), np.array([0.0, h]), np.zeros((1, fm.stages, cdt.nv)))
+        X[:, i] = (lm.P_out @ W[0]).real
+    return X
+
+
+def test_the_maps_roots_at_a_turned_pose_are_its_formula_and_stable():
+    cdt = md.build(md.load_model(model_path("lin_parker_1999_n4")), level="rigid")
+    v0, turn = np.zeros(cdt.nv), 1.0
+    lm = LinearEquations(cdt, np.zeros(cdt.nv), v0).following()
+    q = np.zeros(cdt.nv)
+    q[cdt.turning_angles()] += turn
+    s_turned = LinearEquations(cdt, q, v0).s  # the turned pose's own continuous roots (independent of the map)
+    osc = s_turned[(s_turned.imag > 1.0) & (s_turned.imag < 2 * np.pi * 1500)]
+    assert len(osc) >= 5
+    h = 1e-4
+    mu = np.linalg.eigvals(_turned_map(cdt, lm, h, turn))
+    for s in osc:  # each in-band root: the map's nearest eigenvalue is R(s h), and so is its frequency error
+        pred = gauss_root(np.array([s * h]))[0]
+        got = mu[np.argmin(np.abs(mu - pred))]
+        # 1e-7: two linearisations' roots (central differences) agree to ~4e-8 x h
+        assert abs(got - pred) < 1e-7
+        fe, _ = gauss_errors(np.array([s]), h)
+        measured = np.angle(got) / (s.imag * h) - 1  # -2.0e-5 at 552 Hz to -3.0e-4 at 1091 Hz; formula within 0.6 %
+        assert measured == pytest.approx(fe[0], rel=2e-2)
+        assert abs(measured - trapezoid_errors(np.array([s]), h)[0][0]) > 10 * abs(fe[0])  # not the trapezoid's
+    # A-stable: at 3e-3 s the stiffest mode's omega h is far beyond any explicit limit, and nothing grows
+    h = 3e-3
+    assert np.abs(lm.s).max() * h > 50
+    mu = np.linalg.eigvals(_turned_map(cdt, lm, h, turn))
+    mu = mu[np.argsort(np.abs(mu - 1.0))][lm.r:]  # the rigid block (a Jordan pair at 1) left out
+    assert np.abs(mu).max() <= 1 + 1e-8
+
+
+@pytest.fixture(scope="module")
+def side_load(tmp_path_factory):
+    """(cdt, q0, v0, f, lm): the side-load case (tests/test_angle_follow.py) at its quasi-static start at 60 rpm."""
+    from mjdrive.transient.run import prepare
+
+    case = yaml.safe_load((MODELS / "cases" / "seed_grid_fault.yaml").read_text())
+    case.update(level="rigid", duration=1.0)
+    case["generator"]["torque_signal"] = {"constant": -5.0}
+    case["loads"] = [{"component": "carrier", "force": [{"constant": 2000.0}, None, None]}]
+    case["initial"] = {"component": "@input", "speed_rpm": 60.0}
+    case["rotor"] = {"component": "@input", "speed_rpm": 60.0}
+    path = tmp_path_factory.mktemp("side") / "case.yaml"
+    path.write_text(yaml.safe_dump(case))
+    c, cdir = load_case(path)
+    p = prepare(md.load_model(model_path("lin_parker_1999_n4")), c, cdir, unchecked=True, time_step=1e-5)
+    loads = Loads(p.cdt, p.inputs, p.generator, p.flywheel, p.qvel0, p.rotor_speed, c.duration)
+    q0, v0 = initial_state(p.cdt, p.generator, p.qvel0, loads, 0.0)
+    return p.cdt, q0, v0, loads(np.zeros(1))[0], LinearEquations(p.cdt, q0, v0)
+
+
+def test_its_error_against_mujocos_rk4_falls_as_h4(side_load):
+    cdt, q0, v0, f, lm = side_load
+    T, out, h_ref = 0.2, 1.6e-4, 2.5e-6
+    _, Qr, Vr = mujoco_rk4(cdt, q0, v0, f, h_ref, T, int(round(out / h_ref)))
+    rec = make_recorder(cdt, None)
+    brec = BlockRecorder(cdt, rec)
+    forces = [i for i, n in enumerate(rec.names) if n.startswith(("mesh/", "bearing/")) and n.endswith("_N")]
+    names = [rec.names[i] for i in forces]
+    Yr = brec.values(Qr, Vr, np.zeros_like(Vr))[:, forces]
+    lf = lm.following()
+    errors = {"gauss": [], "trapezoid": []}
+    for h in (1.6e-4, 8e-5, 4e-5):
+        n = int(round(T / h))
+        t = h * np.arange(n + 1)
+        keep = np.arange(0, n + 1, int(round(out / h)))
+        F = np.ascontiguousarray(np.broadcast_to(f, (n + 1, cdt.nv)))
+        gm = GaussFollowingMap(lf, h)
+        runs = {"gauss": gm.run(lf.to_w(q0, v0, 0.0), F, keep, t, np.broadcast_to(f, (n, gm.stages, cdt.nv)))[0],
+                "trapezoid": FollowingMap(lf, h, LinearMap(lf, h)).run(lf.to_w(q0, v0, 0.0), F, keep, t)[0]}
+        for k, W in runs.items():
+            Q, V = lf.physical(W, t[keep])
+            errors[k].append(element_error(t[keep], brec.values(Q, V, np.zeros_like(V))[:, forces], t[keep], Yr,
+                                           names, 1500.0)[0])
+    g, tr = np.array(errors["gauss"]), np.array(errors["trapezoid"])
+    assert np.all(g[:-1] / g[1:] > 12), errors  # h^4: 16 per halving (measured 15.2, 15.6)
+    assert np.all((tr[:-1] / tr[1:] > 2) & (tr[:-1] / tr[1:] < 5)), errors  # the trapezoidal rule's h^2
+    assert g[-1] < 2e-4 and g[-1] < tr[-1] / 100, errors
