@@ -35,8 +35,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .angle_follow import (REFINED, REFINEMENTS, TINY, _add_rows, _coefficients, _flush, _Inertia,
-                           _inertia_at)
+from .angle_follow import REFINED, REFINEMENTS, TINY, _add_rows, _coefficients, _flush, _Inertia, _Kept
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
 # the stage solve refactorised once the angles move this far: its 120 x 120 inverse on the NREL 5 MW gearbox costs 1.1 ms,
@@ -248,8 +247,9 @@ class GaussFollowingMap:
         out_re, out_im, G = np.zeros((len(keep), nw)), np.zeros((len(keep), nw)), np.zeros((len(keep), nr))
         w = np.array(w0, complex)
         c = np.ascontiguousarray
-        _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), c(XD), c(De.real), c(De.imag), c(ADk),
-                     np.asarray(t, float), keep, out_re, out_im, G, self.stats)
+        drive = _GaussDrive(c(XD), c(De.real), c(De.imag), c(ADk), np.asarray(t, float))
+        _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep, _Kept(out_re, out_im, G),
+                     self.stats)
         Gf = np.zeros((len(keep), F.shape[1]))
         Gf[:, tt.dofs] = G
         return out_re + 1j * out_im, Gf
@@ -372,39 +372,96 @@ def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr):
     return np.ascontiguousarray(np.linalg.inv(M))
 
 
+class _GaussDrive(NamedTuple):
+    """The loads' drive of a run for ``_gauss_steps``: of the stage rows per step and stage (XD), of the end (Der + i
+    Dei) per step, of the kept states' accelerations (ADk); the step times t."""
+
+    XD: np.ndarray
+    Der: np.ndarray
+    Dei: np.ndarray
+    ADk: np.ndarray
+    t: np.ndarray
+
+
 @numba.njit(cache=True)
-def _gauss_steps(step, tendons, inertia, wr, wi, XD, Der, Dei, ADk, t, keep, out_re, out_im, G, stats):  # pragma: no cover
+def _stage_rows(step, wr, wi, WS, XS):
+    """XS[i] = the stage rows of the stage state S_i w (no g, no load): per root S_i w, the rigid block S1_i y; a
+    product per stage (faster than one with a thin matrix)."""
+    r, nw = step.r, len(wr)
+    for i in range(len(step.c)):
+        if r:
+            WS[i, :r] = step.S1[i] @ wr[:r]
+            WS[i, nw:nw + r] = 0.0
+        WS[i, r:nw] = step.Sdr[i] * wr[r:] - step.Sdi[i] * wi[r:]
+        WS[i, nw + r:] = step.Sdr[i] * wi[r:] + step.Sdi[i] * wr[r:]
+        XS[i] = step.Ox @ WS[i]
+
+
+@numba.njit(cache=True)
+def _refine(step, inv, gs, Js, Hs, k, b, hr, turning, nr, hg, stats):
+    """g of (I + H P) g = g* with the last factorisation's inverse, refined with each stage's own coefficients until
+    the correction, or the next one its rate predicts, is below ``refined`` of g (at most ``REFINEMENTS``)."""
+    ns = len(step.c)
+    g = inv @ gs
+    prev = 0.0  # the last correction (none yet)
+    for _ in range(REFINEMENTS):
+        _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
+        dg = inv @ (gs - g - hg)
+        g = g + dg
+        stats[0] += 1
+        d, top = np.abs(dg).max(), step.refined * np.abs(g).max()
+        if d <= top or d * d <= top * prev:
+            break
+        prev = d
+    return g
+
+
+@numba.njit(cache=True)
+def _end(step, wr, wi, g, der, dei, Gm):
+    """The step's end: R w + the loads' drive (der + i dei) + the stage forces' response E_j B g_j."""
+    r, nw, nr, ns = step.r, len(wr), Gm.shape[0], Gm.shape[1]
+    for jj in range(ns):
+        Gm[:, jj] = g[jj * nr:(jj + 1) * nr]
+    Bgr, Bgi = step.BRr @ Gm, step.BRi @ Gm  # (nw, stages)
+    nwr, nwi = np.empty(nw), np.zeros(nw)
+    if r:
+        nwr[:r] = step.R1 @ wr[:r] + der[:r]
+        for jj in range(ns):
+            nwr[:r] += step.E1[jj] @ Bgr[:r, jj]
+    nwr[r:] = step.Rr * wr[r:] - step.Ri * wi[r:] + der[r:]
+    nwi[r:] = step.Rr * wi[r:] + step.Ri * wr[r:] + dei[r:]
+    for jj in range(ns):
+        nwr[r:] += step.Edr[jj] * Bgr[r:, jj] - step.Edi[jj] * Bgi[r:, jj]
+        nwi[r:] += step.Edr[jj] * Bgi[r:, jj] + step.Edi[jj] * Bgr[r:, jj]
+    return nwr, nwi
+
+
+@numba.njit(cache=True)
+def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats):  # pragma: no cover (compiled; tests)
     """``GaussFollowingMap.run``'s steps, compiled: per step the stage angles predicted, each stage's coefficients and
-    inertia there, the stage rows without g (the stage states' map of the state, one product for all stages, plus the
-    loads' drive XD), the s nl solve for the stage forces (factorised when the angles moved ``refactor``, refined with
-    each stage's own coefficients until the correction, or the next one its rate predicts, is below ``REFINED`` of g),
-    the end state; at the kept steps the state and its own g (``_state_force``)."""
+    inertia there, the stage rows without g (``_stage_rows`` plus the loads' drive), the s nl solve for the stage
+    forces (factorised when the angles moved ``refactor``, ``_refine``), the end state (``_end``); at the kept steps
+    (``keep``, into ``out``: ``angle_follow._Kept``) the state and its own g (``_state_force``). ``stats``: the
+    refinements and factorisations counted."""
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
-    Rr, Ri, R1, r, Sdr, Sdi, S1 = step.Rr, step.Ri, step.R1, step.r, step.Sdr, step.Sdi, step.S1
-    Edr, Edi, E1, Ox, BRr, BRi, Oe = step.Edr, step.Edi, step.E1, step.Ox, step.BRr, step.BRi, step.Oe
-    cn, h, yidx = step.c, step.h, step.yidx
-    ns = len(cn)
-    nr, na = len(q0R), len(q0a)
-    nw = len(wr)
+    XD, Der, Dei, ADk, t = drive
+    out_re, out_im, G = out
+    cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
+    ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows
     turning = len(hr) > 0
     nt = int(rows.max()) + 1 if len(rows) else 0
     Js = np.zeros((ns, nt, nr))
     Hs = np.zeros((ns, inertia.H0.shape[0], inertia.H0.shape[1]))
     dcs = np.zeros((ns, len(hr)))
-    H1 = np.empty_like(inertia.H0)
-    dc1 = np.empty(len(hr))
+    H1, dc1 = np.empty_like(inertia.H0), np.empty(len(hr))
     cosd, sind = np.zeros((ns, na)), np.zeros((ns, na))
     Jk = np.zeros((nt, nr))
     wv = np.empty(2 * nw)
-    n2 = ns * nr
-    inv = np.eye(n2)
-    at = np.full(na, np.inf)
-    gs = np.empty(n2)
-    hg = np.empty(n2)
-    WS = np.empty((ns, 2 * nw))
-    XS = np.empty((ns, Ox.shape[0]))
-    Gm = np.empty((nr, ns))
+    inv, at = np.eye(ns * nr), np.full(na, np.inf)
+    gs, hg = np.empty(ns * nr), np.empty(ns * nr)
+    WS, XS, Gm = np.empty((ns, 2 * nw)), np.empty((ns, step.Ox.shape[0])), np.empty((nr, ns))
+    phis = np.empty((ns, na))
     Oang = np.ascontiguousarray(Oe[2 * nr:])
     wv[:nw], wv[nw:] = wr, wi
     xa = Oang @ wv  # the angles and their rates (displacements from the start spin)
@@ -412,20 +469,13 @@ def _gauss_steps(step, tendons, inertia, wr, wi, XD, Der, Dei, ADk, t, keep, out
     j = 0
     if len(keep) and keep[0] == 0:
         x = Oe @ wv
-        phi = q0a + v0a * t[0] + x[2 * nr:2 * nr + na]
-        G[0] = _state_force(x, wv, ADk[0], phi, Jk, H1, dc1, tendons, inertia, step, nr)
+        G[0] = _state_force(x, wv, ADk[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons, inertia,
+                            step, nr)
         out_re[0], out_im[0] = wr, wi
         j = 1
-    phis = np.empty((ns, na))
     for s in range(len(t) - 1):
         acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
-        for i in range(ns):  # the stage states of w (no g, no load): per root S_i w, the rigid block S1_i y
-            if r:
-                WS[i, :r] = S1[i] @ wr[:r]
-                WS[i, nw:nw + r] = 0.0
-            WS[i, r:nw] = Sdr[i] * wr[r:] - Sdi[i] * wi[r:]
-            WS[i, nw + r:] = Sdr[i] * wi[r:] + Sdi[i] * wr[r:]
-            XS[i] = Ox @ WS[i]  # the stage rows (a product per stage: faster than one with a thin matrix)
+        _stage_rows(step, wr, wi, WS, XS)
         for i in range(ns):
             ch = cn[i] * h
             phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
@@ -444,33 +494,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, XD, Der, Dei, ADk, t, keep, out
             inv = _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr)
             at = phis[0].copy()
             stats[1] += 1
-        g = inv @ gs
-        prev = 0.0  # the last correction (none yet)
-        for _ in range(REFINEMENTS):
-            _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
-            dg = inv @ (gs - g - hg)
-            g = g + dg
-            stats[0] += 1
-            d, top = np.abs(dg).max(), step.refined * np.abs(g).max()
-            if d <= top or d * d <= top * prev:  # converged, or the next correction (at this rate) below it
-                break
-            prev = d
-        # the end: R w + the loads' drive + the stage forces' response E_j B g_j
-        for jj in range(ns):
-            Gm[:, jj] = g[jj * nr:(jj + 1) * nr]
-        Bgr, Bgi = BRr @ Gm, BRi @ Gm  # (nw, stages)
-        nwr = np.empty(nw)
-        nwi = np.zeros(nw)
-        if r:
-            nwr[:r] = R1 @ wr[:r] + Der[s, :r]
-            for jj in range(ns):
-                nwr[:r] += E1[jj] @ Bgr[:r, jj]
-        nwr[r:] = Rr * wr[r:] - Ri * wi[r:] + Der[s, r:]
-        nwi[r:] = Rr * wi[r:] + Ri * wr[r:] + Dei[s, r:]
-        for jj in range(ns):
-            nwr[r:] += Edr[jj] * Bgr[r:, jj] - Edi[jj] * Bgi[r:, jj]
-            nwi[r:] += Edr[jj] * Bgi[r:, jj] + Edi[jj] * Bgr[r:, jj]
-        wr, wi = nwr, nwi
+        g = _refine(step, inv, gs, Js, Hs, k, b, hr, turning, nr, hg, stats)
+        wr, wi = _end(step, wr, wi, g, Der[s], Dei[s], Gm)
         if s % 256 == 0:
             _flush(wr, wi, step.tiny)
         wv[:nw], wv[nw:] = wr, wi
@@ -478,8 +503,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, XD, Der, Dei, ADk, t, keep, out
         xa = Oang @ wv
         if j < len(keep) and keep[j] == s + 1:
             x = Oe @ wv
-            phi = q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na]
-            G[j] = _state_force(x, wv, ADk[j], phi, Jk, H1, dc1, tendons, inertia, step, nr)
+            G[j] = _state_force(x, wv, ADk[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons,
+                                inertia, step, nr)
             out_re[j], out_im[j] = wr, wi
             j += 1
 

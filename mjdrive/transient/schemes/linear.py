@@ -17,7 +17,9 @@ from .linear_probes import _trapezoid_mode_errors
 # cost per step relative to implicitfast: the linear map's recursion and the block's projections, 0.05 (Lin & Parker)
 # to 0.2 (NREL) of an implicitfast step; with the carrier angles followed 52 us a step on NREL 5 MW (implicitfast ~70)
 LINEAR_COST, FOLLOWED_COST = 0.2, 0.75
-GAUSS_COST = 1.5  # the 2-stage Gauss followed map: XXX
+# the 2-stage Gauss followed map: 300-370 us a step on NREL 5 MW against the trapezoidal map's 100-130 in the same
+# processes, 96 against 30 us on Lin & Parker (its solve 2 x 36 of 43 block coordinates): about 3x the trapezoidal's
+GAUSS_COST = 2.2
 
 
 class LinearScheme(Scheme):

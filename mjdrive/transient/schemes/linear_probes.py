@@ -131,15 +131,7 @@ class LinearProver:
             q = q + turn
         n = int(round(ex.duration / h))
         t = h * np.arange(n + 1)
-        w0, F, keep = lm.to_w(q, v, 0.0), ex.loads(ex.t0 + t), np.arange(n + 1)
-        if lm.follow and stages:
-            gm = GaussFollowingMap(lm, h, stages)
-            ts = gm.stage_times(t)
-            W = gm.run(w0, F, keep, t, ex.loads(ex.t0 + ts.ravel()).reshape(ts.shape + (F.shape[1],)))[0]
-        elif lm.follow:
-            W = FollowingMap(lm, h, LinearMap(lm, h)).run(w0, F, keep, t)[0]
-        else:
-            W = LinearMap(lm, h).run(w0, F, keep)
+        W = _map_run(lm, h, lm.to_w(q, v, 0.0), lambda x: ex.loads(ex.t0 + x), t, stages)
         Q, V = lm.physical(W, t)
         return ex.t0 + t, ex.channels(Q, V, lm.frozen(Q))
 
@@ -235,6 +227,19 @@ class LinearProver:
             return r, (f"not linear: the response depends on the carrier angle (turned {worst:.3g} rad: in-band "
                        f"difference {spread:.3g} > {self.bounds.response_error:g}); the map is frozen at the start")
         return r, None
+
+
+def _map_run(lm: LinearEquations, h: float, w0: np.ndarray, loads, t: np.ndarray, stages: int | None) -> np.ndarray:
+    """W at every step t of the map of ``lm`` from w0 under ``loads(t)``: the exact map, or with the angles followed the
+    trapezoidal rule (``stages`` None) or the Gauss-Legendre rule of that many stages (its loads at the stage times)."""
+    F, keep = loads(t), np.arange(len(t))
+    if lm.follow and stages:
+        gm = GaussFollowingMap(lm, h, stages)
+        ts = gm.stage_times(t)
+        return gm.run(w0, F, keep, t, loads(ts.ravel()).reshape(ts.shape + (F.shape[1],)))[0]
+    if lm.follow:
+        return FollowingMap(lm, h, LinearMap(lm, h)).run(w0, F, keep, t)[0]
+    return LinearMap(lm, h).run(w0, F, keep)
 
 
 def _trapezoid_mode_errors(f: np.ndarray, z: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
