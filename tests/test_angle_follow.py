@@ -101,10 +101,11 @@ def test_a_side_load_shared_by_turning_planets_is_followed(tmp_path):
     angle probe measures the map frozen at the start pose off by far; the map that follows the angles runs the
     revolution within the response bound of MuJoCo's RK4 (the coefficients refreshed every step)."""
     r = run(model_path("lin_parker_1999_n4"), _side_load_case(tmp_path), tmp_path / "lin")
-    assert r.status == "completed" and r.step.integrator == "linear-followed"
+    followed = ("linear-followed", "linear-gauss")  # the trapezoidal or the Gauss-Legendre rule, whichever is cheaper
+    assert r.status == "completed" and r.step.integrator in followed
     redone = json.loads((tmp_path / "lin" / "run.json").read_text())["verification"].get("redone", [])
     if redone:  # peak to peak, the sun bearing's small ripple: the end window redoes the followed map at a smaller step
-        assert redone[0]["scheme"] == "linear-followed" and redone[0]["why"] in ("start", "end")
+        assert redone[0]["scheme"] in followed and redone[0]["why"] in ("start", "end")
     else:
         assert r.step.tried[0]["scheme"] == "linear" and "carrier angle" in r.step.tried[0]["failed"]
         m = r.step.measured
