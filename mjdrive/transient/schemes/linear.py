@@ -119,6 +119,7 @@ class LinearBlocks(Stepper):
     exact accelerations; the equations are the step choice's, or built at the start state (an unchecked run)."""
 
     exact_accelerations = True
+    stages = None  # the Gauss-Legendre stages of the followed map (None: the trapezoidal rule)
 
     def __init__(self, run: RunContext, follow: bool, stages: int | None = None):
         self.cdt, self.h, self.follow, self.stages = run.cdt, run.h, follow, stages
