@@ -107,6 +107,10 @@ class GaussScheme(FollowedScheme):
     for a tiny frequency error (lightly damped in-band modes), at about twice its cost per step."""
 
     name, cost_per_step, order = "linear-gauss", GAUSS_COST, 2 * STAGES
+    # a redo whose smaller step did not help: the trapezoidal map at the step the chooser proves for it, before the
+    # core (the 600 s fatigue case's start window read 0.0373 at 8e-4 s and 0.0200 at 4e-4 s: first order in h, cause
+    # not found, docs/transient.md)
+    escalation = "linear-followed"
     rule, stages = f"the {STAGES}-stage Gauss-Legendre rule (order {2 * STAGES})", STAGES
 
     @staticmethod
