@@ -85,7 +85,9 @@ def simulate(model: Path, case_path: Path, *, exact: bool, channel_name: str = "
     return ts, y
 
 
-def main(argv=None) -> int:
+def grid_loss_inputs(argv=None):
+    """The command line of a one-DOF grid-loss benchmark (--model, --case) and the case's OpenFAST file: (arguments,
+    the case's openfast signal, the file's record, the generator-torque drop's file time); the heading printed."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--model", default=str(ROOT / "models" / "nrel_5mw_elastodyn_edgewise.yaml"))
     ap.add_argument("--case", default=str(ROOT / "models" / "cases" / "openfast_grid_loss_free_rotor.yaml"))
@@ -95,6 +97,11 @@ def main(argv=None) -> int:
     rec = read_openfast(sig.file)
     event = drop_time(rec.time, channel(rec, "GenTq", "N-m"))
     print(f"{Path(a.model).name} / {Path(a.case).name}, 10 s after the drop at file time {event:g} s")
+    return a, sig, rec, event
+
+
+def main(argv=None) -> int:
+    a, sig, rec, event = grid_loss_inputs(argv)
     for exact in (False, True):
         t, y = simulate(Path(a.model), Path(a.case), exact=exact)
         c = compare_torque(t, y, rec.time, channel(rec, "RotTorq", "N-m"), event, run_offset_s=sig.window[0])

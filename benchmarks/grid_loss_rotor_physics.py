@@ -28,21 +28,21 @@ scipy's solve_ivp (RK45, rtol 1e-7, max step 5 ms); metrics of `mjdrive.loads.ri
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from benchmarks.grid_loss_aero_exact import grid_loss_inputs
 from mjdrive import build, load_model
 from mjdrive.analysis.channels import catalogue
 from mjdrive.analysis.linear import linearise
 from mjdrive.analysis.steady import rigid_rotation
 from mjdrive.description.case import load_case
 from mjdrive.io.elastodyn import read_aerodyn_blade, read_blade
-from mjdrive.io.openfast import channel, read_openfast
-from mjdrive.loads.ring import compare_torque, drop_time
+from mjdrive.io.openfast import channel
+from mjdrive.loads.ring import compare_torque
 from mjdrive.mechanics.blade_modes import (aero_shares, edgewise_lift_damping, edgewise_mode, mode_shape,
                                           pitched_modes)
 from mjdrive.io.rotor_performance import read_rotor_table
@@ -335,9 +335,7 @@ def simulate_pitched(model: Path, case_path: Path, blade: Blade, *, flap: bool =
     keep = [0, 1, 2, 3] if flap else [0, 2, 3]
     nz = len(keep)
 
-    def structure(t):
-        b, bd, bdd = (float(spline(t)), float(spline(t, 1)), float(spline(t, 2))) if turns else (beta_frozen, 0, 0)
-        Mr, Cr, Kr = pm.rotor_equations(J, b, bd, bdd, scale=lam)
+    def assemble(b, Mr, Cr, Kr):  # the rotor rows (Mr, Cr, Kr) at pitch b put into the model's equations
         Mz, Cz, Kz = Mz0.copy(), Cz0.copy(), Kz0.copy()
         ix = np.ix_(rot, rot)
         Mz[ix] += Mr - Mr0
@@ -349,18 +347,14 @@ def simulate_pitched(model: Path, case_path: Path, blade: Blade, *, flap: bool =
         sel = np.ix_(keep, keep)
         return b, Mz[sel], Cz[sel], Kz[sel]
 
-    def structure_frozen(t):  # the frame at t's pitch, not turning (for ``linear_at``)
+    def structure(t):
+        b, bd, bdd = (float(spline(t)), float(spline(t, 1)), float(spline(t, 2))) if turns else (beta_frozen, 0, 0)
+        return assemble(b, *pm.rotor_equations(J, b, bd, bdd, scale=lam))
+
+    def structure_frozen(t):  # the frame at t's pitch, not turning (for ``linear_at``): no turning terms
         b = float(spline(t))
-        Mr, Cr, Kr = pm.rotor_equations(J, b, scale=lam)
-        Mz, Cz, Kz = Mz0.copy(), Cz0.copy(), Kz0.copy()
-        ix = np.ix_(rot, rot)
-        Mz[ix] += Mr - Mr0
-        Kz[ix] += Kr - Kr0
-        kf = lam * BLADES * (pm.stiffness[0] + Om0 ** 2 * pm.geometric[0, 0])
-        Kz[1, 1] += kf - lam * BLADES * pm.stiffness[0]
-        Cz[1, 1] += 2 * zeta_f * np.sqrt(kf * Mz[1, 1])
-        sel = np.ix_(keep, keep)
-        return b, Mz[sel], Cz[sel], Kz[sel]
+        Mr, _, Kr = pm.rotor_equations(J, b, scale=lam)
+        return assemble(b, Mr, 0.0, Kr)
 
     # sections: rows of A_t, A_n map the velocities z' to each section's in-plane and downwind speed
     r = blade.r
@@ -493,17 +487,9 @@ SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0], PITCHED_ROWS[3][0])  # the rows wh
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--model", default=str(ROOT / "models" / "nrel_5mw_elastodyn_edgewise.yaml"))
-    ap.add_argument("--case", default=str(ROOT / "models" / "cases" / "openfast_grid_loss_free_rotor.yaml"))
-    a = ap.parse_args(argv)
-    case, _ = load_case(Path(a.case))
-    sig = case.generator.torque_signal.openfast
-    rec = read_openfast(sig.file)
-    event = drop_time(rec.time, channel(rec, "GenTq", "N-m"))
+    a, sig, rec, event = grid_loss_inputs(argv)
     blade = Blade()
     s = blade.shares
-    print(f"{Path(a.model).name} / {Path(a.case).name}, 10 s after the drop at file time {event:g} s")
     print(f"aero shares (section dampers chord x r): torque on the disc g1 = {s.torque:.4f}, g2 = {s.damping:.4f}, "
           f"on the edge spring D x {s.damping - s.torque ** 2:.4f}")
     ref = None

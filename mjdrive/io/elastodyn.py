@@ -40,17 +40,29 @@ def _value(lines: list[str], name: str) -> float:
     raise KeyError(name)
 
 
+def _lines(path: Path, what: str) -> list[str]:
+    """The lines of the input file ``path`` (Latin-1, as the OpenFAST files are written); ElastoDynError naming it
+    and ``what`` it should be when it cannot be read."""
+    try:
+        return path.read_text(encoding="latin-1").splitlines()
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        raise ElastoDynError(f"{path}: cannot read the {what} ({exc.strerror})") from None
+
+
+def _table(lines: list[str], count: str, heading: str) -> np.ndarray:
+    """The first six columns of the ``count`` rows (the value named ``count``) three lines below the first line holding
+    ``heading``."""
+    n = int(_value(lines, count))
+    head = next(i for i, s in enumerate(lines) if heading in s)
+    return np.array([[float(x) for x in lines[head + 3 + k].split()[:6]] for k in range(n)])
+
+
 def read_blade(path: str | Path) -> BladeProperties:
     """The ElastoDyn blade file at ``path``; ElastoDynError naming it if it is not one."""
     path = Path(path)
+    lines = _lines(path, "ElastoDyn blade file")
     try:
-        lines = path.read_text(encoding="latin-1").splitlines()
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
-        raise ElastoDynError(f"{path}: cannot read the ElastoDyn blade file ({exc.strerror})") from None
-    try:
-        n = int(_value(lines, "NBlInpSt"))
-        head = next(i for i, s in enumerate(lines) if "DISTRIBUTED BLADE PROPERTIES" in s)
-        table = np.array([[float(x) for x in lines[head + 3 + k].split()[:6]] for k in range(n)])
+        table = _table(lines, "NBlInpSt", "DISTRIBUTED BLADE PROPERTIES")
         shapes = {}
         for key in ("BldFl1Sh", "BldFl2Sh", "BldEdgSh"):
             shapes[key] = np.array([_value(lines, f"{key}({p})") for p in range(2, 7)])
@@ -78,14 +90,9 @@ def read_aerodyn_blade(path: str | Path) -> AeroBlade:
     """The AeroDyn 15 blade file at ``path`` (NumBlNds rows of BlSpn ... BlChord after the two header lines);
     ElastoDynError naming it if it is not one."""
     path = Path(path)
+    lines = _lines(path, "AeroDyn blade file")
     try:
-        lines = path.read_text(encoding="latin-1").splitlines()
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
-        raise ElastoDynError(f"{path}: cannot read the AeroDyn blade file ({exc.strerror})") from None
-    try:
-        n = int(_value(lines, "NumBlNds"))
-        head = next(i for i, s in enumerate(lines) if "NumBlNds" in s)
-        table = np.array([[float(x) for x in lines[head + 3 + k].split()[:6]] for k in range(n)])
+        table = _table(lines, "NumBlNds", "NumBlNds")
     except (KeyError, StopIteration, ValueError, IndexError):
         raise ElastoDynError(f"{path}: not an AeroDyn blade file (NumBlNds and its table of BlSpn, BlCrvAC, BlSwpAC, "
                              "BlCrvAng, BlTwist, BlChord)") from None
