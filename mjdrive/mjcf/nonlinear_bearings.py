@@ -176,6 +176,46 @@ class NonlinearBearings:
 _ONE_AT_A_TIME = threading.Lock()  # MuJoCo's passive callback is global: one set of laws installed per process
 
 
+class _Runs:
+    """Runs in threads of one process (a Dask worker with several threads): a run of a model with rolling-bearing laws
+    runs alone, runs without laws run together but never beside one with laws. MuJoCo has one passive callback per
+    process and calls it for every model it steps: a thread inside mj_step of a model without laws when a run with
+    laws removes its callback fails ('py_mjcb_passive is null': once, in a fresh clone's CI run of
+    tests/test_bearing_transients.py::test_two_runs_in_threads_of_one_process)."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._shared, self._alone = 0, False
+
+    @contextlib.contextmanager
+    def run(self, with_laws: bool):
+        with self._cond:
+            if with_laws:
+                self._cond.wait_for(lambda: not self._alone and self._shared == 0)
+                self._alone = True
+            else:
+                self._cond.wait_for(lambda: not self._alone)
+                self._shared += 1
+        try:
+            yield
+        finally:
+            with self._cond:
+                if with_laws:
+                    self._alone = False
+                else:
+                    self._shared -= 1
+                self._cond.notify_all()
+
+
+_RUNS = _Runs()
+
+
+def run_guard(with_laws: bool):
+    """The context of one run in this process (``transient.run.run_case``): alone when ``with_laws`` (its model has
+    rolling-bearing laws), beside other runs without laws otherwise (``_Runs``)."""
+    return _RUNS.run(with_laws)
+
+
 class _Laminae:
     """Every lamina of the roller bearings ``bearings`` ((RollingBearing, its (6, nv) rows) each) as one sparse map:
     its compression d = G dq - c/2 (G = blockdiag(B_b) R5_b), its load q = k <d>^(10/9), the generalised force G^T q

@@ -40,7 +40,7 @@ from ..description.case import LoadCase, check_signals, load_case, signal_functi
 from ..description.loader import load_model, parse_model
 from ..description.model import DriveTrain
 from ..mjcf.builder import CompiledDriveTrain
-from ..mjcf.nonlinear_bearings import NonlinearBearings
+from ..mjcf.nonlinear_bearings import NonlinearBearings, run_guard
 from . import schemes
 from .block import BlockRecorder
 from .excitation import MeshExcitation, contact_events, has_excitation
@@ -343,7 +343,8 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
     user_rho_inf = rho_inf  # a spectral radius the user asked for stays with an escalated scheme
     # (not with rolling bearings: linear-local would run their tangent springs)
     gears = has_excitation(drive_train) and not drive_train.rolling_bearings()  # a failed run of another scheme moves to the gear scheme (below)
-    with threadpool_limits(BLAS_THREADS, user_api="blas"):  # small dense matrices: one BLAS thread (cli.common)
+    # small dense matrices: one BLAS thread (cli.common); a run with rolling-bearing laws alone in the process
+    with threadpool_limits(BLAS_THREADS, user_api="blas"), run_guard(bool(drive_train.rolling_bearings())):
         while True:
             try:
                 return _run_case(drive_train, case, case_dir=case_dir, out_dir=out_dir, csv=csv, time_step=time_step,
