@@ -21,7 +21,7 @@ from mjdrive.transient.probes import element_error
 from mjdrive.transient.run import prepare, run, run_case
 from mjdrive.transient.stepping import RunError
 from test_load_sharing import stage
-from test_loaded_equilibrium import shaft_model
+from test_loaded_equilibrium import TAPERED, shaft_model
 
 RATE = 4000.0
 BEARINGS = ("front", "rear")
@@ -222,3 +222,39 @@ def test_loads_of_a_run_with_rolling_planet_bearings_and_their_axial_spring(tmp_
     lives = json.loads((tmp_path / "loads" / "loads.json").read_text())["bearings"]
     planets = [b for n, b in lives.items() if n.startswith("s1_planet")]
     assert len(planets) == 3 and all(b["L10r_revolutions"] > 0 for b in planets), planets
+
+
+BALL = {"type": "deep_groove_ball", "elements_per_row": 9, "element_diameter_mm": 12.7, "pitch_diameter_mm": 65.0,
+        "clearance_um": 10.0, "operating_load": [2000.0, 0.0, 0.0, 0.0, 0.0]}
+
+
+@pytest.mark.parametrize("rolling", ["tapered", "ball"])
+def test_the_callbacks_force_is_the_laws_less_the_compiled_springs(rolling):
+    """At a displaced pose, MuJoCo's passive force with the callback less without it is -sum_b R_b^T (F_b(r_b) -
+    K_t,b r_b): F_b the bearing's 6-DOF law (`load6`, its torsional spring included once), K_t,b its compiled
+    spring. A ball bearing's torsional spring was once counted twice; a model whose only rolling bearings are
+    balls could not be built."""
+    from mjdrive.mechanics.rolling_bearing import load6
+    from mjdrive.mjcf.nonlinear_bearings import NonlinearBearings
+
+    spec = shaft_model(rolling=TAPERED if rolling == "tapered" else BALL)
+    for b in spec["bearings"][:2]:
+        b["torsional"] = 3e5
+    dt = md.parse_model(spec)
+    cdt = md.build(dt)
+    nl = NonlinearBearings(cdt, dt.rolling_bearings())
+    m, d = cdt.model, mujoco.MjData(cdt.model)
+    rng = np.random.default_rng(3)
+    d.qpos[:] = m.qpos0 + 2e-5 * rng.standard_normal(m.nq)
+    mujoco.mj_forward(m, d)
+    plain = d.qfrc_passive.copy()
+    with nl:
+        mujoco.mj_forward(m, d)
+    dq = d.qpos - m.qpos0
+    want = np.zeros(m.nv)
+    for n, (bearing, torsional, *axial) in dt.rolling_bearings().items():
+        R = nl.rows[n]
+        r = R @ dq
+        F = load6(bearing, r, torsional=torsional, axial=axial[0] if axial else 0.0)[0]
+        want -= R.T @ (F - nl.tangents[n] @ r)
+    np.testing.assert_allclose(d.qfrc_passive - plain, want, rtol=1e-9, atol=1e-9 * np.abs(want).max())

@@ -69,8 +69,6 @@ class NonlinearBearings:
             lin += R.T @ (L6 - (self.tangents[n] if n in self._rollers else 0.0)) @ R
         self._linear = scipy.sparse.csr_matrix(lin)
         self._laminae = _Laminae([(self.laws[n][0], self.rows[n]) for n in self._rollers], nv)
-        # each roller bearing's 5 loads from its laminae: F5_b = B_b^T q_b (the rows of one stacked sparse map)
-        self._f5 = self._laminae.F5
         self._owner = cdt.model
 
     def relative_motion(self, qpos) -> dict[str, np.ndarray]:
@@ -110,10 +108,10 @@ class NonlinearBearings:
         f = -(self._linear @ dq)
         if self._rollers:
             f -= self._laminae.force(dq)
-        for n in self._balls:
+        for n in self._balls:  # the elements' law (its torsional and axial springs are in ``_linear``)
             R = self.rows[n]
             r = R @ dq
-            f -= R.T @ (self._law(n, r)[0] - self.tangents[n] @ r)
+            f -= R.T @ (load6(self.laws[n][0], r)[0] - self.tangents[n] @ r)
         return f
 
     def tangent(self, qpos) -> np.ndarray:
