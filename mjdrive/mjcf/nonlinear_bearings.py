@@ -125,7 +125,7 @@ class NonlinearBearings:
         """(n,) the laws' strain energy less the compiled tangents' 1/2 r^T K_t r at the positions ``Q`` (n, nq): what
         the tendons' spring energy lacks (a rolling element's k <d>^(n+1) / (n + 1), the linear springs' 1/2 k x^2)."""
         dQ = np.asarray(Q, float) - self.qpos0
-        E = 0.5 * np.einsum("ni,ni->n", dQ @ self._linear.toarray(), dQ)  # the linear springs, less the rollers' K_t
+        E = 0.5 * np.einsum("ni,ni->n", (self._linear @ dQ.T).T, dQ)  # the linear springs, less the rollers' K_t
         if self._rollers:
             E += self._laminae.energy(dQ)
         for n in self._balls:

@@ -56,7 +56,12 @@ from ..mjcf.builder import CompiledDriveTrain
 def trapezoid_errors(s: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """(frequency error, amplitude change per 100 periods) of the trapezoidal rule at step h on the oscillating
     continuous roots s (complex, Im > 0): its root (1 + s h / 2) / (1 - s h / 2) against exp(s h)."""
-    mu = (1 + 0.5 * s * h) / (1 - 0.5 * s * h)
+    return root_errors((1 + 0.5 * s * h) / (1 - 0.5 * s * h), s, h)
+
+
+def root_errors(mu: np.ndarray, s: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency error, amplitude change per 100 periods) of a rule's root ``mu`` at step h of the continuous roots s
+    (complex, Im > 0) against exp(s h)."""
     # over 100 periods, or the mode's decay time 1 / (zeta omega) when shorter (as ``probes.eigen_probe``)
     steps = np.minimum(200 * np.pi / s.imag, 1.0 / np.maximum(-s.real, 1e-300)) / h
     return np.angle(mu) / (s.imag * h) - 1, np.expm1(steps * (np.log(np.abs(mu)) - s.real * h))

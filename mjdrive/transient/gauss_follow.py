@@ -35,7 +35,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .angle_follow import REFINED, REFINEMENTS, TINY, _add_rows, _coefficients, _flush, _Inertia, _Kept
+from .angle_follow import REFINED, REFINEMENTS, TINY, _add_rows, root_errors, _coefficients, _flush, _Inertia, _Kept
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
 # the stage solve refactorised once the angles move this far: its 120 x 120 inverse on the NREL 5 MW gearbox costs 1.1 ms,
@@ -69,9 +69,7 @@ def gauss_root(z: np.ndarray, stages: int = STAGES) -> np.ndarray:
 def gauss_errors(s: np.ndarray, h: float, stages: int = STAGES) -> tuple[np.ndarray, np.ndarray]:
     """(frequency error, amplitude change per 100 periods) of the rule at step h on the oscillating continuous roots s
     (complex, Im > 0): its root R(s h) against exp(s h), as ``angle_follow.trapezoid_errors``."""
-    mu = gauss_root(s * h, stages)
-    steps = np.minimum(200 * np.pi / s.imag, 1.0 / np.maximum(-s.real, 1e-300)) / h
-    return np.angle(mu) / (s.imag * h) - 1, np.expm1(steps * (np.log(np.abs(mu)) - s.real * h))
+    return root_errors(gauss_root(s * h, stages), s, h)
 
 
 def gauss_mode_errors(f: np.ndarray, z: np.ndarray, h: float, stages: int = STAGES) -> tuple[np.ndarray, np.ndarray]:
@@ -163,12 +161,15 @@ class GaussFollowingMap:
         self.QB = [[Q[i][j] @ B for j in range(stages)] for i in range(stages)]  # (nw, nv): stage i of B u_j
         self.EB = [E[j] @ B for j in range(stages)]
         Minv = lm.Minv[np.ix_(dofs, dofs)][self.ac]
+        # the stage rows' response to the generalised forces of stage j at stage i, and the accelerations' own (constant:
+        # ``run`` takes their load columns)
+        self.OxQB = [[np.real(self.Ox @ self.QB[i][j]) for j in range(stages)] for i in range(stages)]
+        self.MinvAc = lm.Minv[dofs][self.ac]
         # per stage i, the stage rows' response to (g_1 .. g_s) side by side (the accelerations' own Minv g_i)
-        self.Z = np.array([np.hstack([np.real(self.Ox @ self.QB[i][j][:, dofs])
+        self.Z = np.array([np.hstack([self.OxQB[i][j][:, dofs]
                                       + (np.vstack([np.zeros((2 * nr, nr)), Minv]) if i == j else 0.0)
                                       for j in range(stages)]) for i in range(stages)])
         self.BR = lm.B_w[:, dofs]  # (nw, nr) g into the block coordinates
-        self.MinvR = lm.Minv[dofs]
 
     def first(self, w: np.ndarray, t: float, f: np.ndarray | None = None) -> np.ndarray:
         """g (dofs,) of the state w at time t at its own angle, under the loads f (nv,) (``FollowingMap.first``)."""
@@ -196,7 +197,7 @@ class GaussFollowingMap:
             HZc = np.array([[inertia.Hc[a] @ Zy[i] for a in range(na)] for i in range(ns)])
             HZs = np.array([[inertia.Hs[a] @ Zy[i] for a in range(na)] for i in range(ns)])
             # a kept state's (I + H Minv) g = g* (``_state_force``): H's acceleration columns times Minv, by harmonic
-            MinvA = self.MinvR[self.ac][:, tt.dofs]
+            MinvA = self.MinvAc[:, tt.dofs]
             ned = int(np.sum(inertia.cols < 2 * nr))
             XA = (c(inertia.H0[:, ned:] @ MinvA), c(np.array([inertia.Hc[a][:, ned:] @ MinvA for a in range(na)])),
                   c(np.array([inertia.Hs[a][:, ned:] @ MinvA for a in range(na)])))
@@ -210,7 +211,7 @@ class GaussFollowingMap:
             self.R.real.copy(), self.R.imag.copy(), c(self.R1), self.r, c(self.Sd.real), c(self.Sd.imag), c(self.S1),
             c(self.Ed.real), c(self.Ed.imag), c(self.E1), c(_real(self.Ox)), c(self.Z), c(HP0), c(HZ0), c(HZc),
             c(HZs), c(KC0), c(self.BR.real), c(self.BR.imag), c(_real(self.O)), c(_real(lm.MA[tt.dofs][self.ac])),
-            c(self.MinvR[self.ac][:, tt.dofs]), self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
+            self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
             *XA)
         self._inertia = inertia
         return self._step, inertia
@@ -232,14 +233,14 @@ class GaussFollowingMap:
         for j in range(ns):
             De += U[:, j] @ self.EB[j][:, cols].T
             for i in range(ns):
-                XD[:, i] += U[:, j] @ np.real(self.Ox @ self.QB[i][j][:, cols]).T
-        Mac = self.MinvR[self.ac][:, cols]
+                XD[:, i] += U[:, j] @ self.OxQB[i][j][:, cols].T
+        Mac = self.MinvAc[:, cols]
         for i in range(ns):
             XD[:, i, 2 * nr:] += U[:, i] @ Mac.T
         keep = np.asarray(keep, np.int64)
         Fk = F[keep]
         kc = np.flatnonzero(np.any(Fk != 0, axis=0) | (F0 != 0))
-        ADk = (Fk[:, kc] + F0[kc]) @ self.MinvR[self.ac][:, kc].T
+        ADk = (Fk[:, kc] + F0[kc]) @ self.MinvAc[:, kc].T
         step, inertia = self._arrays()
         tendons = (tt.rows, tt.cols, tt.c0, tt.cc, tt.cs, tt.which, tt.k, tt.b, tt.L0, tt.q0R, tt.f0, tt.Kv0, tt.Cv0,
                    tt.q0a, tt.v0a)
@@ -261,7 +262,7 @@ class _GaussStep(NamedTuple):
     of the stage forces (Edr + i Edi, E1); the stage rows (e, e' on the DOFs and the accelerations H acts on) of the
     state (Ox) and their response to (g_1 .. g_s) per stage (Z); the start pose's H Z (HP0), the turning inertia's H Z
     by harmonic (HZ0, HZc, HZs: H(phi) Z without products per step), [Kv0 Cv0]; g into the block coordinates (BRr + i
-    BRi); the outputs (Oe) and accelerations (AE) of a kept state and the accelerations' response to g there (MinvA);
+    BRi); the outputs (Oe) and accelerations (AE) of a kept state;
     H's columns among the stage rows (yidx); the nodes c, the step, the refactorisation angle, the flush floor."""
 
     Rr: np.ndarray
@@ -285,7 +286,6 @@ class _GaussStep(NamedTuple):
     BRi: np.ndarray
     Oe: np.ndarray
     AE: np.ndarray
-    MinvA: np.ndarray
     yidx: np.ndarray
     c: np.ndarray
     h: float

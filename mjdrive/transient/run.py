@@ -515,8 +515,13 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
     # in that pose; the whole catalogue per pose was a third of a NREL run's summary)
     peaking: dict[int, set[str]] = {}
     rigid: list = []  # the rigid-body basis of the first peak's pose, tried at the others (``quasi_static_state``)
+    # the rolling bearings' channels are their laws' loads: the quasi-static reference of the compiled tangent is not
+    # theirs (no dynamic amplification for them)
+    laws = cdt.nonlinear_bearings.laws if cdt.nonlinear_bearings is not None else {}
+    rolling = {i for i, n in enumerate(rec.names) if n.startswith("bearing/") and n.split("/")[1] in laws}
     for i in rec.static_S:
-        peaking.setdefault(int(st["argmax_abs"][i]), set()).add(rec.names[i].split("/")[1])
+        if i not in rolling:
+            peaking.setdefault(int(st["argmax_abs"][i]), set()).add(rec.names[i].split("/")[1])
 
     def quasi_static(k: int):
         if k not in qs_cache:
@@ -539,10 +544,6 @@ def _summary(cdt, rec, times, Y, force, status, Q=None) -> dict:
                     qs_cache[k] = None
         return qs_cache[k]
 
-    # the rolling bearings' channels are their laws' loads: the quasi-static reference of the compiled tangent is not
-    # theirs (no dynamic amplification for them)
-    laws = cdt.nonlinear_bearings.laws if cdt.nonlinear_bearings is not None else {}
-    rolling = {i for i, n in enumerate(rec.names) if n.startswith("bearing/") and n.split("/")[1] in laws}
     for i, name in enumerate(rec.names):
         k = int(st["argmax_abs"][i])
         y_k = float(Y[k, i])
