@@ -488,6 +488,7 @@ SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0], PITCHED_ROWS[3][0])  # the rows wh
 
 def main(argv=None) -> int:
     a, sig, rec, event = grid_loss_inputs(argv)
+    case, _ = load_case(Path(a.case))
     blade = Blade()
     s = blade.shares
     print(f"aero shares (section dampers chord x r): torque on the disc g1 = {s.torque:.4f}, g2 = {s.damping:.4f}, "
