@@ -1,6 +1,7 @@
 """The ring metrics of the grid-loss comparison (`mjdrive.loads.ring`) on a synthetic ring and on OpenFAST's RotTorq,
 and the shaft section torque channel against a static torque."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -152,3 +153,31 @@ def test_pitched_modes_benchmark_at_zero_pitch_and_twist_is_the_edgewise_model()
     E = np.column_stack([e_disc, e_hub])
     ring = min(_rings(M, C + E @ blade.shares.damping_matrix(D) @ E.T, K), key=lambda m: abs(m[0] - 1.7))
     assert f == pytest.approx(ring[0], rel=1e-5) and z == pytest.approx(ring[1], rel=5e-4)
+
+
+def test_rotcq_is_the_shaft_torque_coefficient():
+    """FAST's RotCq is RotTorq / (1/2 rho pi R_p^3 V^2) (R_p = 63 cos 2.5 deg, V = WindVxi) to the file's three digits,
+    before and after the drop: the file holds no aerodynamic torque of its own (`benchmarks.grid_loss_ring_budget`)."""
+    rec = read_openfast(ROOT / "models" / "inputs" / "DLC2.3_1.out")
+    t, T, V = rec.time, channel(rec, "RotTorq", "N-m"), rec.channels["WindVxi"]
+    q = 0.5 * 1.225 * np.pi * (63.0 * np.cos(np.radians(2.5))) ** 3 * V ** 2 * rec.channels["RotCq"]
+    for k in ((t > 40.0) & (t < 60.0), (t > 60.05) & (t < 70.0) & (np.abs(T) > 1e5)):
+        r = q[k] / T[k]
+        assert abs(r.mean() - 1.0) < 2e-3 and r.std() < 5e-3
+
+
+def test_ring_budget_shares_add_up_to_the_eigenvalue():
+    """The damping budget's per-damper shares (undamped ring mode, phi^T C_i phi / (2 w phi^T M phi)) sum to the
+    complex eigenvalue's damping ratio of the same equations, and with the slow content removed the platform's roll
+    at the ring is in phase with the tower-top moment (no power into the platform)."""
+    from benchmarks.grid_loss_ring_budget import model_budget, phasors
+
+    case = ROOT / "models" / "cases" / "openfast_grid_loss_free_rotor.yaml"
+    lines, w, E1 = model_budget(ROOT / "models" / "nrel_5mw_elastodyn_edgewise.yaml", case, 5.05)
+    total = next(x for x in lines if x.lstrip().startswith("sum of the three"))
+    shares, eig_zeta = (float(s) for s in re.findall(r"([0-9.]+) (?:points|%)", total))
+    assert shares == pytest.approx(eig_zeta, abs=0.02) and 2.0 < eig_zeta < 3.0
+    assert w / (2 * np.pi) == pytest.approx(1.747, abs=0.005) and E1 > 0
+    rec = read_openfast(ROOT / "models" / "inputs" / "DLC2.3_1.out")
+    _, _, P = phasors(rec, 60.05, 0.8)
+    assert abs(np.angle(P["PtfmRoll"] / P["YawBrMxp"])) < np.radians(5.0)

@@ -1,0 +1,239 @@
+"""Where the grid-loss ring's damping goes: the file's evidence against the edgewise model's damping budget (issue 26,
+the one-DOF free rotor's missing 1.4 points):
+
+    python -m benchmarks.grid_loss_ring_budget [--model models/nrel_5mw_elastodyn_edgewise.yaml]
+        [--case models/cases/openfast_grid_loss_free_rotor.yaml]
+
+Printed, in order:
+1. What the file's aerodynamic channels are: ``RotCq`` against RotTorq / (1/2 rho pi R_p^3 V^2) (WindVxi, R_p = TipRad
+   cos PreCone = 63 cos 2.5 deg), before and after the drop, and ``TipSpdRat`` against RotSpeed R / WindVxi. Equal to
+   the file's three digits: FAST's RotCq is the low-speed-shaft torque coefficient (its output list: "equivalent to the
+   low-speed shaft torque coefficient"), not an aerodynamic torque; the file holds no aerodynamic torque of its own.
+   The one route left, the rotor's angular momentum (Q = sum RootMxc + J_blades Omega' + the blades' modal
+   accelerations), needs the hub's acceleration at the ring: its term J_blades w |Omega_hub| against the RotTorq ring,
+   with RotSpeed's ring in steps of its output (0.1 rpm).
+2. Where the case leaves the Cq table (pitch above 30 deg) against the ring fit's window (the drop + 4 s).
+3. The model's damping budget at the ring: the undamped ring mode phi of (M, K) of the model's own linear equations,
+   each damper's share zeta_i = phi^T C_i phi / (2 w phi^T M phi) (DTTorDmp, BldEdDmp's edge damper, the rotor's
+   aerodynamic damper D on the blades' disc at the drop and at 10, 20, 30 deg pitch of the case's trajectory), their
+   sum against the complex eigenvalue's, and what each would need to be alone to add the points OpenFAST's fit has
+   over the edge + flap turning model (4.17 - 2.77); the ring's energy per (MN m)^2 of shaft-torque amplitude.
+4. The floating platform (the file is FAST v6.10a on a barge, 8 mooring lines): the ring in the platform's roll
+   (PtfmRoll) and the tower-top and tower-base roll moments (YawBrMxp, TwrBsMxt) per MN m of RotTorq's ring, the
+   power the measured moments put into the measured roll (|P| = w |M| |psi| |sin(phase)| / 2; a passive platform
+   only takes power, so the sign follows from that, not from the channels' conventions) and its share of the ring's
+   damping as P / (2 w E) with the model's E. The tower-top's own bending rotation is not in the file (no TTDspRoll);
+   the bound for it from the nacelle IMU (NcIMUTAys minus the tower top's lateral acceleration, over the IMU's
+   height 2.233 m) and a check of those kinematics (a least-squares fit of NcIMUTAys on the platform's and tower
+   top's accelerations over 30-60 s, whose coefficients should be 1 and -87.6 m) are printed as well.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+from scipy.linalg import eig, eigh
+
+from benchmarks.grid_loss_aero_exact import grid_loss_inputs
+from benchmarks.grid_loss_file_modes import ring_amplitude, three_digits_step
+from benchmarks.grid_loss_rotor_physics import TORQUE, rotor_matrices
+from mjdrive import load_model
+from mjdrive.analysis.channels import catalogue
+from mjdrive.description.case import load_case
+from mjdrive.io.openfast import channel
+from mjdrive.loads.ring import ring_metrics
+from mjdrive.mechanics.rotor_aero import aero_damping
+from mjdrive.transient.rotor_aero import AeroRotor
+
+TIP_RADIUS, PRECONE_DEG, RHO = 63.0, -2.5, 1.225  # ElastoDyn TipRad, PreCone; AeroDyn's air density (Jonkman 2009)
+TOWER_HEIGHT, IMU = 87.6, (-3.09528, 2.23336)  # TowerHt; NcIMUxn, NcIMUzn (the ITI barge ElastoDyn input, r-test)
+OPENFAST_MODEL_GAP = 4.17 - 2.77  # OpenFAST's fit against the edge + flap turning row of grid_loss_rotor_physics
+
+
+def file_aerodynamics(rec, event: float) -> list[str]:
+    """Part 1: RotCq and TipSpdRat against the shaft torque and the speed; the angular-momentum route's resolution."""
+    t, C = rec.time, rec.channels
+    T, V, W = channel(rec, "RotTorq", "N-m"), C["WindVxi"], channel(rec, "RotSpeed", "rad/s")
+    Rp = TIP_RADIUS * np.cos(np.radians(PRECONE_DEG))
+    q = 0.5 * RHO * np.pi * Rp ** 3 * V ** 2 * C["RotCq"]
+    out = []
+    for label, k in (("20 s before the drop", (t > event - 20) & (t < event)),
+                     ("10 s after the drop", (t > event) & (t < event + 10) & (np.abs(T) > 1e5))):
+        r = q[k] / T[k]
+        out.append(f"  RotCq 1/2 rho pi R_p^3 V^2 / RotTorq, {label}: {r.mean():.5f} +- {r.std():.5f} "
+                   f"(R_p = {Rp:.3f} m; three digits: +-0.005)")
+    k = (t > event - 20) & (t < event + 10)
+    lam = C["TipSpdRat"][k] / (W[k] * TIP_RADIUS / V[k])
+    out.append(f"  TipSpdRat / (RotSpeed R / WindVxi), 20 s before to 10 s after the drop: {lam.mean():.4f} +- "
+               f"{lam.std():.4f}")
+    m = ring_metrics(t, T, event, fit_s=4.0)
+    amp = lambda y: ring_amplitude(t, np.asarray(y, float), event, m.frequency_hz, m.damping_ratio, 4.0)  # noqa: E731
+    w = 2 * np.pi * m.frequency_hz
+    J_blades = 3.8677e7 - 115926.0  # the rotor less the hub (Jonkman 2009, Table 4-1)
+    aT, aW = abs(amp(T)), abs(amp(W))
+    kd = int(np.argmin(np.abs(t - event)))
+    out.append(f"  angular momentum: J_blades w |Omega_hub| = {J_blades * w * aW / 1e6:.2f} MN m against the RotTorq "
+               f"ring {aT / 1e6:.3f} MN m; RotSpeed's ring {aW:.4f} rad/s is {aW / three_digits_step(W[kd]):.2f} steps "
+               f"of its output, while the aerodynamic damper's term D |Omega| (D = 2.2e6-1.4e7 N m s/rad) is "
+               f"{2.2e6 * aW / 1e6:.3f}-{1.37e7 * aW / 1e6:.3f} MN m: not measurable from this file")
+    return out
+
+
+def ring_mode(M, K, target_hz: float = 1.75):
+    """(w [rad/s], phi) of the undamped mode of (M, K) nearest ``target_hz``."""
+    lam, X = eigh(K, M)
+    w = np.sqrt(np.clip(lam, 0.0, None))
+    k = int(np.argmin(np.abs(w / (2 * np.pi) - target_hz)))
+    return float(w[k]), X[:, k]
+
+
+def model_budget(model: Path, case_path: Path, event_run: float) -> tuple[list[str], float, float]:
+    """Part 3: the damping budget at the ring; returns (lines, w, E per (MN m)^2)."""
+    dt = load_model(model)
+    cdt, T, (M, C, K), (u_disc, u_hub, u_gen) = rotor_matrices(dt)
+    edge = next(c for c in dt.couplings if c.name == "blade_edgewise")
+    v = u_disc - u_hub
+    C_edge = edge.torsional_damping * np.outer(v, v)
+    C_shaft = C - C_edge
+    w, phi = ring_mode(M, K)
+    m2 = 2 * w * float(phi @ M @ phi)
+    ch = catalogue(cdt)[TORQUE]
+    zero = np.zeros(cdt.nv)
+    torque = ch.value(T @ phi, zero) - ch.value(zero, zero)
+    E1 = 0.5 * w * w * float(phi @ M @ phi) / torque ** 2 * 1e12  # J per (MN m)^2 of the shaft-torque ring
+    case, _ = load_case(case_path)
+    aero = AeroRotor(case.rotor.aerodynamics, case_path.resolve().parent, 0.0)
+    tl = np.linspace(event_run, case.duration, 4001)
+    pitch = np.degrees(aero.pitch(tl))
+    out = [f"  ring (undamped) {w / (2 * np.pi):.4f} Hz; its energy {E1:.0f} J per (MN m)^2 of DTTorSpr's torque ring"]
+    zs = {"DTTorDmp (DTTorSpr's damper, 6.215e6 N m s/rad)": float(phi @ C_shaft @ phi) / m2,
+          f"BldEdDmp (the edge damper, {edge.torsional_damping:.4g} N m s/rad)": float(phi @ C_edge @ phi) / m2}
+    for name, z in zs.items():
+        out.append(f"  {name:58s} {100 * z:5.2f} points; alone it would need x{1 + OPENFAST_MODEL_GAP / 100 / z:.2f} "
+                   f"to add {OPENFAST_MODEL_GAP:.2f}")
+    per_D = float((phi @ u_disc) ** 2) / m2
+    for deg in (None, 10.0, 20.0, 30.0):
+        k = 0 if deg is None else int(np.argmax(pitch >= deg))
+        tt = tl[k:k + 1]
+        D = float(aero_damping(aero.surface, aero.reference(tt), aero._wind(tt), aero.pitch(tt), radius=aero.R,
+                               density=aero.rho)[0])
+        out.append(f"  aerodynamic damper on the disc at {tt[0] - event_run:4.2f} s after the drop (pitch "
+                   f"{pitch[k]:4.1f} deg): D {D:.3g} N m s/rad, {100 * per_D * D:5.2f} points")
+    out.append(f"  the aerodynamic damper: {100 * per_D * 1e6:.4f} points per 1e6 N m s/rad; "
+               f"+{OPENFAST_MODEL_GAP:.2f} points would need D {OPENFAST_MODEL_GAP / 100 / per_D:.3g} N m s/rad more")
+    Dd = float(aero_damping(aero.surface, aero.reference(tl[:1]), aero._wind(tl[:1]), aero.pitch(tl[:1]),
+                            radius=aero.R, density=aero.rho)[0])
+    Ct = C + Dd * np.outer(u_disc, u_disc)
+    n = len(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, Ct)]])
+    lam = eig(A, right=False)
+    lr = lam[np.argmin(np.abs(np.abs(lam) - w) + (lam.imag <= 0) * 1e9)]
+    out.append(f"  sum of the three at the drop {100 * (zs[next(iter(zs))] + list(zs.values())[1] + per_D * Dd):.2f} "
+               f"points; the complex eigenvalue's {100 * -lr.real / abs(lr):.2f} % at {abs(lr) / (2 * np.pi):.4f} Hz")
+    return out, w, E1
+
+
+def phasors(rec, event: float, highpass_hz: float | None):
+    """(w [rad/s], ring exponent, channel name -> its ring's complex amplitude per MN m of RotTorq's) at RotTorq's ring
+    (frequency and damping fitted over 4 s on the raw channel), each channel first high-passed at ``highpass_hz``
+    (4th-order Butterworth, zero-phase) or raw (None): the 4 s fit on a quadratic trend takes part of the channels'
+    slow content (the waves' platform motion at ~0.1 Hz, the blades' deflection following the gust and the pitch)
+    as ring."""
+    from scipy.signal import butter, filtfilt
+
+    t = rec.time
+    T = channel(rec, "RotTorq", "N-m")
+    m = ring_metrics(t, T, event, fit_s=4.0)
+    f, z = m.frequency_hz, m.damping_ratio
+    w = 2 * np.pi * f
+    hp = ((lambda y: y) if highpass_hz is None else
+          (lambda y: filtfilt(*butter(4, highpass_hz * 2 * rec.dt, "high"), y)))
+    aT = ring_amplitude(t, hp(T), event, f, z, 4.0)
+    units = {n: u for n, u in rec.units_si.items()}
+    out = {n: ring_amplitude(t, hp(np.asarray(rec.channels[n], float)), event, f, z, 4.0) / aT * 1e6
+           for n in units if n in rec.channels}
+    return w, complex(-z * w / np.sqrt(1 - z * z), w), out
+
+
+def _deg(x: complex) -> str:
+    return f"{np.degrees(np.angle(x)):+.1f} deg"
+
+
+def platform(rec, event: float, E1: float) -> list[str]:
+    """Part 4: the ring in the platform's roll, the moments' power into it and its share of the damping, raw and with
+    the slow content removed; the tower top's roll from the nacelle IMU and the check of its kinematics."""
+    t, C = rec.time, rec.channels
+    out = []
+    for hp in (None, 0.8):
+        w, lam, P = phasors(rec, event, hp)
+        psi = P["PtfmRoll"]
+        out.append(f"  {'raw' if hp is None else f'high-passed at {hp:g} Hz'}: PtfmRoll {abs(psi):.3e} rad per MN m "
+                   f"at {_deg(psi)}, TTDspSS {abs(P['TTDspSS']) * 1e3:.3f} mm per MN m at {_deg(P['TTDspSS'])}")
+        for name in ("YawBrMxp", "TwrBsMxt"):
+            Mm = P[name]
+            Pw = 0.5 * w * abs(Mm) * abs(psi) * abs(np.sin(np.angle(psi) - np.angle(Mm)))
+            out.append(f"    {name} {abs(Mm) / 1e6:.3f} N m per N m at {_deg(Mm)}: the roll at {_deg(psi / Mm)} to it, "
+                       f"|P| {Pw:.0f} W per (MN m)^2, P / (2 w E) = {100 * Pw / (2 * w * E1):.2f} points")
+        if hp is not None:
+            J_p = 7.269e8  # PtfmRIner about the platform CM (the ITI barge's ElastoDyn input)
+            out.append(f"    the platform's roll inertia alone under TwrBsMxt: |M| / (J w^2) = "
+                       f"{abs(P['TwrBsMxt']) / (J_p * w * w):.3e} rad per MN m (added mass left out)")
+            xn, zn = IMU
+            a_tt = P["PtfmTAyt"] - TOWER_HEIGHT * lam ** 2 * psi + lam ** 2 * P["TTDspSS"]
+            top = (a_tt - P["NcIMUTAys"] + xn * lam ** 2 * P["PtfmYaw"]) / (zn * lam ** 2)
+            out.append(f"    the tower top's roll from the nacelle IMU ((a_top - NcIMUTAys) / NcIMUzn): {abs(top):.3e} "
+                       f"rad per MN m at {_deg(top)}, from |a_top| {abs(a_tt):.4f} and |NcIMUTAys| "
+                       f"{abs(P['NcIMUTAys']):.4f} m/s^2 per MN m; TTDspTwst is {np.abs(C['TTDspTwst']).max():g} "
+                       "throughout (no tower-torsion DOF)")
+    acc = lambda y: CubicSpline(t, y)(t, 2)  # noqa: E731
+    k = (t > 31) & (t < event - 0.2)
+    X = np.column_stack([C["PtfmTAyt"][k], acc(C["PtfmRoll"])[k], acc(C["TTDspSS"])[k], np.ones(k.sum())])
+    c = np.linalg.lstsq(X, C["NcIMUTAys"][k], rcond=None)[0]
+    out.append(f"  check of those kinematics, 30-60 s: NcIMUTAys = {c[0]:.3g} PtfmTAyt {c[1]:+.3g} m PtfmRoll'' "
+               f"{c[2]:+.3g} TTDspSS'' (expected 1, -{TOWER_HEIGHT:g} m, 1): the IMU estimate is not usable")
+    return out
+
+
+def blade_tips(rec, event: float) -> list[str]:
+    """Part 5: the blades' tip deflections at the ring, raw and with the slow content removed."""
+    out = []
+    for hp in (None, 0.5, 0.8):
+        _, _, P = phasors(rec, event, hp)
+        ip = sum(P[f"IPDefl{i}"] for i in (1, 2, 3))
+        oop = sum(P[f"OoPDefl{i}"] for i in (1, 2, 3))
+        out.append(f"  {'raw' if hp is None else f'high-passed at {hp:g} Hz':22s} IPDefl1 {abs(P['IPDefl1']):.4f} at "
+                   f"{_deg(P['IPDefl1'])}, OoPDefl1 {abs(P['OoPDefl1']):.4f} at {_deg(P['OoPDefl1'])}; sums of the "
+                   f"three: in plane {abs(ip):.4f}, out of plane {abs(oop):.4f} m per MN m")
+    return out
+
+
+def main(argv=None) -> int:
+    a, sig, rec, event = grid_loss_inputs(argv)
+    print("1. the file's aerodynamic channels:")
+    for line in file_aerodynamics(rec, event):
+        print(line)
+    case, _ = load_case(Path(a.case))
+    aero = AeroRotor(case.rotor.aerodynamics, Path(a.case).resolve().parent, 0.0)
+    drop = event - sig.window[0]
+    tl = np.linspace(drop, case.duration, 4001)
+    beyond = tl[np.argmax(np.degrees(aero.pitch(tl)) > 30.0)] - drop
+    print(f"2. the pitch leaves the Cq table (30 deg) {beyond:.2f} s after the drop; the ring fit's window is the 4 s "
+          "after it")
+    print("3. the model's damping budget at the ring (undamped mode, each damper's share):")
+    lines, w, E1 = model_budget(Path(a.model), Path(a.case), drop)
+    for line in lines:
+        print(line)
+    print("4. the floating platform's roll at the ring (the file's channels):")
+    for line in platform(rec, event, E1):
+        print(line)
+    print("5. the blades' tip deflections at the ring (the file's channels, per MN m of RotTorq's ring):")
+    for line in blade_tips(rec, event):
+        print(line)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
