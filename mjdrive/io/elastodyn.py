@@ -49,12 +49,12 @@ def _lines(path: Path, what: str) -> list[str]:
         raise ElastoDynError(f"{path}: cannot read the {what} ({exc.strerror})") from None
 
 
-def _table(lines: list[str], count: str, heading: str) -> np.ndarray:
-    """The first six columns of the ``count`` rows (the value named ``count``) three lines below the first line holding
-    ``heading``."""
+def _table(lines: list[str], count: str, heading: str, columns: int = 6) -> np.ndarray:
+    """The first ``columns`` columns of the ``count`` rows (the value named ``count``) three lines below the first line
+    holding ``heading``."""
     n = int(_value(lines, count))
     head = next(i for i, s in enumerate(lines) if heading in s)
-    return np.array([[float(x) for x in lines[head + 3 + k].split()[:6]] for k in range(n)])
+    return np.array([[float(x) for x in lines[head + 3 + k].split()[:columns]] for k in range(n)])
 
 
 def read_blade(path: str | Path) -> BladeProperties:
@@ -84,22 +84,57 @@ class AeroBlade:
     span: np.ndarray  # BlSpn (n,) [m], rising from 0
     twist_rad: np.ndarray  # BlTwist (n,) [rad]
     chord: np.ndarray  # BlChord (n,) [m]
+    airfoil_id: np.ndarray | None = None  # BlAFID (n,) int, 1-based index into AeroDyn's AFNames
 
 
 def read_aerodyn_blade(path: str | Path) -> AeroBlade:
-    """The AeroDyn 15 blade file at ``path`` (NumBlNds rows of BlSpn ... BlChord after the two header lines);
+    """The AeroDyn 15 blade file at ``path`` (NumBlNds rows of BlSpn ... BlChord, BlAFID after the two header lines);
     ElastoDynError naming it if it is not one."""
     path = Path(path)
     lines = _lines(path, "AeroDyn blade file")
     try:
-        table = _table(lines, "NumBlNds", "NumBlNds")
+        table = _table(lines, "NumBlNds", "NumBlNds", columns=7)
     except (KeyError, StopIteration, ValueError, IndexError):
         raise ElastoDynError(f"{path}: not an AeroDyn blade file (NumBlNds and its table of BlSpn, BlCrvAC, BlSwpAC, "
-                             "BlCrvAng, BlTwist, BlChord)") from None
-    blade = AeroBlade(table[:, 0], np.radians(table[:, 4]), table[:, 5])
+                             "BlCrvAng, BlTwist, BlChord, BlAFID)") from None
+    blade = AeroBlade(table[:, 0], np.radians(table[:, 4]), table[:, 5], table[:, 6].astype(int))
     if np.any(np.diff(blade.span) <= 0) or blade.span[0] != 0.0 or np.any(blade.chord <= 0):
         raise ElastoDynError(f"{path}: BlSpn must rise from 0 and every BlChord be > 0")
+    if np.any(blade.airfoil_id < 1):
+        raise ElastoDynError(f"{path}: every BlAFID must be >= 1")
     return blade
 
 
-__all__ = ["AeroBlade", "BladeProperties", "ElastoDynError", "read_aerodyn_blade", "read_blade"]
+@dataclass(frozen=True)
+class Polar:
+    """One airfoil's static polar as AeroDyn 15 reads it (its first table): angle of attack (n,) [rad], rising over
+    -pi ... pi, and the lift and drag coefficients (n,)."""
+
+    alpha: np.ndarray
+    cl: np.ndarray
+    cd: np.ndarray
+
+
+def read_polar(path: str | Path) -> Polar:
+    """The first coefficient table (NumAlf rows of alpha [deg], Cl, Cd, ...) of the AeroDyn 15 airfoil file at
+    ``path``; ElastoDynError naming it if it is not one."""
+    path = Path(path)
+    lines = _lines(path, "AeroDyn airfoil file")
+    try:
+        k = next(i for i, s in enumerate(lines) if len(s.split()) >= 2 and s.split()[1] == "NumAlf")
+        n = int(float(lines[k].split()[0]))
+        rows, i = [], k + 1
+        while len(rows) < n:
+            parts = lines[i].split()
+            i += 1
+            if parts and not parts[0].startswith("!"):
+                rows.append([float(x) for x in parts[:3]])
+        table = np.array(rows)
+    except (StopIteration, ValueError, IndexError):
+        raise ElastoDynError(f"{path}: not an AeroDyn airfoil file (NumAlf and its table of alpha, Cl, Cd)") from None
+    if np.any(np.diff(table[:, 0]) <= 0) or (n > 1 and (table[0, 0] > -170.0 or table[-1, 0] < 170.0)):
+        raise ElastoDynError(f"{path}: the angles of attack must rise over -180 ... 180 deg")
+    return Polar(np.radians(table[:, 0]), table[:, 1], table[:, 2])
+
+
+__all__ = ["AeroBlade", "BladeProperties", "ElastoDynError", "Polar", "read_aerodyn_blade", "read_blade", "read_polar"]
