@@ -17,7 +17,9 @@ Printed, in order:
    each damper's share zeta_i = phi^T C_i phi / (2 w phi^T M phi) (DTTorDmp, BldEdDmp's edge damper, the rotor's
    aerodynamic damper D on the blades' disc at the drop and at 10, 20, 30 deg pitch of the case's trajectory), their
    sum against the complex eigenvalue's, and what each would need to be alone to add the points OpenFAST's fit has
-   over the edge + flap turning model (4.17 - 2.77); the ring's energy per (MN m)^2 of shaft-torque amplitude.
+   over the edge + flap turning model (4.17 - 2.77); the ring's energy per (MN m)^2 of shaft-torque amplitude; beside
+   the table's D, the rigid rotor's D of the BEM's sections with their inductions frozen (`BEMRotor.frozen_derivatives`:
+   the ring at 1.7 Hz is far faster than the wake's R / V ~ 7 s).
 4. The floating platform (the file is FAST v6.10a on a barge, 8 mooring lines): the ring in the platform's roll
    (PtfmRoll) and the tower-top and tower-base roll moments (YawBrMxp, TwrBsMxt) per MN m of RotTorq's ring, the
    power the measured moments put into the measured roll (|P| = w |M| |psi| |sin(phase)| / 2; a passive platform
@@ -26,6 +28,10 @@ Printed, in order:
    the bound for it from the nacelle IMU (NcIMUTAys minus the tower top's lateral acceleration, over the IMU's
    height 2.233 m) and a check of those kinematics (a least-squares fit of NcIMUTAys on the platform's and tower
    top's accelerations over 30-60 s, whose coefficients should be 1 and -87.6 m) are printed as well.
+5. The blades' tip deflections at the ring (IPDefl, OoPDefl), raw and high-passed.
+6. The file's own ring through the documented structural dampers (`file_budget`).
+7. The file's aerodynamic torque from the drive train's angular momentum against the Cq table (edge value, pitch
+   trend continued) and the BEM along the file's own trajectory (`file_torque`).
 """
 
 from __future__ import annotations
@@ -114,14 +120,22 @@ def model_budget(model: Path, case_path: Path, event_run: float) -> tuple[list[s
     for name, z in zs.items():
         out.append(f"  {name:58s} {100 * z:5.2f} points; alone it would need x{1 + OPENFAST_MODEL_GAP / 100 / z:.2f} "
                    f"to add {OPENFAST_MODEL_GAP:.2f}")
+    from benchmarks.grid_loss_rotor_physics import bem_rotor
+
+    rotor = bem_rotor()
     per_D = float((phi @ u_disc) ** 2) / m2
     for deg in (None, 10.0, 20.0, 30.0):
         k = 0 if deg is None else int(np.argmax(pitch >= deg))
         tt = tl[k:k + 1]
+        W, V, b = float(aero.reference(tt)[0]), float(aero._wind(tt)[0]), float(aero.pitch(tt)[0])
         D = float(aero_damping(aero.surface, aero.reference(tt), aero._wind(tt), aero.pitch(tt), radius=aero.R,
                                density=aero.rho)[0])
+        d = rotor.frozen_derivatives(W * aero.R / V, b, V, density=aero.rho)
+        r = rotor.s.radius
+        D_frozen = -rotor.s.blades * float(np.trapezoid(d[0] * r * r, r))
         out.append(f"  aerodynamic damper on the disc at {tt[0] - event_run:4.2f} s after the drop (pitch "
-                   f"{pitch[k]:4.1f} deg): D {D:.3g} N m s/rad, {100 * per_D * D:5.2f} points")
+                   f"{pitch[k]:4.1f} deg): D {D:.3g} N m s/rad, {100 * per_D * D:5.2f} points; the BEM's frozen-wake "
+                   f"sections' D {D_frozen:.3g}")
     out.append(f"  the aerodynamic damper: {100 * per_D * 1e6:.4f} points per 1e6 N m s/rad; "
                f"+{OPENFAST_MODEL_GAP:.2f} points would need D {OPENFAST_MODEL_GAP / 100 / per_D:.3g} N m s/rad more")
     Dd = float(aero_damping(aero.surface, aero.reference(tl[:1]), aero._wind(tl[:1]), aero.pitch(tl[:1]),
@@ -179,6 +193,13 @@ def platform(rec, event: float, E1: float) -> list[str]:
                        f"|P| {Pw:.0f} W per (MN m)^2, P / (2 w E) = {100 * Pw / (2 * w * E1):.2f} points")
         if hp is not None:
             J_p = 7.269e8  # PtfmRIner about the platform CM (the ITI barge's ElastoDyn input)
+            H = TOWER_HEIGHT
+            y_top = P["PtfmSway"] - H * psi + P["TTDspSS"]
+            for name, F, y in (("YawBrFyp on the tower top's lateral motion", P["YawBrFyp"], y_top),
+                               ("TwrBsFyt on the platform's sway", P["TwrBsFyt"], P["PtfmSway"])):
+                Pw = 0.5 * w * abs(F) * abs(y) * abs(np.sin(np.angle(y) - np.angle(F)))
+                out.append(f"    {name}: {abs(F) / 1e3:.1f} kN per MN m, the motion at {_deg(y / F)} to it, "
+                           f"|P| {Pw:.1f} W per (MN m)^2, {100 * Pw / (2 * w * E1):.2f} points")
             out.append(f"    the platform's roll inertia alone under TwrBsMxt: |M| / (J w^2) = "
                        f"{abs(P['TwrBsMxt']) / (J_p * w * w):.3e} rad per MN m (added mass left out)")
             xn, zn = IMU
@@ -210,6 +231,82 @@ def blade_tips(rec, event: float) -> list[str]:
     return out
 
 
+def file_budget(rec, event: float, model: Path, highpass_hz: float = 0.8) -> list[str]:
+    """Part 6: the file's own ring through the documented structural dampers. FAST's RotTorq is DTTorSpr theta +
+    DTTorDmp theta' of the drive-train DOF, so theta's ring is T / (k + lambda c) (lambda the ring's exponent); the
+    blades' collective edge deflection is the three IPDefl's mean (high-passed). The ring's energy at its largest, the
+    potential 1/2 k |theta|^2 + 3 1/2 K_e |q|^2 (the edge mode's bending stiffness; its centrifugal stiffening, +0.8 %,
+    left out), and each damper's P / (2 w E): DTTorDmp, and BldEdDmp as ElastoDyn applies it (c = 2 zeta K_e / w_e on
+    the modal DOF). The documented values: DTTorSpr, DTTorDmp from the model (ElastoDyn's), the blade from its file."""
+    from benchmarks.grid_loss_rotor_physics import Blade
+
+    dt = load_model(model)
+    shaft = next(c for c in dt.couplings if c.name == "DTTorSpr")
+    k, c = shaft.torsional, shaft.torsional_damping
+    w, lam, P = phasors(rec, event, highpass_hz)
+    theta = 1e6 / (k + lam * c)  # per MN m of RotTorq's ring
+    q = sum(P[f"IPDefl{i}"] for i in (1, 2, 3)) / 3.0
+    mode = Blade().mode
+    Ke, we = mode.modal_stiffness, 2 * np.pi * mode.frequency_hz
+    ce = 2 * 0.00477465 * Ke / we
+    E = 0.5 * k * abs(theta) ** 2 + 3 * 0.5 * Ke * abs(q) ** 2
+    P_shaft = 0.5 * c * w * w * abs(theta) ** 2
+    P_edge = 3 * 0.5 * ce * w * w * abs(q) ** 2
+    z = lambda p: 100 * p / (2 * w * E)  # noqa: E731
+    return [f"  (channels high-passed at {highpass_hz:g} Hz) drive-train twist {abs(theta) * 1e3:.4f} mrad, the blades' "
+            f"collective edge deflection {abs(q):.4f} m per MN m (edge mode K_e {Ke:.4g} N/m, {mode.frequency_hz:.4f} Hz, "
+            f"BldEdDmp 0.477 %: c_e {ce:.4g} N s/m per blade)",
+            f"  the ring's energy {E:.0f} J per (MN m)^2 (shaft {0.5 * k * abs(theta) ** 2:.0f}, blades "
+            f"{1.5 * Ke * abs(q) ** 2:.0f}; the model's: 1113)",
+            f"  DTTorDmp {z(P_shaft):.2f} points, BldEdDmp {z(P_edge):.2f} points: {z(P_shaft + P_edge):.2f} of the "
+            f"fit's {100 * ring_metrics(rec.time, channel(rec, 'RotTorq', 'N-m'), event, fit_s=4.0).damping_ratio:.2f} %"]
+
+
+def file_torque(rec, event: float, table_file, span: float = 1.0) -> list[str]:
+    """Part 7: the file's own aerodynamic torque, from the drive train's angular momentum (GenTq 0 after the drop, the
+    HSS brake 0): Q = d/dt (J_rotor RotSpeed + GenIner GBRatio^2 GenSpeed / GBRatio) + GBRatio GenTq, the slope of a
+    straight line over windows of ``span`` s (the file's three digits: RotSpeed in 0.1 rpm steps); the blades' modal
+    angular momentum 3 S IPDefl' (S = 1.257e5 kg m per blade), whose sign against RotSpeed the file does not say, is
+    added with either sign and the spread printed. Against the quasi-steady torque along the file's own (RotSpeed R /
+    WindVxi, BldPitch1, WindVxi), each window's mean: the Cq table with its edge value beyond it, with its last two
+    pitch columns continued (the case's ``outside_table: linear``), and the BEM (`benchmarks.grid_loss_rotor_physics.
+    bem_rotor`: the airfoils' polars)."""
+    from benchmarks.grid_loss_rotor_physics import bem_rotor
+    from mjdrive.io.rotor_performance import read_rotor_table
+    from mjdrive.mechanics.rotor_aero import CqSurface
+
+    t, C = rec.time, rec.channels
+    Wr, Wg = channel(rec, "RotSpeed", "rad/s"), channel(rec, "GenSpeed", "rad/s") / 97.0
+    J_r, J_g = 3.8677e7, 534.116 * 97.0 ** 2  # Jonkman 2009: rotor inertia; GenIner x GBRatio^2
+    qd = CubicSpline(t, sum(C[f"IPDefl{i}"] for i in (1, 2, 3)))(t, 1)
+    H = [J_r * Wr + J_g * Wg + sg * 1.257e5 * qd for sg in (0.0, 1.0, -1.0)]
+    gen = 97.0 * channel(rec, "GenTq", "N-m")
+    table = read_rotor_table(table_file)
+    surf = CqSurface(table.tsr, table.pitch_rad, table.cq)
+    rotor = bem_rotor()
+    V, beta = C["WindVxi"], channel(rec, "BldPitch1", "rad")
+    lam = Wr * TIP_RADIUS / V
+    q = 0.5 * RHO * np.pi * TIP_RADIUS ** 3 * V ** 2
+    out = [f"  {'window':>13s} {'V m/s':>6s} {'lambda':>6s} {'pitch':>6s} {'file Q':>7s} {'+-':>5s} {'edge':>6s} "
+           f"{'linear':>6s} {'BEM':>6s}  [MN m]"]
+    errs = {"edge": [], "linear": [], "BEM": []}
+    for a in np.arange(event - 2.05, event + 10.95 - span + 1e-9, span):
+        k = (t >= a) & (t <= a + span + 1e-9)
+        Qs = [np.polyfit(t[k], h[k], 1)[0] + gen[k].mean() for h in H]
+        est = {"edge": float(np.mean(q[k] * surf.coefficient(lam[k], beta[k], outside="edge"))),
+               "linear": float(np.mean(q[k] * surf.coefficient(lam[k], beta[k], outside="linear"))),
+               "BEM": float(np.mean([qq * rotor.coefficients(x, b)[2] for qq, x, b in zip(q[k], lam[k], beta[k])]))}
+        if np.degrees(beta[k].mean()) > 30.0:
+            for name, v in est.items():
+                errs[name].append(v - Qs[0])
+        out.append(f"  {a - event:5.2f}-{a - event + span:5.2f} s {V[k].mean():6.2f} {lam[k].mean():6.2f} "
+                   f"{np.degrees(beta[k].mean()):6.1f} {Qs[0] / 1e6:7.2f} {(max(Qs) - min(Qs)) / 2e6:5.2f} "
+                   + " ".join(f"{v / 1e6:6.2f}" for v in est.values()))
+    out.append("  the windows above 30 deg pitch, RMS of (quasi-steady - file): "
+               + ", ".join(f"{n} {np.sqrt(np.mean(np.square(e))) / 1e6:.2f}" for n, e in errs.items()) + " MN m")
+    return out
+
+
 def main(argv=None) -> int:
     a, sig, rec, event = grid_loss_inputs(argv)
     print("1. the file's aerodynamic channels:")
@@ -231,6 +328,13 @@ def main(argv=None) -> int:
         print(line)
     print("5. the blades' tip deflections at the ring (the file's channels, per MN m of RotTorq's ring):")
     for line in blade_tips(rec, event):
+        print(line)
+    print("6. the file's ring through the documented structural dampers (its own twist and edge deflection):")
+    for line in file_budget(rec, event, Path(a.model)):
+        print(line)
+    print("7. the file's aerodynamic torque (the drive train's angular momentum) against the quasi-steady ones, times "
+          "from the drop:")
+    for line in file_torque(rec, event, case.rotor.aerodynamics.file):
         print(line)
     return 0
 

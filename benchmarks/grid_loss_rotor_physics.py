@@ -29,6 +29,7 @@ scipy's solve_ivp (RK45, rtol 1e-7, max step 5 ms); metrics of `mjdrive.loads.ri
 from __future__ import annotations
 
 import sys
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -75,6 +76,43 @@ class Blade:
         return edgewise_lift_damping(self.shape, span=SPAN, hub_radius=HUB_RADIUS, modal_ratio=self.a, blades=BLADES,
                                      radius=self.r, chord=self.chord, twist=self.twist, pitch=pitch,
                                      omega=max(omega, 0.0), wind=wind, density=density, induction=induction)
+
+
+AIRFOILS = ("Cylinder1", "Cylinder2", "DU40_A17", "DU35_A17", "DU30_A17", "DU25_A17", "DU21_A17", "NACA64_A17")  # AFNames
+
+
+def bem_rotor():
+    """The NREL 5 MW rotor for `mjdrive.mechanics.bem`: AeroDyn's blade nodes (chord, twist, BlAFID into AeroDyn 15's
+    AFNames, in this order) and the airfoils' static polars (models/inputs/airfoils, README there), tip radius 63 m,
+    hub radius 1.5 m."""
+    from mjdrive.io.elastodyn import read_polar
+    from mjdrive.mechanics.bem import BEMRotor, BladeSections
+
+    ad = read_aerodyn_blade(INPUTS / "NRELOffshrBsline5MW_AeroDyn_blade.dat")
+    polars = [read_polar(INPUTS / "airfoils" / f"{name}.dat") for name in AIRFOILS]
+    keep = np.concatenate([[True], np.diff(ad.span) > 1e-3])  # the file's 61.4999 / 61.5 m pair is one node
+    return BEMRotor(BladeSections(HUB_RADIUS + ad.span[keep], ad.chord[keep], ad.twist_rad[keep],
+                                  tuple((polars[i - 1].alpha, polars[i - 1].cl, polars[i - 1].cd)
+                                        for i in ad.airfoil_id[keep]), HUB_RADIUS, HUB_RADIUS + SPAN, BLADES))
+
+
+BEM_TSR = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75)  # below the ROSCO table's 2
+BEM_PITCH_DEG = tuple(range(32, 92, 2))  # above its 30 deg
+
+
+@lru_cache(maxsize=2)
+def extended_surfaces(table_file):
+    """The Cq and Ct surfaces of the rotor table with the quasi-steady BEM (`bem_rotor`) where the table has no data:
+    tip-speed ratios ``BEM_TSR`` below it and pitch angles ``BEM_PITCH_DEG`` above it (the table's own values kept
+    wherever it has them; bilinear across the seams)."""
+    table = read_rotor_table(table_file)
+    rotor = bem_rotor()
+    tsr = np.concatenate([BEM_TSR, table.tsr])
+    pitch = np.concatenate([table.pitch_rad, np.radians(BEM_PITCH_DEG)])
+    _, ct, cq = rotor.table(tsr, pitch)
+    n, m = len(BEM_TSR), len(table.pitch_rad)
+    cq[n:, :m], ct[n:, :m] = table.cq, table.ct
+    return CqSurface(tsr, pitch, cq), CqSurface(tsr, pitch, ct)
 
 
 def induction_of(table_file):
@@ -211,8 +249,10 @@ def coefficients_along(case_path: Path, blade: Blade, drop_s: float) -> list[str
     return out
 
 
-def simulate(model: Path, case_path: Path, blade: Blade, *, spread=False, exact=False, lift=False, scale=None):
-    """(run times, the shaft torque) of the case on the model; ``scale``: {'generator'|'shaft_k'|'shaft_c': factor}."""
+def simulate(model: Path, case_path: Path, blade: Blade, *, spread=False, exact=False, lift=False, scale=None,
+             bem=False):
+    """(run times, the shaft torque) of the case on the model; ``scale``: {'generator'|'shaft_k'|'shaft_c': factor};
+    ``bem``: the Cq surface extended by the BEM beyond the table (`extended_surfaces`)."""
     case, _ = load_case(case_path)
     case_dir = case_path.resolve().parent
     dt = load_model(model)
@@ -236,6 +276,8 @@ def simulate(model: Path, case_path: Path, blade: Blade, *, spread=False, exact=
     gen = generator_model(case.generator, dt.drive.output, case_dir)
     gen.attach(cdt)
     aero = AeroRotor(case.rotor.aerodynamics, case_dir, 0.0)
+    if bem:
+        aero.surface = extended_surfaces(str(case.rotor.aerodynamics.file))[0]
     D0, rho = aero.damping, aero.rho
     induction = induction_of(case.rotor.aerodynamics.file)
     Minv = np.linalg.inv(M)
@@ -294,7 +336,7 @@ def _smooth_pitch(aero, duration: float):
 
 
 def simulate_pitched(model: Path, case_path: Path, blade: Blade, *, flap: bool = True, turns: bool = True,
-                     twist: bool = True, linear_at=None):
+                     twist: bool = True, linear_at=None, bem: bool = False):
     """(run times, the shaft torque) with the blades' collective edge (and with ``flap`` first flap) modal DOFs in
     their pitched, twisted frame (`PitchedModes.rotor_equations`: their coupling to the hub turns with the pitch,
     ``turns``; False: frozen at the start's, None: at zero) instead of the model's edge disc; the drive train (DTTorSpr, DTTorDmp,
@@ -306,7 +348,8 @@ def simulate_pitched(model: Path, case_path: Path, blade: Blade, *, flap: bool =
     surfaces' dQ/dOmega (at the state), dQ/dV, dT/dOmega, dT/dV (at the reference speed), spread as in
     `flap_estimate`. Flap: BldFlDmp, centrifugal stiffening at the start's speed. ``linear_at``: run times at which
     to return instead the ring's (frequency [Hz], damping ratio) of the equations linearised there (the pitch frozen,
-    the aerodynamic slopes at the reference speed, the generator's torque signal left out: GenTq 0 after the drop)."""
+    the aerodynamic slopes at the reference speed, the generator's torque signal left out: GenTq 0 after the drop);
+    ``bem``: the Cq and Ct surfaces extended by the BEM beyond the table (`extended_surfaces`)."""
     case, _ = load_case(case_path)
     case_dir = case_path.resolve().parent
     dt = load_model(model)
@@ -317,6 +360,8 @@ def simulate_pitched(model: Path, case_path: Path, blade: Blade, *, flap: bool =
     rho, R = aero.rho, aero.R
     table = read_rotor_table(case.rotor.aerodynamics.file)
     ct = CqSurface(table.tsr, table.pitch_rad, table.ct)
+    if bem:
+        aero.surface, ct = extended_surfaces(str(case.rotor.aerodynamics.file))
     pm, p_s, q_s, zeta_f = pitched_rotor(blade, twist=twist)
     pm0, _, _, _ = pitched_rotor(blade, twist=False)
     J_disc, J = My[0, 0], My[0, 0] + My[1, 1]
@@ -447,6 +492,7 @@ ROWS = [
     ("spread over the span", {"spread": True}),
     ("  + torque exact each step", {"spread": True, "exact": True}),
     ("  + edge lift damping as the blades pitch", {"spread": True, "exact": True, "lift": True}),
+    ("  + Cq beyond the table from the BEM", {"spread": True, "exact": True, "bem": True}),
     ("sensitivity: generator side 4.44e6 kg m^2", {"spread": True, "exact": True, "lift": True,
                                                   "scale": {"generator": 4.437e6 / 5.0255e6}}),
     ("sensitivity: shaft spring x 0.925", {"spread": True, "exact": True, "lift": True, "scale": {"shaft_k": 0.925}}),
@@ -461,13 +507,18 @@ PITCHED_ROWS = [
     ("edge + flap, frame frozen at the start", {"turns": False}),
     ("edge + flap, frame turning with the pitch", {}),
     ("sensitivity: the same without structural twist", {"twist": False}),
+    ("edge + flap turning, Cq, Ct beyond the table: BEM", {"bem": True}),
 ]
 
 
 def tip_ring(t, y, tip, blade: Blade, aero, event: float, run) -> str:
     """The modes' tip deflection in and out of the rotor plane at the ring, per MN m of the torque's ring (the run's
     fitted frequency and damping over 4 s, `benchmarks.grid_loss_file_modes.ring_amplitude`), as the file's
-    IPDefl1 / OoPDefl1 line."""
+    IPDefl1 / OoPDefl1 line; raw, and with the torque and the deflections high-passed at 0.8 Hz first (4th-order
+    Butterworth, zero-phase: the 4 s fit on a quadratic trend takes part of the slow deflection, which follows the
+    thrust as the blades feather, as ring; the file's numbers the same way: `benchmarks.grid_loss_ring_budget`)."""
+    from scipy.signal import butter, filtfilt
+
     from benchmarks.grid_loss_file_modes import ring_amplitude
 
     _, p_s, q_s, _ = pitched_rotor(blade)
@@ -475,15 +526,20 @@ def tip_ring(t, y, tip, blade: Blade, aero, event: float, run) -> str:
     c, sn = np.cos(b), np.sin(b)
     ip = sum((q_s[k, -1] * c + p_s[k, -1] * sn) * tip[m] for k, m in enumerate(("flap", "edge")))
     oop = sum((p_s[k, -1] * c - q_s[k, -1] * sn) * tip[m] for k, m in enumerate(("flap", "edge")))
-    aT = ring_amplitude(t, y, event, run.frequency_hz, run.damping_ratio, 4.0)
-    out = []
-    for name, x in (("in-plane", ip), ("out-of-plane", oop)):
-        a = ring_amplitude(t, x, event, run.frequency_hz, run.damping_ratio, 4.0) / aT
-        out.append(f"{name} {abs(a) * 1e6:.3f} m per MN m at {np.degrees(np.angle(a)):+.1f} deg")
-    return "tip deflection at the ring: " + ", ".join(out)
+    dt = float(np.median(np.diff(t)))
+    parts = []
+    for hp in (None, 0.8):
+        f = (lambda x: x) if hp is None else (lambda x: filtfilt(*butter(4, hp * 2 * dt, "high"), x))
+        aT = ring_amplitude(t, f(y), event, run.frequency_hz, run.damping_ratio, 4.0)
+        out = []
+        for name, x in (("in-plane", ip), ("out-of-plane", oop)):
+            a = ring_amplitude(t, f(x), event, run.frequency_hz, run.damping_ratio, 4.0) / aT
+            out.append(f"{name} {abs(a) * 1e6:.4f} m per MN m at {np.degrees(np.angle(a)):+.1f} deg")
+        parts.append(("raw " if hp is None else f"high-passed at {hp:g} Hz ") + ", ".join(out))
+    return "tip deflection at the ring: " + "; ".join(parts)
 
 
-SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[-1][0], PITCHED_ROWS[3][0])  # the rows whose RMS difference is split (`rms_split`)
+SPLIT = (ROWS[0][0], ROWS[3][0], ROWS[4][0], ROWS[-1][0], PITCHED_ROWS[3][0], PITCHED_ROWS[-1][0])  # the rows whose RMS difference is split (`rms_split`)
 
 
 def main(argv=None) -> int:
