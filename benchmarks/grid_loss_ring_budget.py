@@ -32,6 +32,7 @@ Printed, in order:
 6. The file's own ring through the documented structural dampers (`file_budget`).
 7. The file's aerodynamic torque from the drive train's angular momentum against the Cq table (edge value, pitch
    trend continued) and the BEM along the file's own trajectory (`file_torque`).
+8. RotTorq's ring resolved into damped sinusoids (ESPRIT, orders 2-6): whether the fit's 4.17 % is one mode's.
 """
 
 from __future__ import annotations
@@ -200,6 +201,14 @@ def platform(rec, event: float, E1: float) -> list[str]:
                 Pw = 0.5 * w * abs(F) * abs(y) * abs(np.sin(np.angle(y) - np.angle(F)))
                 out.append(f"    {name}: {abs(F) / 1e3:.1f} kN per MN m, the motion at {_deg(y / F)} to it, "
                            f"|P| {Pw:.1f} W per (MN m)^2, {100 * Pw / (2 * w * E1):.2f} points")
+            L, Mt, Ft = TOWER_HEIGHT, abs(P["YawBrMxp"]), abs(P["YawBrFyp"])
+            ratio = (Mt * L + Ft * L * L / 2) / (Mt * L * L / 2 + Ft * L ** 3 / 3)  # uniform cantilever, tip M and F
+            psi_t = ratio * abs(P["TTDspSS"])
+            out.append(f"    the tower top's bending rotation if the tower bent as a uniform cantilever under the top's "
+                       f"moment and shear (quasi-static): {ratio:.4f} rad/m x TTDspSS = {psi_t:.2e} rad per MN m; with "
+                       f"the platform's roll {psi_t + abs(psi):.2e}, a compliance "
+                       f"{100 * (psi_t + abs(psi)) / Mt * 8.67637e8:.1f} % of DTTorSpr's (the tower's "
+                       "own inertia, TwrBsMxt opposite the top's moment, bends it otherwise)")
             out.append(f"    the platform's roll inertia alone under TwrBsMxt: |M| / (J w^2) = "
                        f"{abs(P['TwrBsMxt']) / (J_p * w * w):.3e} rad per MN m (added mass left out)")
             xn, zn = IMU
@@ -307,6 +316,28 @@ def file_torque(rec, event: float, table_file, span: float = 1.0) -> list[str]:
     return out
 
 
+def reference_modes(rec, event: float, span: float = 4.0) -> list[str]:
+    """Part 8: is RotTorq's ring one mode? ESPRIT (the signal's Hankel matrix's leading singular vectors, their shift
+    invariance; model orders 2-6) on RotTorq over the fit's window less a quadratic trend: each damped sinusoid's
+    frequency, damping ratio and amplitude."""
+    from scipy.linalg import hankel, lstsq, svd
+
+    t = rec.time
+    T = channel(rec, "RotTorq", "N-m")
+    k = (t > event + 0.05) & (t <= event + span + 1e-9)
+    y = T[k] - np.polyval(np.polyfit(t[k], T[k], 2), t[k])
+    L = len(y) // 2
+    U = svd(hankel(y[:L], y[L - 1:]), full_matrices=False)[0]
+    out = []
+    for p in (2, 4, 6):
+        z = np.linalg.eigvals(lstsq(U[:-1, :p], U[1:, :p])[0])
+        lam = np.log(z) / rec.dt
+        c = lstsq(np.vander(z, len(y), increasing=True).T, y)[0]
+        modes = sorted((abs(x.imag) / (2 * np.pi), -x.real / abs(x), abs(a)) for x, a in zip(lam, c) if x.imag > 0)
+        out.append(f"  order {p}: " + ", ".join(f"{f:.3f} Hz {100 * zz:.2f} % {a / 1e3:.0f} kN m" for f, zz, a in modes))
+    return out
+
+
 def main(argv=None) -> int:
     a, sig, rec, event = grid_loss_inputs(argv)
     print("1. the file's aerodynamic channels:")
@@ -335,6 +366,9 @@ def main(argv=None) -> int:
     print("7. the file's aerodynamic torque (the drive train's angular momentum) against the quasi-steady ones, times "
           "from the drop:")
     for line in file_torque(rec, event, case.rotor.aerodynamics.file):
+        print(line)
+    print("8. RotTorq's ring as damped sinusoids (ESPRIT over the 4 s fit window, less a quadratic trend):")
+    for line in reference_modes(rec, event):
         print(line)
     return 0
 

@@ -22,7 +22,10 @@ collective edge and first flap modal DOFs with ElastoDyn's twisted shape functio
 turning with the file's pitch (Lagrange's equations with the pitch prescribed), the torque and thrust of the Cq and
 Ct surfaces on the sections' in-plane and out-of-plane speeds; its first row (pitch and twist zero, no flap) must
 reproduce ``+ torque exact each step``. Each prints the modes' tip deflection at the ring against the file's
-IPDefl1 / OoPDefl1 (0.114 / 0.115 m per MN m at +162.5 / -57.9 deg, `benchmarks.grid_loss_file_modes`).
+IPDefl1 / OoPDefl1 (raw 0.114 / 0.115 m per MN m at +162.5 / -57.9 deg, `benchmarks.grid_loss_file_modes`; high-passed at
+0.8 Hz 0.0806 / 0.0007, `benchmarks.grid_loss_ring_budget`). The rows ``+ Cq beyond the table from the BEM`` and
+``edge + flap turning, Cq, Ct beyond the table: BEM`` take the table extended by the quasi-steady BEM of the airfoils'
+polars below lambda 2 and above 30 deg pitch (`extended_surfaces`, `bem_rotor`, `mjdrive.mechanics.bem`).
 
 scipy's solve_ivp (RK45, rtol 1e-7, max step 5 ms); metrics of `mjdrive.loads.ring.compare_torque`."""
 
@@ -589,7 +592,7 @@ def main(argv=None) -> int:
     for line in coefficients_along(Path(a.case), blade, event - sig.window[0]):
         print(line)
     print("eigen estimate with the blades' collective flap mode (OpenFAST's file: OoPDefl1 / IPDefl1 = 1.00 at the "
-          "ring, benchmarks.grid_loss_file_modes):")
+          "ring in the raw fit, 0.01 high-passed at 0.8 Hz; benchmarks.grid_loss_ring_budget, part 5):")
     for line in flap_estimate(Path(a.model), Path(a.case), blade, event - sig.window[0]):
         print(line)
     return 0

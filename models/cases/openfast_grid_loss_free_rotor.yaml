@@ -8,7 +8,10 @@
 # at 1 Hz; mjdrive.transient.rotor_aero): its slope is the rotor's aerodynamic damping, so the torque follows the
 # model's own rotor speed to first order and the drive train rings with its free rotor. Limits: the surface
 # stops at 30 deg pitch and the blades feather to 90 deg (the run warns where the operating point leaves the
-# table; the torque keeps the table's edge value there); the ROSCO surface gives 10 % more torque than this
+# table; `outside_table: linear` continues its last two pitch columns there: against this file's own aerodynamic
+# torque beyond 30 deg, the drive train's angular momentum, an RMS error of 1.42 MN m, where the table's edge value
+# misses by 3.67 and a BEM from the airfoil polars by 0.85; `python -m benchmarks.grid_loss_ring_budget`, part 7;
+# FAST's RotCq in the file is its shaft torque coefficient, not an aerodynamic torque); the ROSCO surface gives 10 % more torque than this
 # FAST run's AeroDyn before the drop (2.75 vs 2.49 MN m mean over file time 40-60 s, RotTorq + J dRotSpeed/dt).
 # Generator and hub loads as in openfast_grid_loss.yaml (`generating: true`: runs on both NREL models).
 # The acceptance case of issue 26 is this case on models/nrel_5mw_drivetrain_edgewise.yaml: OpenFAST's ring is that of
