@@ -31,7 +31,8 @@ Printed, in order:
 5. The blades' tip deflections at the ring (IPDefl, OoPDefl), raw and high-passed.
 6. The file's own ring through the documented structural dampers (`file_budget`).
 7. The file's aerodynamic torque from the drive train's angular momentum against the Cq table (edge value, pitch
-   trend continued) and the BEM along the file's own trajectory (`file_torque`).
+   trend continued), the BEM and the BEM with Oye's dynamic inflow (`dynamic_inflow_torque`) along the file's own
+   trajectory (`file_torque`).
 8. RotTorq's ring resolved into damped sinusoids (ESPRIT, orders 2-6): whether the fit's 4.17 % is one mode's.
 """
 
@@ -296,23 +297,53 @@ def file_torque(rec, event: float, table_file, span: float = 1.0) -> list[str]:
     V, beta = C["WindVxi"], channel(rec, "BldPitch1", "rad")
     lam = Wr * TIP_RADIUS / V
     q = 0.5 * RHO * np.pi * TIP_RADIUS ** 3 * V ** 2
+    Q_dyn = dynamic_inflow_torque(rotor, t, Wr, V, beta, start=event - 3.0)
     out = [f"  {'window':>13s} {'V m/s':>6s} {'lambda':>6s} {'pitch':>6s} {'file Q':>7s} {'+-':>5s} {'edge':>6s} "
-           f"{'linear':>6s} {'BEM':>6s}  [MN m]"]
-    errs = {"edge": [], "linear": [], "BEM": []}
+           f"{'linear':>6s} {'BEM':>6s} {'BEM dyn':>7s}  [MN m]"]
+    errs = {"edge": [], "linear": [], "BEM": [], "BEM dyn": []}
+    errs_in = {"edge": [], "linear": [], "BEM": [], "BEM dyn": []}
     for a in np.arange(event - 2.05, event + 10.95 - span + 1e-9, span):
         k = (t >= a) & (t <= a + span + 1e-9)
         Qs = [np.polyfit(t[k], h[k], 1)[0] + gen[k].mean() for h in H]
         est = {"edge": float(np.mean(q[k] * surf.coefficient(lam[k], beta[k], outside="edge"))),
                "linear": float(np.mean(q[k] * surf.coefficient(lam[k], beta[k], outside="linear"))),
-               "BEM": float(np.mean([qq * rotor.coefficients(x, b)[2] for qq, x, b in zip(q[k], lam[k], beta[k])]))}
-        if np.degrees(beta[k].mean()) > 30.0:
-            for name, v in est.items():
+               "BEM": float(np.mean([qq * rotor.coefficients(x, b)[2] for qq, x, b in zip(q[k], lam[k], beta[k])])),
+               "BEM dyn": float(np.mean(Q_dyn[k]))}
+        for name, v in est.items():
+            if np.degrees(beta[k].mean()) > 30.0:
                 errs[name].append(v - Qs[0])
+            elif a > event - 0.1:
+                errs_in[name].append(v - Qs[0])
         out.append(f"  {a - event:5.2f}-{a - event + span:5.2f} s {V[k].mean():6.2f} {lam[k].mean():6.2f} "
                    f"{np.degrees(beta[k].mean()):6.1f} {Qs[0] / 1e6:7.2f} {(max(Qs) - min(Qs)) / 2e6:5.2f} "
                    + " ".join(f"{v / 1e6:6.2f}" for v in est.values()))
+    out.append("  the windows after the drop within the table, RMS of (model - file): "
+               + ", ".join(f"{n} {np.sqrt(np.mean(np.square(e))) / 1e6:.2f}" for n, e in errs_in.items()) + " MN m")
     out.append("  the windows above 30 deg pitch, RMS of (quasi-steady - file): "
                + ", ".join(f"{n} {np.sqrt(np.mean(np.square(e))) / 1e6:.2f}" for n, e in errs.items()) + " MN m")
+    return out
+
+
+def dynamic_inflow_torque(rotor, t, omega, wind, pitch, *, start: float, density: float = RHO) -> np.ndarray:
+    """The BEM's torque [N m] along the samples (t, omega, wind, pitch) with Oye's first-order dynamic inflow: each
+    section's induced velocities (a V, a' Omega r) relax to their quasi-steady values with tau_1 = 1.1 / (1 - 1.3 a_m)
+    R / V (a_m the sections' mean axial induction, at most 0.5; OpenFAST's DBEMT time constant), exactly per step,
+    from the quasi-steady state at ``start``; 0 before it."""
+    R = rotor.s.tip_radius
+    r = rotor.s.radius
+    out = np.zeros(len(t))
+    wn = wt = None
+    for i in np.flatnonzero(t >= start):
+        a, ap = rotor.inductions(omega[i] * R / wind[i], pitch[i])
+        qn, qt = a * wind[i], ap * omega[i] * r
+        if wn is None:
+            wn, wt = qn, qt
+        else:
+            inner = (r > rotor.s.hub_radius + 1e-9) & (r < R - 1e-9)
+            tau = 1.1 / (1.0 - 1.3 * min(float(np.mean(a[inner])), 0.5)) * R / wind[i]
+            f = np.exp(-(t[i] - t[i - 1]) / tau)
+            wn, wt = qn + (wn - qn) * f, qt + (wt - qt) * f
+        out[i] = rotor.loads(omega[i], wind[i], pitch[i], wn, wt, density=density)[1]
     return out
 
 

@@ -2,6 +2,7 @@
 (`benchmarks.grid_loss_rotor_physics.bem_rotor`) against the ROSCO table it extends, the reference turbine's published
 peak, and the OpenFAST grid-loss file's own aerodynamic torque beyond the table; the polar reader's errors."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +51,8 @@ def test_bem_beyond_the_table_follows_the_files_aerodynamic_torque():
 
     rec = read_openfast(INPUTS / "DLC2.3_1.out")
     line = file_torque(rec, 60.05, INPUTS / "Cp_Ct_Cq.NREL5MW.txt")[-1]
-    rms = {k: float(v) for k, v in (p.split() for p in line.split(": ")[1].replace(" MN m", "").split(", "))}
+    assert "above 30 deg" in line
+    rms = {k: float(v) for k, v in re.findall(r"(edge|linear|BEM dyn|BEM) ([0-9.]+)", line)}
     assert rms["BEM"] < 0.65 * rms["linear"] and rms["BEM"] < 0.25 * rms["edge"] and rms["BEM"] < 1.0
 
 
@@ -63,3 +65,33 @@ def test_polar_reader_reads_the_table_and_names_a_wrong_file(tmp_path):
     bad.write_text("nothing here\n")
     with pytest.raises(ElastoDynError, match="not_a_polar.dat"):
         read_polar(bad)
+
+
+def test_loads_with_the_quasi_steady_inductions_are_the_coefficients(rotor):
+    for tsr, pitch in ((7.5, 0.0), (5.0, np.radians(10.0)), (3.0, np.radians(45.0))):
+        V = 9.0
+        w = tsr * V / 63.0
+        a, ap = rotor.inductions(tsr, pitch)
+        T, Q = rotor.loads(w, V, pitch, a * V, ap * w * rotor.s.radius, density=1.225)
+        _, ct, cq = rotor.coefficients(tsr, pitch)
+        assert Q == pytest.approx(0.5 * 1.225 * np.pi * 63.0 ** 3 * V * V * cq, rel=1e-9)
+        assert T == pytest.approx(0.5 * 1.225 * np.pi * 63.0 ** 2 * V * V * ct, rel=1e-9)
+
+
+def test_dynamic_inflow_after_a_pitch_step_relaxes_to_the_quasi_steady_torque(rotor):
+    """Oye's first-order lag (`benchmarks.grid_loss_ring_budget.dynamic_inflow_torque`): steady where nothing moves; after
+    a pitch step 0 -> 5 deg the first sample is the frozen-wake torque (the inductions of before) and the torque then
+    approaches the new quasi-steady one, within 1 % of the step after 6 time constants (tau_1 about 11 s here)."""
+    from benchmarks.grid_loss_ring_budget import dynamic_inflow_torque
+
+    t = np.arange(0.0, 80.0, 0.05)
+    V, w = np.full_like(t, 9.0), np.full_like(t, 7.5 * 9.0 / 63.0)
+    pitch = np.where(t >= 1.0, np.radians(5.0), 0.0)
+    Q = dynamic_inflow_torque(rotor, t, w, V, pitch, start=0.0)
+    q = 0.5 * 1.225 * np.pi * 63.0 ** 3 * 81.0
+    Q0, Q1 = q * rotor.coefficients(7.5, 0.0)[2], q * rotor.coefficients(7.5, np.radians(5.0))[2]
+    a, ap = rotor.inductions(7.5, 0.0)
+    frozen = rotor.loads(w[0], 9.0, np.radians(5.0), a * 9.0, ap * w[0] * rotor.s.radius, density=1.225)[1]
+    k = int(np.argmax(t >= 1.0))
+    assert Q[k - 1] == pytest.approx(Q0, rel=1e-9) and Q[k] != pytest.approx(Q1, rel=1e-3)
+    assert abs(Q[k] - frozen) < 0.1 * abs(Q1 - Q0) and abs(Q[-1] - Q1) < 0.01 * abs(Q1 - Q0)

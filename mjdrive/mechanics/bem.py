@@ -129,6 +129,37 @@ class BEMRotor:
         w2 = u_n * u_n + u_t * u_t
         return w2 * (cl * np.cos(phi) + cd * np.sin(phi)), w2 * (cl * np.sin(phi) - cd * np.cos(phi))
 
+    def inductions(self, tsr: float, pitch: float) -> tuple[np.ndarray, np.ndarray]:
+        """(a, a') (n,) at each section at tip-speed ratio ``tsr`` and pitch ``pitch`` [rad] (0 at the hub and tip and
+        where no inflow angle solves the section)."""
+        s = self.s
+        a, ap = np.zeros(len(s.radius)), np.zeros(len(s.radius))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            for k, r in enumerate(s.radius):
+                if r >= s.tip_radius - 1e-9 or r <= s.hub_radius + 1e-9:
+                    continue
+                self._last = None
+                self._section(k, tsr * r / s.tip_radius, s.twist[k] + pitch)
+                if self._last is not None:
+                    a[k], ap[k] = self._last
+        return a, ap
+
+    def loads(self, omega: float, wind: float, pitch: float, axial_induced, tangential_induced, *,
+              density: float) -> tuple[float, float]:
+        """(thrust [N], torque [N m]) with the sections' induced velocities given, not solved: ``axial_induced`` w_n
+        (n,) [m/s] against the wind (the inflow V - w_n), ``tangential_induced`` w_t (n,) [m/s] with the rotation (the
+        section's relative in-plane speed Omega r + w_t); a dynamic-inflow model's loads, its inductions lagging the
+        quasi-steady ones (`inductions`)."""
+        s = self.s
+        n, t = np.zeros(len(s.radius)), np.zeros(len(s.radius))
+        for k, r in enumerate(s.radius):
+            if r >= s.tip_radius - 1e-9 or r <= s.hub_radius + 1e-9:
+                continue
+            n[k], t[k] = self._frozen_loads(k, wind - axial_induced[k], omega * r + tangential_induced[k],
+                                            s.twist[k] + pitch)
+        q = 0.5 * density * s.blades * s.chord
+        return float(np.trapezoid(q * n, s.radius)), float(np.trapezoid(q * t * s.radius, s.radius))
+
     def frozen_derivatives(self, tsr: float, pitch: float, wind: float, *, density: float) -> np.ndarray:
         """(4, n) per unit span at each section [N s/m^2]: dF_t/dv_t, dF_t/dv_n, dF_n/dv_t, dF_n/dv_n of a section
         moving at v_t in the direction of rotation and v_n downwind, its inductions a, a' held at their BEM values
