@@ -215,8 +215,11 @@ def platform(rec, event: float, E1: float) -> list[str]:
             xn, zn = IMU
             a_tt = P["PtfmTAyt"] - TOWER_HEIGHT * lam ** 2 * psi + lam ** 2 * P["TTDspSS"]
             top = (a_tt - P["NcIMUTAys"] + xn * lam ** 2 * P["PtfmYaw"]) / (zn * lam ** 2)
+            Pt = 0.5 * w * abs(P["YawBrMxp"]) * abs(top) * abs(np.sin(np.angle(top) - np.angle(P["YawBrMxp"])))
             out.append(f"    the tower top's roll from the nacelle IMU ((a_top - NcIMUTAys) / NcIMUzn): {abs(top):.3e} "
-                       f"rad per MN m at {_deg(top)}, from |a_top| {abs(a_tt):.4f} and |NcIMUTAys| "
+                       f"rad per MN m at {_deg(top)} (a compliance {100 * abs(top) / abs(P['YawBrMxp']) * 8.67637e8:.1f} "
+                       f"% of DTTorSpr's; YawBrMxp's |P| on it {Pt:.0f} W per (MN m)^2, {100 * Pt / (2 * w * E1):.2f} "
+                       f"points), from |a_top| {abs(a_tt):.4f} and |NcIMUTAys| "
                        f"{abs(P['NcIMUTAys']):.4f} m/s^2 per MN m; TTDspTwst is {np.abs(C['TTDspTwst']).max():g} "
                        "throughout (no tower-torsion DOF)")
     acc = lambda y: CubicSpline(t, y)(t, 2)  # noqa: E731
