@@ -138,6 +138,16 @@ def model_budget(model: Path, case_path: Path, event_run: float) -> tuple[list[s
         out.append(f"  aerodynamic damper on the disc at {tt[0] - event_run:4.2f} s after the drop (pitch "
                    f"{pitch[k]:4.1f} deg): D {D:.3g} N m s/rad, {100 * per_D * D:5.2f} points; the BEM's frozen-wake "
                    f"sections' D {D_frozen:.3g}")
+    from benchmarks.grid_loss_rotor_physics import Blade
+
+    sh = Blade().shares
+    g1, g2 = sh.torque, sh.damping
+    Dm = np.array([[g2, g1 - g2], [g1 - g2, 1 - 2 * g1 + g2]])  # the sections' dampers on (disc, hub) per unit D
+    x = np.array([phi @ u_disc, phi @ u_hub])
+    out.append(f"  the aerodynamic damper spread over the sections (chord x r, `aero_shares`: D [[{g2:.3f}, {g1 - g2:.3f}], "
+               f"[{g1 - g2:.3f}, {1 - 2 * g1 + g2:.3f}]] on (disc, hub)): {100 * float(x @ Dm @ x) / m2 * 1e6:.4f} "
+               f"points per 1e6 N m s/rad, against {100 * zs[next(iter(zs))] / 6.215:.4f} across DTTorSpr: in the ring "
+               "the hub's rotation and the edge deflection largely cancel at the sections")
     out.append(f"  the aerodynamic damper: {100 * per_D * 1e6:.4f} points per 1e6 N m s/rad; "
                f"+{OPENFAST_MODEL_GAP:.2f} points would need D {OPENFAST_MODEL_GAP / 100 / per_D:.3g} N m s/rad more")
     Dd = float(aero_damping(aero.surface, aero.reference(tl[:1]), aero._wind(tl[:1]), aero.pitch(tl[:1]),
