@@ -184,3 +184,40 @@ def test_a_shadow_at_the_runs_own_step_reproduces_the_run(tmp_path, monkeypatch,
             refresh_every=1)
     assert r.status == "completed" and r.step.dt == h
     assert r.verification.windows and max(w.error for w in r.verification.windows) < 1e-9
+
+
+def _above_band_case(tmp_path):
+    """Lin & Parker (rigid), the carrier at 60 rpm, 200 Hz band, output at 500 Hz, the output torque with a 650 Hz
+    ripple (a mesh-frequency stand-in): 650 Hz sampled at 500 Hz folds to 150 Hz, inside the band."""
+    import yaml
+
+    case = yaml.safe_load((MODEL.parent / "cases" / "carrier_spin_60rpm.yaml").read_text())
+    case.update(duration=0.2, output_rate_hz=500, bandwidth_hz=200, level="rigid",
+                damping={"modal_ratio": 0.02, "at_hz": 1500})
+    case["generator"]["torque_signal"] = {"sum": [{"constant": -24.07},
+                                                  {"sine": {"amplitude": 5.0, "frequency_hz": 650.0}}]}
+    p = tmp_path / "above_band.yaml"
+    p.write_text(yaml.safe_dump(case))
+    return p
+
+
+def test_a_window_judges_the_band_not_what_the_output_sampling_folds_into_it(tmp_path):
+    """Both sides of a window are low-passed at a rate that resolves the model's modes (the shadow at every RK4 step,
+    the run stepped again by its own scheme from its sample at every step, ``verify.replay``), not at the output's:
+    there the response above the band, which a step that resolves the band gets wrong in phase, folds into the band.
+    The start window of the 600 s fatigue case read 0.0373 (8e-4 s) and 0.0200 (4e-4 s), first order in h, where the
+    Gauss rule is h^4; here, before the fix, the start window read 0.083 at 4e-4 s and 0.035 at 2e-4 s (2.4x per
+    halving); now it falls at the rule's order (measured 1.7e-3 and 5.5e-5)."""
+    case = _above_band_case(tmp_path)
+    model = model_path("lin_parker_1999_n4")
+    start = {}
+    for h in (4e-4, 2e-4):
+        r = run(model, case, tmp_path / f"h{h:g}", integrator="linear-gauss", time_step=h, unchecked=True)
+        assert r.status == "completed"
+        ws = r.verification.windows
+        first = next(w for w in ws if w.why == "start")
+        assert first.replay_error == 0.0  # the replay from the run's first sample is the run
+        assert all(w.replay_error < 1e-6 for w in ws)  # and from a later one, to round-off (refresh timing)
+        start[h] = first.error
+    assert start[4e-4] < 5e-3 and start[2e-4] < 2e-4
+    assert start[4e-4] / start[2e-4] > 2.0 ** 4  # the rule's order (before: 2.4)

@@ -274,13 +274,14 @@ class LinearStepper:
         else:
             self.map = FollowingMap(lm, h, LinearMap(lm, h)) if lm.follow else LinearMap(lm, h)
 
-    def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """Start at (q, v) at t = 0 under the loads f (nv,): (acceleration, tie forces or None) of that sample."""
-        self.w = self.lm.to_w(q, v, 0.0)
+    def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
+        """Start at (q, v) at time t (0: the run's start; later: a shadow window's replay of the run from a sample)
+        under the loads f (nv,): (acceleration, tie forces or None) of that sample."""
+        self.w = self.lm.to_w(q, v, t)
         F = np.array(f[None], float)
         if self.lm.follow:
-            F[0, self.map.tt.dofs] += self.map.first(self.w, 0.0, F[0])
-        _, _, A, E, dE = self.lm.states(self.w[None], np.zeros(1), F)
+            F[0, self.map.tt.dofs] += self.map.first(self.w, t, F[0])
+        _, _, A, E, dE = self.lm.states(self.w[None], np.full(1, float(t)), F)
         return A[0], (self.lm.constraint(E, dE, A, F)[0] if self.ties else None)
 
     def block(self, t0: float, samples: int, sub: int, loads):

@@ -111,10 +111,10 @@ class TimeLoop:
         """Where the channel maps take their carrier-dependent entries: the linear map's frozen pose (else Q)."""
         return self.stepper.pose(Q)
 
-    def _refresh_interval(self) -> int:
+    def refresh_interval(self, qvel=None) -> int:  # steps between coefficient refreshes at the speeds qvel
         if not self.rotating:
             return self.refresh_every
-        rate = float(np.abs(self.d.qvel[self.angle_dofs]).max())
+        rate = float(np.abs((self.d.qvel if qvel is None else qvel)[self.angle_dofs]).max())
         return max(1, min(self.refresh_every, int(REFRESH_ANGLE_RAD / max(rate * self.h, 1e-300))))
 
     # ---- the steps
@@ -127,7 +127,7 @@ class TimeLoop:
             past = np.flatnonzero(self.times[k0:k0 + nb] >= stop_after_s)
             stop = int(past[0]) + 1 if len(past) else None
         blown = self.stepper.block(buf, self.times[k0 - 1], nb, self.sub, self.loads,
-                                   refresh_every=self._refresh_interval(), stop=stop)
+                                   refresh_every=self.refresh_interval(), stop=stop)
         if blown:
             return buf["n"]
         if stop is not None:

@@ -12,6 +12,15 @@ low-pass's ends leave judged). The run's mesh and bearing force channels over th
 shadow's by the element-scaled in-band error (``probes.element_error``), each element scaled by its largest in-band
 force swing (peak to peak, ``probes.swing``, of the run's forces low-passed at the band edge) over the whole run.
 
+Both sides are low-passed at a rate that resolves the model, then compared: the shadow's channels at every RK4 step
+(above twice the stiffest mode's frequency), the run's at every one of its own steps, the run's scheme and equations
+stepped again from the run's state at the window's first sample (``replay``; at the run's samples it is the run, and
+what it is not, ``Window.replay_error``, is added to the window's error). At the output's rate the modes above the band
+fold into it: the 600 s fatigue case (250 Hz output, 100 Hz band) rings a 710 Hz mode of ring2_bolts at the start
+(300 N against an in-band swing of 59 N over the first 0.5 s), which at 250 Hz lands at 40 Hz, and the Gauss rule at
+8e-4 s (omega h = 3.6 there) gets its phase wrong: the start window read 0.32 there on the samples, 2.6e-3 at the
+steps (docs/transient.md).
+
 A shadow window measures the error the run makes *inside* the window (both start from the run's state), not the
 drift a lightly damped mode accumulates over the run: that is bounded a priori by the step choice
 (``stepping.accumulated_phase``) and added to every window (``Verification.accumulated``), so the stated error covers
@@ -36,16 +45,18 @@ import mujoco
 import numpy as np
 
 from .block import BlockRecorder
+from .loop import BLOCK_STEPS, block_accelerations, block_buffer
 from ..mjcf.nonlinear_bearings import bearing_laws
 from .core import MujocoStepper
 from .probes import (ZERO_SWING, element_error, element_swings, force_elements, lowpass, midpoint_refresh,
                      model_state, set_method)
-from .schemes import RunError, reference
+from .schemes import RunContext, RunError, reference
 
 CPU_SHARE = 0.2  # the verification's CPU target as a share of the run's (its loop)
 MAX_EVENTS = 3  # load changes verified (the largest)
 MAX_INTERVAL_WINDOWS = 20  # evenly spaced windows at most, when the budget allows
 EVENT_THRESHOLD = 0.1  # a load change: its rate above this fraction of the run's largest
+SHADOW_CHUNK_STEPS = 4000  # RK4 steps of a window whose states are held at once (their channels kept, every step)
 
 
 @dataclass(frozen=True)
@@ -57,10 +68,13 @@ class Window:
     worst_channel: str
     cpu_s: float
     start_error: float = 0.0  # at the first sample (same state): the run's force channels against MuJoCo's, unfiltered
+    # the run's side stepped again from its sample (``replay``) against the run's own samples, unfiltered: in ``error``
+    replay_error: float = 0.0
 
     def record(self) -> dict:
         return {"start_s": self.start_s, "length_s": self.length_s, "why": self.why, "error": self.error,
-                "worst_channel": self.worst_channel, "cpu_s": self.cpu_s, "start_error": self.start_error}
+                "worst_channel": self.worst_channel, "cpu_s": self.cpu_s, "start_error": self.start_error,
+                "replay_error": self.replay_error}
 
 
 @dataclass
@@ -290,15 +304,36 @@ class ShadowVerifier:
         return v
 
     def window(self, k0: int, why: str, n: int | None = None) -> Window:
-        """The shadow from sample ``k0`` over ``n`` samples (default ``self.n``), compared with the run's."""
+        """The shadow from sample ``k0`` over ``n`` samples (default ``self.n``), compared with the run's, both sides
+        at a rate that resolves the model's modes before the band's low-pass (``_compare``: no aliasing)."""
         cpu0 = time.process_time()
         lp = self.loop
-        cdt, m = lp.cdt, lp.m
         n = min(self.n if n is None else n, self.k_done - k0)
+        t_ref, Y_ref = self._shadow(k0, n)
+        t_run, Y_run, replayed = self._run_side(k0, n)
+        Y = np.asarray(lp.Y[k0:k0 + n + 1])[:, self.cols]
+        if not np.all(np.isfinite(Y_ref)):
+            err, worst = float("inf"), "(the shadow blew up)"
+        else:
+            err, worst = element_error(t_run, Y_run, t_ref, Y_ref, self.names, self.band, swings=self.swings,
+                                       zero_level=self.level)
+        # the replay is the run's own scheme from the run's state: at the run's samples it must be the run; what it
+        # is not (round-off, a refresh's timing) is added to the window's error, unfiltered
+        gap = max((self._start_error(a, b) for a, b in zip(Y, replayed)), default=0.0) if replayed is not Y else 0.0
+        return Window(float(lp.times[k0]), float(lp.times[k0 + n] - lp.times[k0]), why, float(err + gap), worst,
+                      time.process_time() - cpu0, self._start_error(Y[0], Y_ref[0]), float(gap))
+
+    def _shadow(self, k0: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(t, force channels) of MuJoCo's RK4 from the run's state at sample ``k0`` over ``n`` samples, every RK4 step
+        kept (its rate is above twice the stiffest mode's frequency: ``reference_step``)."""
+        lp = self.loop
+        cdt, m = lp.cdt, lp.m
         d = mujoco.MjData(m)
         scheme = reference()
         refresh = None
         ex = lp.ex
+        brec = lp.brec if ex is not None else BlockRecorder(cdt, lp.rec)
+        Y_ref = np.full((n * self.sub + 1, len(self.cols)), np.nan)
         with model_state(m), bearing_laws(cdt):  # the rolling bearings' laws, as in the run
             set_method(m, self.h, scheme, ties_like=(lp.h, lp.p.step.scheme))  # the run's model: its ties
             d.qpos[:], d.qvel[:] = lp.Q[k0], lp.V[k0]
@@ -316,35 +351,37 @@ class ShadowVerifier:
                 ex.install()
             before = ex.hook(0.5 * self.h, self.h) if ex is not None and len(ex) else None
             stepper = MujocoStepper(m, d, self.h, refresh=refresh, before_step=before)
-            Q, V = np.empty((n + 1, m.nv)), np.empty((n + 1, m.nv))
-            Q[0], V[0] = d.qpos, d.qvel
             t0 = lp.times[k0]
-            q, vv = np.empty((self.sub + 1, m.nv)), np.empty((self.sub + 1, m.nv))
+            sub = self.sub
+            chunk = max(1, SHADOW_CHUNK_STEPS // sub)  # output intervals whose states are held at once
+            q, vv = np.empty((chunk * sub + 1, m.nv)), np.empty((chunk * sub + 1, m.nv))
+            q[0], vv[0] = d.qpos, d.qvel
             try:
-                for i in range(n):
-                    U = lp.loads(t0 + (i * self.sub + np.arange(self.sub) + 0.5) * self.h)
-                    stepper.run(q, vv, U, refresh_every=every, torque=lp.torque)
-                    Q[i + 1], V[i + 1] = q[-1], vv[-1]
-                    if not np.isfinite(vv[-1]).all():
-                        Q[i + 1:], V[i + 1:] = np.nan, np.nan
+                for i0 in range(0, n, chunk):
+                    nb = min(chunk, n - i0)
+                    U = lp.loads(t0 + (i0 * sub + np.arange(nb * sub) + 0.5) * self.h)
+                    stepper.run(q[:nb * sub + 1], vv[:nb * sub + 1], U, refresh_every=every, torque=lp.torque)
+                    rows = slice(i0 * sub, (i0 + nb) * sub + 1)
+                    if not np.isfinite(vv[:nb * sub + 1]).all():
                         break
+                    Qc, Vc = q[:nb * sub + 1], vv[:nb * sub + 1]
+                    Y_ref[rows] = brec.values(Qc, Vc, np.zeros_like(Vc))[:, self.cols]
+                    q[0], vv[0] = q[nb * sub], vv[nb * sub]
             finally:
                 if ex is not None:
                     ex.restore()
-        t = lp.times[k0:k0 + n + 1]
-        if np.all(np.isfinite(V)):
-            brec = lp.brec if ex is not None else BlockRecorder(cdt, lp.rec)
-            Y_ref = brec.values(Q, V, np.zeros_like(V))[:, self.cols]
-        else:
-            Y_ref = np.full((n + 1, len(self.cols)), np.nan)
+        return t0 + self.h * np.arange(n * sub + 1), Y_ref
+
+    def _run_side(self, k0: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, force channels, the same at the run's samples) of the run over the window: its own scheme stepped again
+        from its state at ``k0`` with every step kept (``replay``), where its step is shorter than the output
+        interval; else the run's samples themselves (their rate is the step's)."""
+        lp = self.loop
         Y = np.asarray(lp.Y[k0:k0 + n + 1])[:, self.cols]
-        if not np.all(np.isfinite(Y_ref)):
-            err, worst = float("inf"), "(the shadow blew up)"
-        else:
-            err, worst = element_error(t, Y, t, Y_ref, self.names, self.band, swings=self.swings,
-                                       zero_level=self.level)
-        return Window(float(t[0]), float(t[-1] - t[0]), why, float(err), worst, time.process_time() - cpu0,
-                      self._start_error(Y[0], Y_ref[0]))
+        if lp.sub <= 1:
+            return lp.times[k0:k0 + n + 1], Y, Y
+        t, Y_fine = replay(lp, k0, n, self.cols)
+        return t, Y_fine, Y_fine[::lp.sub]
 
     def _start_error(self, y: np.ndarray, y_ref: np.ndarray) -> float:
         """max over elements of |y - y_ref| / swing at one sample (what the run's channel maps add to its state)."""
@@ -355,6 +392,58 @@ class ShadowVerifier:
             if sw > ZERO_SWING * top:
                 out = max(out, float(np.abs(y[cs] - y_ref[cs]).max() / sw))
         return out if np.isfinite(out) else float("inf")
+
+
+def replay(lp, k0: int, n: int, cols) -> tuple[np.ndarray, np.ndarray]:
+    """(t, Y) the run of the time loop ``lp`` stepped again by its own scheme and equations (``Stepper.equations``)
+    from its sample ``k0`` over ``n`` output intervals, every step kept: t (n sub + 1,) and the channels ``cols`` there
+    (the loop's own maps, pose and accelerations). What a shadow window compares with its reference, so that the modes
+    above the band which the output's sampling would fold into it are removed by the low-pass first (module
+    docstring); at the run's samples it is the run (``ShadowVerifier.window`` adds what it is not to the error)."""
+    m, cdt, h = lp.m, lp.cdt, lp.h
+    t0 = float(lp.times[k0])
+    d = mujoco.MjData(m)
+    steps = n * lp.sub
+    Y = np.full((steps + 1, len(cols)), np.nan)
+    ex = lp.ex
+    with model_state(m), bearing_laws(cdt):
+        set_method(m, h, lp.scheme)
+        if ex is not None:
+            ex.install()
+        try:
+            d.qpos[:], d.qvel[:] = lp.Q[k0], lp.V[k0]
+            if lp.rotating:
+                cdt.refresh(d)
+            d.qfrc_applied[:] = lp.loads(np.array([t0]))[0]
+            if lp.torque is not None:
+                d.qfrc_applied[:] += lp.torque(0, d.qvel)
+            integ, m.opt.integrator = m.opt.integrator, mujoco.mjtIntegrator.mjINT_EULER
+            mujoco.mj_forward(m, d)
+            m.opt.integrator = integ
+            before = ex.hook(lp.load_shift, h) if ex is not None and len(ex) else None
+            stepper = lp.scheme.stepper(RunContext(
+                cdt, d, h, refresh=cdt.refresh if lp.rotating else None, before_step=before,
+                spinning=bool(np.any(lp.p.qvel0)), torque=lp.torque, equations=lp.stepper.equations, gears=ex))
+            acc, con = stepper.start(d, t0)
+            carry = (d.qpos.copy(), d.qvel.copy(), None, acc, con)
+            every = lp.refresh_interval(d.qvel)
+            for i0 in range(0, steps, BLOCK_STEPS):
+                nb = min(BLOCK_STEPS, steps - i0)
+                buf = block_buffer(carry, nb, m, stepper.exact_accelerations)
+                buf["n"] = 0
+                blown = stepper.block(buf, t0 + i0 * h, nb, 1, lp.loads, refresh_every=every, stop=None)
+                if blown:
+                    break
+                A = block_accelerations(buf, nb, h)
+                Q, V = buf["Q"][:nb + 1], buf["V"][:nb + 1]
+                C = buf["C"][:nb + 1] if buf["C"] is not None else None
+                Y[i0:i0 + nb + 1] = lp.brec.values(Q, V, A, None, C, pose=stepper.pose(Q))[:, cols]
+                carry = (Q[nb].copy(), V[nb].copy(), buf["Vpre"][nb].copy(), A[nb].copy(),
+                         None if C is None else C[nb].copy())
+        finally:
+            if ex is not None:
+                ex.restore()
+    return t0 + h * np.arange(steps + 1), Y
 
 
 def long_window(ex) -> bool:

@@ -116,8 +116,9 @@ class Stepper(ABC):
     exact_accelerations = False  # the block writes the samples' accelerations (buf["A"]); else central differences
 
     @abstractmethod
-    def start(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray | None]:
-        """Begin at the state and loads in ``d`` (forward-evaluated): (acceleration, tie forces or None) there."""
+    def start(self, d: mujoco.MjData, t: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
+        """Begin at the state and loads in ``d`` (forward-evaluated) at time ``t`` (a shadow window's replay of the
+        run from one of its samples, ``verify.replay``): (acceleration, tie forces or None) there."""
 
     @abstractmethod
     def block(self, buf: dict, t0: float, nb: int, sub: int, loads, *, refresh_every: int, stop: int | None) -> bool:
@@ -127,6 +128,11 @@ class Stepper(ABC):
 
     def pose(self, Q: np.ndarray) -> np.ndarray | None:
         """Where the channel maps take their carrier-dependent entries for the states ``Q`` (None: ``Q``)."""
+        return None
+
+    @property
+    def equations(self):
+        """The linearised equations it steps (None: MuJoCo's own), which a replay of the run takes as they are."""
         return None
 
 
@@ -246,7 +252,7 @@ class SampleStepper(Stepper):
     def __init__(self, inner, m: mujoco.MjModel, d: mujoco.MjData, h: float, load_shift: float, torque):
         self.inner, self.m, self.d, self.h, self.load_shift, self.torque = inner, m, d, h, load_shift, torque
 
-    def start(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray | None]:
+    def start(self, d: mujoco.MjData, t: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
         self.inner.start()
         return d.qacc.copy(), self._constraint()
 

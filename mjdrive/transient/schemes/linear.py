@@ -107,10 +107,10 @@ class GaussScheme(FollowedScheme):
     for a tiny frequency error (lightly damped in-band modes), at about twice its cost per step."""
 
     name, cost_per_step, order = "linear-gauss", GAUSS_COST, 2 * STAGES
-    # a redo whose smaller step did not help: the trapezoidal map at the step the chooser proves for it, before the
-    # core (the 600 s fatigue case's start window read 0.0373 at 8e-4 s and 0.0200 at 4e-4 s: first order in h, cause
-    # not found, docs/transient.md)
-    escalation = "linear-followed"
+    # a redo whose smaller step did not help: the core, as the trapezoidal map's (the same equations would not help).
+    # It once went to the trapezoidal map first for the 600 s fatigue case's start window (0.0373 at 8e-4 s, 0.0200 at
+    # 4e-4 s, first order in h): that was the output's sampling folding a 710 Hz ring into the band, which the windows
+    # now low-pass away at the steps' rate (``verify.replay``; 2.1e-5 there at 8e-4 s, docs/transient.md)
     rule, stages = f"the {STAGES}-stage Gauss-Legendre rule (order {2 * STAGES})", STAGES
 
     @staticmethod
@@ -131,12 +131,12 @@ class LinearBlocks(Stepper):
         self.stepper = (LinearStepper(run.equations, run.h, ties=self.ties, stages=stages)
                         if run.equations is not None else None)
 
-    def start(self, d) -> tuple[np.ndarray, np.ndarray | None]:
+    def start(self, d, t: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
         if self.stepper is None:
             lm = LinearEquations(self.cdt, d.qpos.copy(), d.qvel.copy())
             self.stepper = LinearStepper(lm.following() if self.follow else lm, self.h, ties=self.ties,
                                          stages=self.stages)
-        return self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy())
+        return self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy(), t)
 
     def block(self, buf: dict, t0: float, nb: int, sub: int, loads, *, refresh_every: int, stop: int | None) -> bool:
         Q, V, A, C = self.stepper.block(t0, nb, sub, loads)
@@ -151,3 +151,7 @@ class LinearBlocks(Stepper):
 
     def pose(self, Q: np.ndarray) -> np.ndarray:
         return self.stepper.lm.frozen(Q)
+
+    @property
+    def equations(self):
+        return self.stepper.lm if self.stepper is not None else None

@@ -178,17 +178,21 @@ class LocalBlocks(LinearBlocks):
         if self.gears is None:
             raise ValueError("linear-local needs the run's gear excitation (excited meshes or dead bands)")
 
-    def start(self, d):
+    def start(self, d, t: float = 0.0):
         ex, lm = self.gears, None
         ex.restore()  # the bulk as compiled: mean stiffness, no dead band (the equations and the local tendons' bulk)
         try:
             eq = self._equations
-            lm = (eq if eq is not None else LinearEquations(self.cdt, d.qpos.copy(), d.qvel.copy()))
+            self._equations = lm = (eq if eq is not None else LinearEquations(self.cdt, d.qpos.copy(), d.qvel.copy()))
             lm = lm.with_local(LocalForces(ex))
         finally:
             ex.install()
         self.stepper = LinearStepper(lm, self.h, ties=self.ties)
-        return self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy())
+        return self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy(), t)
+
+    @property
+    def equations(self):
+        return self._equations  # the bulk's (a replay adds the local forces again)
 
 
 LinearScheme.gear_scheme = LocalScheme  # the frozen map's follow-up for a run with gear excitation (no import cycle)
