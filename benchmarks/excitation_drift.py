@@ -38,9 +38,9 @@ def _forces(ch):
     return names, np.column_stack([ch[k] for k in names])
 
 
-def _run(name: str, integrator: str, h: float, case: Path, tmp: Path) -> Path:
+def _run(name: str, integrator: str, h: float, case: Path, tmp: Path, model: Path = MODEL) -> Path:
     out = tmp / name
-    r = run(MODEL, case, out, integrator=integrator, time_step=h, unchecked=True, verify=False)
+    r = run(model, case, out, integrator=integrator, time_step=h, unchecked=True, verify=False)
     print(f"{name}: {integrator} at {r.step.dt:.4g} s, {r.status}, time loop {r.cpu_s:.3g} CPU-s", flush=True)
     return out
 
@@ -70,6 +70,7 @@ def main(argv=None) -> int:
                     help="comma-separated scheme:step of the runs judged")
     ap.add_argument("--reference-step", type=float, default=1.6025641025641e-6)
     ap.add_argument("--case", default=str(CASE))
+    ap.add_argument("--model", default=str(MODEL), help="the model file (default: the excited NREL 5 MW)")
     ap.add_argument("--duration", type=float, default=None, help="the case shortened to this (s)")
     ap.add_argument("--output-rate", type=float, default=None, help="the case's output rate replaced (Hz)")
     ap.add_argument("--decimate", default="", help="comma-separated factors: also judge every k-th sample")
@@ -83,13 +84,14 @@ def main(argv=None) -> int:
         data.update({k: v for k, v in (("duration", a.duration), ("output_rate_hz", a.output_rate)) if v})
         case = tmp / "case.yaml"
         case.write_text(yaml.safe_dump(data))
-    ref = _run("reference", "rk4", a.reference_step, case, tmp)
+    model = Path(a.model)
+    ref = _run("reference", "rk4", a.reference_step, case, tmp, model)
     tr, chr_ = load_run(ref)
     rec = json.loads((ref / "run.json").read_text())
     band, fs = rec["bandwidth_hz"], rec["output_rate_hz"]
     for spec in a.runs.split(","):
         integrator, h = spec.split(":")
-        out = _run(spec.replace(":", "_"), integrator, float(h), case, tmp)
+        out = _run(spec.replace(":", "_"), integrator, float(h), case, tmp, model)
         t, ch = load_run(out)
         names, Y = _forces(ch)
         _, Yr = _forces(chr_)

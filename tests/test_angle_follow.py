@@ -56,6 +56,7 @@ def test_the_followed_map_is_stable_at_a_turned_pose():
     cdt = md.build(md.load_model(model_path("lin_parker_1999_n4")), level="rigid")
     v0 = np.zeros(cdt.nv)
     lm = LinearEquations(cdt, np.zeros(cdt.nv), v0).following()
+    lm.spin_terms = None  # the map's linear part (the spin speed terms are quadratic in e', taken explicitly)
     # at 1e-3 s the exact map plus a load grows by ~1e-7 per step, at the eigenvalues' resolution (3.4e-8 or 1.2e-7
     # with the BLAS kernels of two machines): 3e-3 s makes the growth a fact, not a round-off reading
     h = 3e-3
@@ -186,6 +187,49 @@ def test_the_followed_maps_acceleration_is_mujocos_at_turned_states(side_load, d
         errors[inertia] = np.sqrt((A - ref) @ M @ (A - ref) / (ref @ M @ ref))
     assert errors[True] < 1e-6
     assert errors[False] > 0.05  # what the followed map stepped before the turning inertia
+
+
+@pytest.mark.parametrize("deg", [17.0, 90.0])
+def test_the_followed_maps_acceleration_is_mujocos_after_a_speed_change(side_load, deg):
+    """At a turned state whose spins run 10 % faster than the start's (the NREL 5 MW high-speed shaft's after its grid
+    fault) and whose planets and central members move (a vibration velocity), the followed map's acceleration with
+    the spin speed terms (``SpinSpeedTerms``: the bias's quadratic part with a spin in it, turned with the carrier) is
+    MuJoCo's qacc, in the kinetic-energy norm relative to the change of MuJoCo's qacc that the speed change alone makes
+    (measured 6.8e-5 at 17 and 7.5e-5 at 90 degrees: the vibration's own quadratic terms, left out); without them
+    (the bias linearised about the start speed, as before) 0.049 at either angle: the Coriolis and centrifugal
+    terms of the speed change."""
+    import mujoco
+
+    cdt, q0, v0, f, lm = side_load
+    t = np.deg2rad(deg) / v0[cdt.turning_angles()[0]]
+    spins = [i for i, lb in enumerate(cdt.dof_labels) if lb.endswith(":spin")]
+    q = q0 + v0 * t
+    v = v0.copy()
+    v[spins] *= 1.1  # a rigid speed change (v0 is zero off the spins)
+    assert np.abs(lm.K @ (v - v0)).max() <= 1e-6 * np.abs(lm.K).max() * np.abs(v - v0).max()
+    rng = np.random.default_rng(3)
+    others = [i for i in range(cdt.nv) if i not in spins]
+    v[others] += 1e-3 * rng.standard_normal(len(others))  # a vibration of the translations and tilts, m/s and rad/s
+    M = np.zeros((cdt.nv, cdt.nv))
+    d = mujoco.MjData(cdt.model)
+    d.qpos[:] = q
+    mujoco.mj_forward(cdt.model, d)
+    mujoco.mj_fullM(cdt.model, d, M)
+    ref = qacc(cdt, q, v, f)[0]
+    change = ref - qacc(cdt, q, v0 + (v - v0) * np.isin(np.arange(cdt.nv), others), f)[0]  # the speed change's own
+    errors = {}
+    for speeds in (True, False):
+        lf = lm.following()
+        if not speeds:
+            lf.spin_terms = None
+        fm = FollowingMap(lf, 1e-5, LinearMap(lf, 1e-5))
+        w = lf.to_w(q, v, t)
+        F = f + fm.spin_force(w, t)
+        F[fm.tt.dofs] += fm.first(w, t, F)
+        A = lf.states(w[None], np.array([t]), F[None])[2][0]
+        errors[speeds] = np.sqrt((A - ref) @ M @ (A - ref) / (change @ M @ change))
+    assert errors[True] < 1e-3, errors
+    assert errors[False] > 1e-2, errors  # what the followed map stepped before the spin speed terms
 
 
 def test_the_followed_map_with_its_inertia_runs_a_revolution_as_mujoco(side_load):

@@ -205,6 +205,43 @@ def turning_terms(cdt: CompiledDriveTrain, q: np.ndarray, v: np.ndarray, f: np.n
     return TurningTerms(q, v, f, 0.5 * (M + M.T), F, bias, a, K_s, K_phi, C_s, K_b, G, K_a)
 
 
+SPIN_STEP = 10.0  # rad/s (m/s) of the second differences of the bias in velocity (exact: the bias is quadratic in v)
+
+
+def bias_velocity_hessian(cdt: CompiledDriveTrain, q: np.ndarray, v: np.ndarray, dofs) -> np.ndarray:
+    """(len(dofs), nv, nv) G_s = dG / dv_s = d^2 qfrc_bias / dv_s dv at the pose q for each DOF s of ``dofs``: how the
+    Coriolis and gyroscopic matrix G changes with the speed of s (G is linear in v, the bias quadratic, so the
+    second differences are exact at any step; ``v`` only fixes where they are taken). The linearisation about the
+    start speed v0 holds G(v0); with the spins' speeds moved by a (a grid fault: the high-speed shaft's by 10 %) the
+    bias differs from it by a^T Gamma a + 2 a^T Gamma b (b the other DOFs' speed deviation, Gamma = G_s / 2 per s),
+    which ``transient.angle_follow.SpinSpeedTerms`` adds. Cost: nv (len(dofs) + 1) + len(dofs) + 1 ``mj_rne`` calls."""
+    m = cdt.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = np.asarray(q, float)
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    out = np.zeros(m.nv)
+
+    def bias(u):
+        d.qvel[:] = u
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, out)
+        return out.copy()
+
+    h, nv = SPIN_STEP, m.nv
+    v = np.asarray(v, float)
+    b0 = bias(v)
+    eye = np.eye(nv)
+    bj = np.array([bias(v + h * eye[j]) for j in range(nv)])
+    H = np.empty((len(dofs), nv, nv))
+    for i, s in enumerate(dofs):
+        vs = v + h * eye[s]
+        bs = bias(vs)
+        for j in range(nv):
+            H[i, :, j] = (bias(vs + h * eye[j]) - bs - bj[j] + b0) / (h * h)
+    return H
+
+
 def mujoco_rk4(cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray, f: np.ndarray, h: float, duration: float,
                every: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, Q, V) of MuJoCo's RK4 at step h from (q0, v0) under the constant applied force f, the turning
@@ -290,5 +327,5 @@ def periodic_terms(cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray, f: n
     return out
 
 
-__all__ = ["FIELDS", "PeriodicTerms", "TurningTerms", "mujoco_rk4", "periodic_terms", "qacc", "reference",
-           "spring_terms", "tendon_jacobians", "turning_terms"]
+__all__ = ["FIELDS", "PeriodicTerms", "TurningTerms", "bias_velocity_hessian", "mujoco_rk4", "periodic_terms", "qacc",
+           "reference", "spring_terms", "tendon_jacobians", "turning_terms"]

@@ -231,6 +231,122 @@ class TurningInertia:
         return Hf, dcf
 
 
+SPIN_ROUNDOFF = 1e-12  # an entry of dG / dv_s below this fraction of the largest is round-off
+
+
+class SpinSpeedTerms:
+    """The velocity terms' change with the spins' speeds: the start-pose equations hold the bias linearised about the
+    start speed v0, c(v0) + G(v0) e', while MuJoCo's bias is quadratic in v; with the spin speeds moved by a (the
+    spins' part of e') it differs from that by e'^T Gamma e' (Gamma = G_s / 2 per DOF s, G_s = dG / dv_s,
+    ``analysis.turning.bias_velocity_hessian``), whose part with a spin in it is
+
+        c_spin = sum_s a_s G_s (e' - a / 2)     (s over the spin DOFs),
+
+    the gyroscopic and Coriolis terms of the speed change (the high-speed shaft's whirl, the planets' Coriolis) and
+    its centrifugal loads. After the NREL 5 MW grid fault the high-speed spins move by up to 10 % of their speed: at
+    2 % the 91 and 94 Hz whirl modes of the start pose's equations move by 3.5e-4 (``LinearEquations`` at 1.02 v0),
+    a phase error of 2 pi f delta per second in those lightly damped in-band modes. The followed map adds -c_spin
+    to the loads, explicitly (extrapolated to the step's end: the coefficients a_s are the slow spin speeds, the
+    term's rate |a| G_s / M far below 1 / h), with the G_s of the start pose (their turning with a carrier is left
+    out: a planet's Coriolis terms are carrier-frame ones). ``entries``: (s, row, col, value) of the G_s, the
+    DOFs in ``dofs``, the rows in ``rows``; ``half``: 1/2 where col is a spin (the a / 2)."""
+
+    def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray):
+        from ..analysis.turning import bias_velocity_hessian
+
+        labels = cdt.dof_labels
+        spins = np.array([i for i, lb in enumerate(labels) if lb.endswith(":spin")], np.int64)
+        self.angles = np.asarray(cdt.turning_angles(), np.int64)
+        self.p0 = np.asarray(q0, float)[self.angles].copy()
+        na = len(self.angles)
+
+        def hessian(delta):
+            q = np.array(q0, float)
+            q[self.angles] += delta
+            return bias_velocity_hessian(cdt, q, v0, spins)
+
+        base = hessian(np.zeros(na)) if len(spins) else np.zeros((0, cdt.nv, cdt.nv))
+        d = 2 * np.pi * np.arange(INERTIA_SAMPLES) / INERTIA_SAMPLES
+        cos, sin = np.zeros((na,) + base.shape), np.zeros((na,) + base.shape)
+        for i in range(na if len(spins) else 0):  # first harmonics of each turning angle (a carrier's Coriolis terms)
+            X = np.array([base] + [hessian(np.where(np.arange(na) == i, dj, 0.0)) for dj in d[1:]])
+            cos[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.cos(d), X, axes=1)
+            sin[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.sin(d), X, axes=1)
+        top = max(np.abs(base).max(initial=0.0), np.abs(cos).max(initial=0.0), np.abs(sin).max(initial=0.0))
+        for X in (base, cos, sin):
+            X[np.abs(X) < SPIN_ROUNDOFF * top] = 0.0
+        nz = (base != 0) | (cos != 0).any(axis=0) | (sin != 0).any(axis=0)
+        s, r, c = np.nonzero(nz)
+        self.rows = np.unique(r).astype(np.int64)
+        self.dofs = np.union1d(spins[s], c).astype(np.int64)
+        self.spins = spins
+        self.value = base[s, r, c].astype(float)
+        self.cc = np.ascontiguousarray(cos[:, s, r, c]).reshape(na, len(s))
+        self.cs = np.ascontiguousarray(sin[:, s, r, c]).reshape(na, len(s))
+        self.s = np.searchsorted(self.dofs, spins[s]).astype(np.int64)
+        self.r = np.searchsorted(self.rows, r).astype(np.int64)
+        self.c = np.searchsorted(self.dofs, c).astype(np.int64)
+        self.half = np.where(np.isin(c, spins), 0.5, 0.0)
+
+    def __len__(self) -> int:
+        return len(self.value)
+
+    def force(self, dv: np.ndarray, delta=None) -> np.ndarray:
+        """(rows,) -c_spin at the velocity deviation dv (nv,) (the loads' sign), the turning angles turned by
+        ``delta`` from the start (None: at the start)."""
+        f, vals = np.zeros(len(self.rows)), np.empty(len(self.value))
+        delta = np.zeros(len(self.angles)) if delta is None else np.asarray(delta, float)
+        _spin_values(vals, self.value, self.cc, self.cs, delta)
+        _spin_force(f, np.asarray(dv, float)[self.dofs], self.s, self.r, self.c, vals, self.half)
+        return f
+
+
+@numba.njit(cache=True)
+def _spin_values(vals, value, cc, cs, delta):
+    """The entries of the G_s at the angles turned by delta: value + sum_a cc[a] (cos delta_a - 1) + cs[a] sin."""
+    vals[:] = value
+    for a in range(len(delta)):
+        c, s = np.cos(delta[a]) - 1.0, np.sin(delta[a])
+        for k in range(len(value)):
+            vals[k] += c * cc[a, k] + s * cs[a, k]
+
+
+@numba.njit(cache=True)
+def _spin_force(f, x, s, r, c, value, half):
+    """f[r] -= x[s] value (x[c] - half x[c]) over the entries (``SpinSpeedTerms``)."""
+    f[:] = 0.0
+    for k in range(len(value)):
+        f[r[k]] -= x[s[k]] * value[k] * x[c[k]] * (1.0 - half[k])
+
+
+class _Spin(NamedTuple):
+    """``SpinSpeedTerms`` for ``_steps``: the entries, the velocity deviations of its DOFs from the state (Re(O w):
+    Or, Oi) and its force's drive of the state over a step (the loads' Gb on its rows, real and imaginary, and
+    Ga - Gb on the leading block coordinates where it is nonzero: the rigid block; the trapezoidal rule's Ga = Gb)."""
+
+    s: np.ndarray
+    r: np.ndarray
+    c: np.ndarray
+    value: np.ndarray
+    cc: np.ndarray
+    cs: np.ndarray
+    p0: np.ndarray
+    half: np.ndarray
+    Or: np.ndarray
+    Oi: np.ndarray
+    DaR: np.ndarray
+    DaI: np.ndarray
+    GbR: np.ndarray
+    GbI: np.ndarray
+
+
+def no_spin(nw: int) -> _Spin:
+    """The empty ``_Spin`` (the speed terms left out)."""
+    z, zi, m = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, nw))
+    return _Spin(zi, zi, zi, z, np.zeros((0, 0)), np.zeros((0, 0)), z, z, m, m, np.zeros((0, 0)), np.zeros((0, 0)),
+                 np.zeros((nw, 0)), np.zeros((nw, 0)))
+
+
 class FollowingMap:
     """The trapezoidal rule, step h, of the equations of ``lm`` (``LinearEquations``) with the turning tendons and the
     turning inertial terms (``lm.turning_inertia``, ``TurningInertia``; None: left out) at the angle each step
@@ -270,6 +386,22 @@ class FollowingMap:
         self.inertia = ti.arrays(R_) if ti is not None and len(ti.dofs) else None
         lf = getattr(lm, "local_forces", None)  # the excited meshes and dead bands (``local_forces.LocalForces``)
         self.local = lf.arrays(tt) if lf is not None else no_local(nr)
+        sp = getattr(lm, "spin_terms", None)  # the velocity terms' change with the spin speeds (``SpinSpeedTerms``)
+        self.spin_terms = sp if sp is not None and len(sp) else None
+        nw = len(lm.B_w)
+        if self.spin_terms is None:
+            self.spin = no_spin(nw)
+        else:
+            c = np.ascontiguousarray
+            MV = lm.MV[sp.dofs]
+            Ga_s, Gb_s = Ga[:, sp.rows], Gb[:, sp.rows]
+            if not np.array_equal(sp.angles, tt.angles):
+                raise ValueError("the spin speed terms turn with other angles than the turning tendons")
+            Da = Ga_s - Gb_s
+            nz = np.flatnonzero(np.any(Da != 0, axis=1))
+            nd = int(nz[-1]) + 1 if len(nz) else 0  # the rigid block (the exact roots too, ``exact_below``)
+            self.spin = _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag),
+                              c(Da[:nd].real), c(Da[:nd].imag), c(Gb_s.real), c(Gb_s.imag))
 
     def _outputs(self, w: np.ndarray) -> np.ndarray:
         """Re(O w): e and e' on the DOFs, the angles and their rates (as displacements from the start spin)."""
@@ -279,6 +411,20 @@ class FollowingMap:
         """(k, dofs) the part of e'' on the DOFs that the loads F (k, nv) and the start's force give."""
         cols = np.flatnonzero(np.any(F != 0, axis=0))
         return F[:, cols] @ self.MinvR[:, cols].T + self.MinvR @ self.lm.F0
+
+    def spin_force(self, w: np.ndarray, t: float) -> np.ndarray:
+        """(nv,) the spin speed terms' force -c_spin (``SpinSpeedTerms``) at the state w at time t (zeros when left
+        out): what ``run`` adds to the loads each step, for the accelerations of a state it did not step to."""
+        out = np.zeros(self.lm.cdt.nv)
+        sp = self.spin_terms
+        if sp is None:
+            return out
+        x = self._outputs(w)
+        phi = self.tt.q0a + self.tt.v0a * t + x[2 * self.nr:2 * self.nr + self.na]
+        dv = np.zeros(self.lm.cdt.nv)
+        dv[sp.dofs] = self.spin.Or @ w.real + self.spin.Oi @ w.imag
+        out[sp.rows] = sp.force(dv, phi - sp.p0)
+        return out
 
     def first(self, w: np.ndarray, t: float, f: np.ndarray | None = None) -> np.ndarray:
         """g (dofs,) of the state w at time t at its own angle, under the loads f (nv,) (the turning inertia's
@@ -315,6 +461,7 @@ class FollowingMap:
         g = self.first(w, t[0], F[0])
         nw, nk = len(w), len(keep)
         out = _Kept(np.zeros((nk, nw)), np.zeros((nk, nw)), np.zeros((nk, len(tt.dofs))))
+        Gs = np.zeros((nk, self.spin.GbR.shape[1]))  # the spin speed terms' force at the kept steps
         c = np.ascontiguousarray
         step = _Step(self.R.real.copy(), self.R.imag.copy(), c(self.R1), lm.r,
                      *(c(x) for x in (self.GaR.real, self.GaR.imag, self.GbR.real, self.GbR.imag, self.O[:, :nw],
@@ -332,11 +479,13 @@ class FollowingMap:
             Py = np.vstack([self.Pq, self.Pv, self.Pa])[inertia.cols]  # H's columns of y: their response to g
             ac = inertia.cols[inertia.cols >= 2 * nr] - 2 * nr  # the accelerations H acts on
             acc = _Acceleration(c(self.OA[ac, :nw]), c(self.OA[ac, nw:]), c(Py), c(self._accelerations(F)[:, ac]))
-        _steps(step, tendons, _Inertial(inertia, acc), self.local, w.real.copy(), w.imag.copy(), g,
-               _Drive(c(drive.real), c(drive.imag), np.asarray(t, float)), np.asarray(keep, np.int64), out)
+        _steps(step, tendons, _Inertial(inertia, acc), self.local, self.spin, w.real.copy(), w.imag.copy(), g,
+               _Drive(c(drive.real), c(drive.imag), np.asarray(t, float)), np.asarray(keep, np.int64), out, Gs)
         out_re, out_im, G = out
         Gf = np.zeros((nk, F.shape[1]))
         Gf[:, tt.dofs] = G
+        if self.spin_terms is not None:  # the speed terms' force at the kept states (their accelerations)
+            Gf[:, self.spin_terms.rows] += Gs
         return out_re + 1j * out_im, Gf
 
 
@@ -676,30 +825,53 @@ def _flush(wr, wi, tiny):
 
 
 @numba.njit(cache=True)
-def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # pragma: no cover (compiled; tests)
+def _spin_at(f, spin, wr, wi, delta, dvs, svals):
+    """f = -c_spin (``SpinSpeedTerms``) at the state (wr, wi), the turning angles turned by delta from the start."""
+    _spin_values(svals, spin.value, spin.cc, spin.cs, delta)
+    dvs[:] = spin.Or @ wr + spin.Oi @ wi
+    _spin_force(f, dvs, spin.s, spin.r, spin.c, svals, spin.half)
+
+
+@numba.njit(cache=True)
+def _spin_drive(br, bi, spin, fs_now, fs_prev):
+    """The spin speed terms' drive of a step: -c_spin at its start (``fs_now``) and extrapolated linearly to its end
+    (2 fs_now - fs_prev), through Ga, Gb (Ga = Gb off the rigid block: one product with their sum)."""
+    fe = 3.0 * fs_now - fs_prev
+    br += spin.GbR @ fe
+    bi += spin.GbI @ fe
+    nd = spin.DaR.shape[0]
+    if nd:
+        br[:nd] += spin.DaR @ fs_now
+        bi[:nd] += spin.DaI @ fs_now
+    fs_prev[:] = fs_now
+
+
+@numba.njit(cache=True)
+def _steps(step, tendons, inertial, local, spin, wr, wi, g, drive, keep, out, Gs):  # pragma: no cover (compiled)
     """``FollowingMap.run``'s steps, compiled (the recursion is sequential and its matrices small: per step a few
     products of (2 dofs + 2 angles) x modes and modes x dofs, the rest over the DOFs the turning tendons touch):
     from the state (wr, wi) and force g, under the drive (``_Drive``: dr, di (steps, modes) at the step times t), the
-    turning inertia and its accelerations (``_Inertial``; empty: left out) and the local piecewise-linear forces
-    (``_Local``; empty: none), keeping the steps ``keep`` in ``out`` (``_Kept``)."""
+    turning inertia and its accelerations (``_Inertial``), the local piecewise-linear forces (``_Local``) and the spin
+    speed terms (``_Spin``, explicit; each empty: none), keeping the steps ``keep`` in ``out`` (``_Kept``), the spin
+    terms' force there in ``Gs``."""
     Rr, Ri, R1, r, GaRr, GaRi, GbRr, GbRi, Or, Oi, Pfull, Pq, Pv, HP0, h, refactor, tiny = step
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     terms, (Oar, Oai, Py, ad) = inertial
-    dr, di, t = drive
-    out_re, out_im, G = out
+    (dr, di, t), (out_re, out_im, G) = drive, out
+    fs_now, fs_prev, dvs = np.zeros(spin.GbR.shape[1]), np.zeros(spin.GbR.shape[1]), np.empty(spin.Or.shape[0])
+    svals = np.empty(len(spin.value))
     hr, hc = terms.rows, terms.cols
     turning = len(hr) > 0  # the inertial terms taken
-    H = np.empty_like(terms.H0)
-    dc = np.empty(len(hr))
+    H, dc = np.empty_like(terms.H0), np.empty(len(hr))
     ned = int(np.sum(hc < 2 * len(q0R)))  # H's columns on (e, e'); the rest on the accelerations Oar, Oai
     y = np.empty(len(hc))
     nr, na = len(q0R), len(q0a)
     nt = int(rows.max()) + 1 if len(rows) else 0
     J = np.zeros((nt, nr))
     x = Or @ wr + Oi @ wi
-    inv = np.eye(nr)
-    at = np.full(na, np.inf)
-    eye = np.eye(nr)
+    # the spin terms' force at the start (the step before it taken equal: first order for one step; none: no-ops)
+    _spin_at(fs_prev, spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+    inv, at, eye = np.eye(nr), np.full(na, np.inf), np.eye(nr)
     kk, off, bb = k.copy(), k * L0, b.copy()  # the tendons' force kk d - off + bb d' over the step's end
     kk_at, bb_at = np.full(nt, np.inf), np.full(nt, np.inf)  # ... at the last factorisation
     idx, nl = local.idx, len(local.idx)
@@ -713,7 +885,7 @@ def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # prag
         s_prev[:] = local.kmean * (Jl @ (q0R + x[:nr]) - L0[idx]) + local.bmean * (Jl @ x[nr:2 * nr])
     j = 0
     if len(keep) and keep[0] == 0:
-        out_re[0], out_im[0], G[0] = wr, wi, g
+        out_re[0], out_im[0], G[0], Gs[0] = wr, wi, g, fs_prev
         j = 1
     wsr, wsi = np.empty_like(wr), np.empty_like(wi)
     br, bi = np.empty_like(wr), np.empty_like(wi)
@@ -733,6 +905,8 @@ def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # prag
             db_guess[:] = da + h * dva
         moved = na > 0 and np.abs(phi - at).max() > refactor
         _predict(br, bi, wr, wi, R1, Rr, Ri, r, dr[s], di[s])
+        _spin_at(fs_now, spin, wr, wi, q0a + v0a * t[s] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+        _spin_drive(br, bi, spin, fs_now, fs_prev)  # -c_spin at the step's start, extrapolated to its end
         for it in range(LOCAL_ITERATIONS if nl else 1):
             gst = g
             if nl:
@@ -768,6 +942,7 @@ def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # prag
             s_prev[:] = kk[idx] * (Jl @ (q0R + x[:nr])) - off[idx] + bb[idx] * (Jl @ x[nr:2 * nr])
         if j < len(keep) and keep[j] == s + 1:
             out_re[j], out_im[j], G[j] = wr, wi, g
+            _spin_at(Gs[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
             j += 1
         if s % 256 == 0:  # modes decayed below any effect, zeroed before they turn subnormal (slow)
             _flush(wr, wi, tiny)

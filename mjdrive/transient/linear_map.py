@@ -32,7 +32,7 @@ import scipy.linalg
 
 from ..analysis.linear import StateLinearisation, linearise_state
 from ..mjcf.builder import CompiledDriveTrain
-from .angle_follow import FollowingMap, Turning, TurningInertia
+from .angle_follow import FollowingMap, SpinSpeedTerms, Turning, TurningInertia
 from .gauss_follow import GaussFollowingMap
 
 CLUSTER = 1e-6  # eigenvalues below this fraction of the largest |s| (and below 1e-3 rad/s) form the rigid block
@@ -168,10 +168,12 @@ class LinearEquations:
     def following(self, inertia: bool = True) -> "LinearEquations":
         """These equations with the carrier angles followed (``angle_follow``: the turning tendons in
         ``turning_parts``; with ``inertia`` also M, G, K_b and the bias force at the angle reached,
-        ``turning_inertia``, else None; the arrays shared)."""
+        ``turning_inertia``, else None, and the velocity terms' change with the spin speeds, ``spin_terms``
+        (``SpinSpeedTerms``); the arrays shared)."""
         out = copy.copy(self)
         ti = TurningInertia(self.cdt, self.q0, self.v0) if inertia and len(self.turning) else None
         out.turning_inertia = ti
+        out.spin_terms = SpinSpeedTerms(self.cdt, self.q0, self.v0) if inertia else None
         out.turning_parts = Turning(self.cdt, self.q0, self.v0, extra=() if ti is None else ti.dofs)
         out.follow = True
         return out
@@ -185,6 +187,8 @@ class LinearEquations:
         if not self.follow:
             ti = TurningInertia(self.cdt, self.q0, self.v0) if len(self.turning) else None
         out.turning_inertia = ti
+        sp = getattr(self, "spin_terms", None)
+        out.spin_terms = sp if self.follow else SpinSpeedTerms(self.cdt, self.q0, self.v0)
         extra = np.union1d(ti.dofs if ti is not None else np.zeros(0, np.int64), local.dofs)
         out.turning_parts = Turning(self.cdt, self.q0, self.v0, extra=extra, local=local.tendons)
         out.local_forces = local.about(self.q0, self.v0)
@@ -279,6 +283,8 @@ class LinearStepper:
         self.w = self.lm.to_w(q, v, 0.0)
         F = np.array(f[None], float)
         if self.lm.follow:
+            if isinstance(self.map, FollowingMap):
+                F[0] += self.map.spin_force(self.w, 0.0)
             F[0, self.map.tt.dofs] += self.map.first(self.w, 0.0, F[0])
         _, _, A, E, dE = self.lm.states(self.w[None], np.zeros(1), F)
         return A[0], (self.lm.constraint(E, dE, A, F)[0] if self.ties else None)
