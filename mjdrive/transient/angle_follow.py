@@ -41,6 +41,11 @@ Lin & Parker with a side load), and over one revolution of that case its element
 MuJoCo's RK4 falls as the rule's h^2 (5.9e-3, 1.5e-3, 3.7e-4 at 1e-5, 5e-6, 2.5e-6 s), where without the inertia
 it stays at 4.5e-3 (tests/test_angle_follow.py). The solve is refined until its correction is below ``REFINED`` of
 g: one refinement left 1e-6 of the 1e4 N mesh forces, a tenth of the carrier bearing's swing under that side load.
+
+The velocity terms are MuJoCo's at the start speed v0 (G, K_b and the bias of the reference spin); where the spins'
+speeds move (a grid fault: the NREL 5 MW high-speed shaft by 10 %), the bias's quadratic part with a spin in it is
+added to each step's loads, explicitly (``SpinSpeedTerms``; docs/turning_linearisation.md section 6): at 2 % the
+start pose's 91 / 94 Hz whirl modes move 3.5e-4 without it.
 """
 
 from __future__ import annotations
@@ -340,10 +345,10 @@ class _Spin(NamedTuple):
     GbI: np.ndarray
 
 
-def no_spin(nw: int) -> _Spin:
-    """The empty ``_Spin`` (the speed terms left out)."""
+def no_spin(nw: int, na: int) -> _Spin:
+    """The empty ``_Spin`` (the speed terms left out) of nw block coordinates and na turning angles."""
     z, zi, m = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, nw))
-    return _Spin(zi, zi, zi, z, np.zeros((0, 0)), np.zeros((0, 0)), z, z, m, m, np.zeros((0, 0)), np.zeros((0, 0)),
+    return _Spin(zi, zi, zi, z, np.zeros((na, 0)), np.zeros((na, 0)), np.zeros(na), z, m, m, np.zeros((0, 0)), np.zeros((0, 0)),
                  np.zeros((nw, 0)), np.zeros((nw, 0)))
 
 
@@ -390,7 +395,7 @@ class FollowingMap:
         self.spin_terms = sp if sp is not None and len(sp) else None
         nw = len(lm.B_w)
         if self.spin_terms is None:
-            self.spin = no_spin(nw)
+            self.spin = no_spin(nw, len(tt.angles))
         else:
             c = np.ascontiguousarray
             MV = lm.MV[sp.dofs]
@@ -948,4 +953,4 @@ def _steps(step, tendons, inertial, local, spin, wr, wi, g, drive, keep, out, Gs
             _flush(wr, wi, tiny)
 
 
-__all__ = ["FollowingMap", "Turning", "trapezoid_errors"]
+__all__ = ["FollowingMap", "SpinSpeedTerms", "Turning", "trapezoid_errors"]

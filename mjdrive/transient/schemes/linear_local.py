@@ -35,8 +35,9 @@ class LocalScheme(FollowedScheme):
     name, cost_per_step, retries, linear = "linear-local", LOCAL_COST, 5, False
     # a redo whose smaller step did not halve its window's error moves to MuJoCo's own RK4 of the excited model
     # (run.run_case): on the excited NREL grid fault its windows over the whole run read 0.103 and 0.058 at 2.63e-5
-    # and 5.68e-6 s (against RK4 over the run 0.0186 at 1.28e-5 s: not the rule's h^2 after the fault,
-    # docs/transient.md), then RK4 at 1.72e-5 s passes (0.0095)
+    # and 5.68e-6 s while the bulk's velocity terms were the start speed's; with the spin speed terms
+    # (angle_follow.SpinSpeedTerms) 0.0864 and 0.00778 at 2.63e-5 and 6.17e-6 s (halved: no escalation;
+    # docs/transient.md); the guard stays for the hs mesh's bounces, which amplify any difference sevenfold
     stalls, excited_gears, escalation = True, True, "rk4"
 
     def probes(self, prover) -> tuple:
