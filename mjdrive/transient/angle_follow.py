@@ -252,9 +252,11 @@ class SpinSpeedTerms:
     2 % the 91 and 94 Hz whirl modes of the start pose's equations move by 3.5e-4 (``LinearEquations`` at 1.02 v0),
     a phase error of 2 pi f delta per second in those lightly damped in-band modes. The followed map adds -c_spin
     to the loads, explicitly (extrapolated to the step's end: the coefficients a_s are the slow spin speeds, the
-    term's rate |a| G_s / M far below 1 / h), with the G_s of the start pose (their turning with a carrier is left
-    out: a planet's Coriolis terms are carrier-frame ones). ``entries``: (s, row, col, value) of the G_s, the
-    DOFs in ``dofs``, the rows in ``rows``; ``half``: 1/2 where col is a spin (the a / 2)."""
+    term's rate |a| G_s / M far below 1 / h), the G_s at the angles reached (first harmonics of each turning angle,
+    ``INERTIA_SAMPLES`` poses per angle, as ``TurningInertia``: a planet's Coriolis coupling to its carrier's
+    ground-frame translation turns). Entry k: ``value[k]`` (at the start pose; ``cc``, ``cs`` its harmonics) of row
+    ``rows[r[k]]``, column ``dofs[c[k]]`` of G_s, s = ``dofs[s[k]]``; ``half[k]`` 1/2 where the column is a spin
+    (the a / 2)."""
 
     def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray):
         from ..analysis.turning import bias_velocity_hessian
@@ -348,8 +350,9 @@ class _Spin(NamedTuple):
 def no_spin(nw: int, na: int) -> _Spin:
     """The empty ``_Spin`` (the speed terms left out) of nw block coordinates and na turning angles."""
     z, zi, m = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, nw))
-    return _Spin(zi, zi, zi, z, np.zeros((na, 0)), np.zeros((na, 0)), np.zeros(na), z, m, m, np.zeros((0, 0)), np.zeros((0, 0)),
-                 np.zeros((nw, 0)), np.zeros((nw, 0)))
+    e = np.zeros((0, 0))
+    return _Spin(zi, zi, zi, z, np.zeros((na, 0)), np.zeros((na, 0)), np.zeros(na), z, m, m, e, e, np.zeros((nw, 0)),
+                 np.zeros((nw, 0)))
 
 
 class FollowingMap:
