@@ -16,7 +16,10 @@ state (``models/cases/nrel_grid_fault.yaml``) at ``--h``; at each of ``--times``
 2. the local forces: the force linear-local's laws give each excited mesh at that state (``angle_follow._local_laws``
    and ``_local_coefficients`` over a step of zero length) against MuJoCo's tendon force with the excitation updated
    at the state (``MeshExcitation.update``, no look-ahead, no step mean);
-3. once: the start-pose equations' in-band frequencies at 1.02 v0 against v0 (the gyroscopic terms of a speed change).
+3. once: the start-pose equations' in-band frequencies at 1.02 v0 against v0 (the gyroscopic terms of a speed change);
+4. once: the mass matrix's dependence on the displacements (dM/dq_j at the start pose, central differences, every
+   DOF but the spins): how many DOFs j and rows / columns it has (what following it implicitly would add to the
+   followed map's solve) and the largest entries of e_j dM/dq_j at the state of the last time.
 
 ``--timing``: instead, the CPU time a step of linear-local's followed map takes (8000 steps at 1.25e-5 s from the
 start state, twice each, alternating) with and without the spin speed terms, side by side in one process.
@@ -202,7 +205,32 @@ def main(argv=None) -> int:
     sh = f1[sel] / f0[sel] - 1
     i = np.argsort(-np.abs(sh))[:4]
     print("in-band modes that move most at 1.02 v0:", ", ".join(f"{f0[sel][j]:.1f} Hz {sh[j]:+.2g}" for j in i))
+    _mass_terms(cdt, q0, v0, Q[-1] - q0 - v0 * times[-1])
     return 0
+
+
+def _mass_terms(cdt, q0, v0, e) -> None:
+    """The mass matrix's displacement dependence (module docstring, 4.)."""
+    m, labels = cdt.model, cdt.dof_labels
+    d = mujoco.MjData(m)
+    spins = {i for i, lb in enumerate(labels) if lb.endswith(":spin")}
+    h = 1e-5
+    D = {}
+    for j in range(m.nv):
+        if j in spins:
+            continue
+        u = np.zeros(m.nv)
+        u[j] = h
+        D[j] = (_mass(cdt, d, q0 + u) - _mass(cdt, d, q0 - u)) / (2 * h)
+    top = max(np.abs(X).max() for X in D.values())
+    js = [j for j, X in D.items() if np.abs(X).max() > 1e-9 * top]
+    rc = set()
+    for j in js:
+        r, c = np.nonzero(np.abs(D[j]) > 1e-9 * top)
+        rc |= set(r) | set(c)
+    big = sorted(js, key=lambda j: -np.abs(e[j] * D[j]).max())[:5]
+    print(f"dM/dq: {len(js)} displacement DOFs, {len(rc)} rows / columns (above 1e-9 of the largest); largest "
+          "e_j dM/dq_j at the last time: " + ", ".join(f"{labels[j]} {np.abs(e[j] * D[j]).max():.3g}" for j in big))
 
 
 if __name__ == "__main__":
