@@ -113,12 +113,116 @@ def test_the_run_is_mujocos_rk4_with_the_laws(tmp_path):
     assert mujoco.get_mjcb_passive() is None
 
 
-def test_linear_bulk_schemes_are_refused_with_the_reason(tmp_path):
+def test_linear_bulk_schemes_that_do_not_take_the_laws_are_refused_with_the_reason(tmp_path):
+    """linear-followed takes the rolling bearings' laws as local forces (`transient.bearing_forces`); the frozen map,
+    the Gauss map and linear-local do not and are refused, naming the bearings and the scheme that takes them; a model
+    with rolling ball bearings is refused by every linear-bulk scheme (only roller laminae are taken)."""
     dt = md.parse_model(shaft_model())
-    for scheme in ("linear", "linear-followed"):
-        with pytest.raises(RunError, match="rolling bearings .*front, rear.* nonlinear laws"):
+    for scheme in ("linear", "linear-gauss", "linear-local"):
+        with pytest.raises(RunError, match=f"rolling bearings .*front, rear.* nonlinear laws.*{scheme} does not take "
+                                           "them .*only linear-followed"):
             run_case(dt, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path, integrator=scheme)
         assert mujoco.get_mjcb_passive() is None
+    balls = md.parse_model(shaft_model(rolling=BALL))
+    with pytest.raises(RunError, match="ball bearings .*front, rear.* are not taken as local forces"):
+        run_case(balls, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path, integrator="linear-followed")
+    assert mujoco.get_mjcb_passive() is None
+
+
+def _map_forces(lm, loads, q0, v0, h, n_out, forces):
+    """The bearing forces of the followed map of ``lm`` at step h over n_out samples at ``RATE``."""
+    from mjdrive.transient.angle_follow import FollowingMap
+    from mjdrive.transient.linear_map import LinearMap
+
+    sub = int(round(1.0 / RATE / h))
+    tt = h * np.arange(n_out * sub + 1)
+    W, _ = FollowingMap(lm, h, LinearMap(lm, h)).run(lm.to_w(q0, v0, 0.0), loads(tt),
+                                                     np.arange(0, n_out * sub + 1, sub), tt)
+    return forces(lm.physical(W, tt[::sub])[0])
+
+
+def test_linear_followed_with_the_laws_converges_to_mujocos_rk4_with_them(tmp_path):
+    """The followed map with the laws as local forces (the bulk at the laws' tangents at the loaded start, the rest
+    implicit by Newton each step) against MuJoCo's RK4 with the laws in the callback at 1/16 of the output interval:
+    the element-scaled in-band error of the bearing forces falls as the trapezoidal rule's h^2 (measured 0.113,
+    0.0393, 0.0108 at 2.5e-4, 1.25e-4, 6.25e-5 s) and is far below the tangent springs' (0.544: the exact map of the
+    compiled model, as the linear schemes ran it)."""
+    from mjdrive.transient.linear_map import LinearEquations, LinearMap, loaded_equations
+    from mjdrive.transient.loop import initial_state
+
+    dt = md.parse_model(shaft_model())
+    case = side_case(0.03)
+    p = prepare(dt, case, tmp_path, time_step=2.5e-5, integrator="rk4", unchecked=True)
+    cdt, nl = p.cdt, p.cdt.nonlinear_bearings
+    loads = Loads(cdt, p.inputs, p.generator, p.flywheel, p.qvel0, p.rotor_speed, case.duration)
+    q0, v0 = initial_state(cdt, p.generator, p.qvel0, loads, 0.0)
+    n = int(round(case.duration * RATE))
+    t = np.arange(n + 1) / RATE
+    names = [f"bearing/{b}/F{c}_N" for b in BEARINGS for c in "xyz"]
+
+    def forces(QQ):
+        F = nl.block_loads(QQ)
+        return np.column_stack([F[b][:, i] for b in BEARINGS for i in range(3)])
+
+    ref = forces(_rk4(cdt, loads, q0, 1.0 / RATE / 16, n, laws=True))
+    lm = loaded_equations(cdt, q0, v0).with_laws()
+    errs = [element_error(t, _map_forces(lm, loads, q0, v0, h, n, forces), t, ref, names, case.bandwidth_hz)[0]
+            for h in (0.5 / RATE, 0.25 / RATE)]
+    tangent = LinearEquations(cdt, q0, v0)
+    W = LinearMap(tangent, 1.0 / RATE).run(tangent.to_w(q0, v0, 0.0), loads(t), np.arange(n + 1))
+    tangent_err = element_error(t, forces(tangent.physical(W, t)[0]), t, ref, names, case.bandwidth_hz)[0]
+    print(f"laws as local forces {errs}, order {np.log2(errs[0] / errs[1]):.3g}; tangent springs {tangent_err:.3g}")
+    assert errs[1] < 0.02 and np.log2(errs[0] / errs[1]) > 1.7
+    assert tangent_err > 0.4 and errs[1] < 0.05 * tangent_err
+    assert mujoco.get_mjcb_passive() is None
+
+
+def test_the_loaded_bulk_is_mujocos_linearisation_with_the_laws():
+    """The bulk the followed map takes (`BearingForces.loaded`: the compiled tangents replaced by the laws' at the
+    state) against central differences of MuJoCo's passive force with the callback installed, at a displaced pose
+    inside the load zone; and the remainder g_b vanishes with its slope at the start (it is what the bulk lacks)."""
+    from mjdrive.analysis.linear import linearise_state
+    from mjdrive.transient.bearing_forces import BearingForces, law_force
+    from mjdrive.transient.linear_map import loaded_equations
+
+    dt = md.parse_model(shaft_model())
+    cdt = md.build(dt)
+    from mjdrive.mjcf.nonlinear_bearings import NonlinearBearings
+
+    cdt.nonlinear_bearings = nl = NonlinearBearings(cdt, dt.rolling_bearings())
+    m = cdt.model
+    q0 = m.qpos0.copy()
+    q0[nl.rows["front"][1] != 0] -= 2.0e-5  # the shaft down onto the lower rollers (through the 30 um clearance)
+    v0 = np.zeros(m.nv)
+    bf = BearingForces(nl)
+    K = bf.loaded(linearise_state(cdt, q0, v0)).K
+    d = mujoco.MjData(m)
+    step = 1e-9
+    Kfd = np.zeros((m.nv, m.nv))
+    with nl:
+        for j in range(m.nv):
+            f = []
+            for sgn in (1, -1):
+                d.qpos[:] = q0
+                d.qpos[j] += sgn * step
+                mujoco.mj_forward(m, d)
+                f.append(d.qfrc_passive.copy())
+            Kfd[:, j] = -(f[0] - f[1]) / (2 * step)
+    assert np.abs(nl.tangent(q0) - nl.compiled_tangent()).max() > 0.1 * np.abs(K).max()  # the laws differ here
+    np.testing.assert_allclose(K, Kfd, rtol=0, atol=1e-6 * np.abs(K).max())
+    lm = loaded_equations(cdt, q0, v0).with_laws()
+    fm_laws = lm.bearing_laws.arrays(lm.turning_parts)
+    e = np.zeros(len(lm.turning_parts.dofs))
+    g = np.empty_like(e)
+    law_force(fm_laws, e, g)
+    assert np.abs(g).max() == 0.0
+    dofs = lm.turning_parts.dofs
+    Kd = nl.tangent(q0) - nl.compiled_tangent()
+    for size in (1e-7, 1e-8):  # against the laws' own stiffness change over e: no first-order part left
+        e[:] = size * np.random.default_rng(1).standard_normal(len(e))
+        law_force(fm_laws, e, g)
+        print(f"|g_b| / |dK e| at |e| {size:g}: {np.abs(g).max() / np.abs(Kd[np.ix_(dofs, dofs)] @ e).max():.3g}")
+        assert np.abs(g).max() < 1e-2 * np.abs(Kd[np.ix_(dofs, dofs)] @ e).max()
 
 
 def test_the_callback_is_removed_after_an_error_and_an_interrupt(tmp_path):

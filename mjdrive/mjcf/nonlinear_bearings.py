@@ -29,6 +29,7 @@ import contextlib
 import threading
 
 import mujoco
+import numba
 import numpy as np
 import scipy.sparse
 
@@ -164,6 +165,19 @@ class NonlinearBearings:
         self._depth += 1
         return self
 
+    @contextlib.contextmanager
+    def suspended(self):
+        """The compiled model alone (its tangent springs) inside, the callback put back after when it was installed
+        (a linearisation of the compiled model taken inside a run's ``with``: `transient.bearing_forces`)."""
+        if self._depth == 0:
+            yield
+            return
+        mujoco.set_mjcb_passive(None)
+        try:
+            yield
+        finally:
+            mujoco.set_mjcb_passive(self._passive)
+
     def __exit__(self, *exc) -> None:
         self._depth -= 1
         if self._depth == 0:
@@ -232,7 +246,10 @@ class _Laminae:
         self.n = LINE_EXPONENT
 
     def _q(self, d: np.ndarray) -> np.ndarray:
-        return self.k * np.maximum(d, 0.0) ** self.n
+        d = np.ascontiguousarray(d, float)
+        q, slope = np.empty(d.size), np.empty(d.size)
+        lamina_law(d.ravel(), np.ascontiguousarray(np.broadcast_to(self.k, d.shape)).ravel(), self.n, q, slope)
+        return q.reshape(d.shape)
 
     def force(self, dq: np.ndarray) -> np.ndarray:
         """sum_b R_b^T [F5_b; 0] (nv,) of the laminae at the displacement dq (nv,)."""
@@ -247,6 +264,19 @@ class _Laminae:
         """(n, 5 per bearing) each bearing's five loads at the displacements dQ (n, nv)."""
         q = self._q((self.G @ dQ.T).T - self.half)
         return np.asarray((self.F5 @ q.T).T)
+
+
+@numba.njit(cache=True)
+def lamina_law(d, k, n, q, slope):
+    """The laminae's law at the compressions d (1-D): their loads q = k <d>^n and slopes dq/dd = n k <d>^(n-1), in
+    place (the one evaluation: ``_Laminae`` in MuJoCo's callback, `transient.bearing_forces` in the linear-bulk
+    schemes' steps)."""
+    for i in range(len(d)):
+        if d[i] > 0.0:
+            p = d[i] ** (n - 1.0)
+            q[i], slope[i] = k[i] * p * d[i], n * k[i] * p
+        else:
+            q[i], slope[i] = 0.0, 0.0
 
 
 def bearing_laws(cdt: CompiledDriveTrain):

@@ -51,6 +51,7 @@ import numba
 import numpy as np
 
 from ..mjcf.builder import CompiledDriveTrain
+from .bearing_forces import law_force, law_tangent, no_laws
 
 
 def trapezoid_errors(s: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
@@ -270,6 +271,8 @@ class FollowingMap:
         self.inertia = ti.arrays(R_) if ti is not None and len(ti.dofs) else None
         lf = getattr(lm, "local_forces", None)  # the excited meshes and dead bands (``local_forces.LocalForces``)
         self.local = lf.arrays(tt) if lf is not None else no_local(nr)
+        bl = getattr(lm, "bearing_laws", None)  # the rolling bearings' laws (``bearing_forces.BearingForces``)
+        self.laws = bl.arrays(tt) if bl is not None else no_laws()
 
     def _outputs(self, w: np.ndarray) -> np.ndarray:
         """Re(O w): e and e' on the DOFs, the angles and their rates (as displacements from the start spin)."""
@@ -286,6 +289,10 @@ class FollowingMap:
         x, tt, nr, na = self._outputs(w), self.tt, self.nr, self.na
         phi = tt.q0a + tt.v0a * t + x[2 * nr:2 * nr + na]
         g = tt.force(tt.J(phi), x[:nr], x[nr:2 * nr])
+        if len(self.laws.d0):
+            b = np.empty(nr)
+            law_force(self.laws, np.ascontiguousarray(x[:nr]), b)
+            g += b
         if self.inertia is None:
             return g
         f = np.zeros(self.lm.cdt.nv) if f is None else np.asarray(f, float)
@@ -332,7 +339,7 @@ class FollowingMap:
             Py = np.vstack([self.Pq, self.Pv, self.Pa])[inertia.cols]  # H's columns of y: their response to g
             ac = inertia.cols[inertia.cols >= 2 * nr] - 2 * nr  # the accelerations H acts on
             acc = _Acceleration(c(self.OA[ac, :nw]), c(self.OA[ac, nw:]), c(Py), c(self._accelerations(F)[:, ac]))
-        _steps(step, tendons, _Inertial(inertia, acc), self.local, w.real.copy(), w.imag.copy(), g,
+        _steps(step, tendons, _Inertial(inertia, acc), self.local, self.laws, w.real.copy(), w.imag.copy(), g,
                _Drive(c(drive.real), c(drive.imag), np.asarray(t, float)), np.asarray(keep, np.int64), out)
         out_re, out_im, G = out
         Gf = np.zeros((nk, F.shape[1]))
@@ -599,12 +606,15 @@ def _local_coefficients(loc, ka, kb, lo, hi, da, dva, db, kk, off, bb, sa):
 
 
 @numba.njit(cache=True)
-def _factor(J, kk, bb, Pq, Pv, HP0, hr, H, Py, eye):
-    """(I + H P)^-1 of the step's tendon coefficients (kk, bb) at J and the turning inertia's rows ``hr`` of H (none:
-    left out)."""
+def _factor(J, kk, bb, Pq, Pv, HP0, hr, H, Py, eye, Dk):
+    """(I + H P)^-1 of the step's tendon coefficients (kk, bb) at J, the turning inertia's rows ``hr`` of H (none:
+    left out) and the rolling bearings' laws' stiffness beyond the bulk's, Dk (``bearing_forces.law_tangent``; (0, 0):
+    none)."""
     HP = J.T @ (np.expand_dims(kk, 1) * (J @ Pq) + np.expand_dims(bb, 1) * (J @ Pv)) - HP0
     if len(hr):
         _add_rows(HP, hr, H @ Py)
+    if Dk.shape[0]:
+        HP += Dk @ Pq
     return np.ascontiguousarray(np.linalg.inv(eye + HP))
 
 
@@ -622,6 +632,75 @@ def _solve(inv, gs, J, kk, bb, Pq, Pv, HP0, hr, H, Py):
         if np.abs(dg).max() <= REFINED * np.abs(g).max():
             break
     return g
+
+
+LAW_ITERATIONS = 30  # a step's Newton iterations at most on the rolling bearings' laws (``_solve_laws``)
+# ... until the correction is below this fraction of g (1e-9 of the NREL 5 MW gearbox's g, its turning mesh forces of
+# ~1e6 N: a milli-newton, against the 1e-2 of each bearing's swing the shadow windows bound)
+LAW_TOL = 1e-8
+LAW_REFACTOR = 3  # the laws' tangent taken afresh (and the solve refactorised) once a step needed more iterations
+
+
+class _System(NamedTuple):
+    """The step's solve for the laws' iteration (``_law_solve``): the tendons' coefficients J, kk, bb (updated in place
+    each step), g's response P (Pq, Pv), the start pose's H P0, the turning inertia's rows hr of H and Py."""
+
+    J: np.ndarray
+    kk: np.ndarray
+    bb: np.ndarray
+    Pq: np.ndarray
+    Pv: np.ndarray
+    HP0: np.ndarray
+    hr: np.ndarray
+    H: np.ndarray
+    Py: np.ndarray
+
+
+@numba.njit(cache=True)
+def _solve_laws(inv, gs, sy, laws, xe, g):
+    """g of g + H P g = g* + g_b(e + Pq g) (the rolling bearings' laws beyond the bulk, ``bearing_forces.law_force``,
+    at the step's end e + Pq g, xe = e the end without g) by Newton's iteration, its Jacobian I + H P + Dk Pq that of
+    the last factorisation (``_factor``), until the correction is below ``LAW_TOL`` of g (at most
+    ``LAW_ITERATIONS``). Returns (g, the iterations it took; LAW_ITERATIONS + 1: not converged)."""
+    J, kk, bb, Pq, Pv, HP0, hr, H, Py = sy
+    b = np.empty(len(gs))
+    for i in range(LAW_ITERATIONS):
+        hg = J.T @ (kk * (J @ (Pq @ g)) + bb * (J @ (Pv @ g))) - HP0 @ g
+        if len(hr):
+            _add_rows(hg, hr, H @ (Py @ g))
+        law_force(laws, xe + Pq @ g, b)
+        dg = inv @ (gs + b - g - hg)
+        g = g + dg
+        if np.abs(dg).max() <= LAW_TOL * np.abs(g).max():
+            return g, i + 1
+    return g, LAW_ITERATIONS + 1
+
+
+@numba.njit(cache=True)
+def _law_tangent_due(laws, due, e, Dk):
+    """Whether the laws' tangent is taken afresh (``due``), into Dk at the displacements e (``law_tangent``)."""
+    if due:
+        law_tangent(laws, e, Dk)
+    return due
+
+
+@numba.njit(cache=True)
+def _law_solve(inv, gs, sy, eye, Dk, laws, xe, g0, fresh):
+    """(g, iterations, the solve's inverse) of the step's solve (``_System`` sy): without laws ``_solve``'s; with them
+    ``_solve_laws``'s from g0 (the force of the step before extrapolated) and, where it does not converge on an older
+    tangent (not ``fresh``), the tangent taken at the end it reached, the solve refactorised and solved once more (a step
+    that still does not converge is counted in ``laws.stats[2]``). Dk: the laws' stiffness beyond the bulk's."""
+    J, kk, bb, Pq, Pv, HP0, hr, H, Py = sy
+    if len(laws.d0) == 0:
+        return _solve(inv, gs, J, kk, bb, Pq, Pv, HP0, hr, H, Py), 0, inv
+    g, iters = _solve_laws(inv, gs, sy, laws, xe, g0)
+    if iters > LAW_ITERATIONS and not fresh:
+        law_tangent(laws, xe + Pq @ g, Dk)
+        inv = _factor(J, kk, bb, Pq, Pv, HP0, hr, H, Py, eye, Dk)
+        g, iters = _solve_laws(inv, gs, sy, laws, xe, g)
+    if iters > LAW_ITERATIONS:
+        laws.stats[2] += 1
+    return g, iters, inv
 
 
 @numba.njit(cache=True)
@@ -676,12 +755,12 @@ def _flush(wr, wi, tiny):
 
 
 @numba.njit(cache=True)
-def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # pragma: no cover (compiled; tests)
+def _steps(step, tendons, inertial, local, laws, wr, wi, g, drive, keep, out):  # pragma: no cover (compiled; tests)
     """``FollowingMap.run``'s steps, compiled (the recursion is sequential and its matrices small: per step a few
-    products of (2 dofs + 2 angles) x modes and modes x dofs, the rest over the DOFs the turning tendons touch):
-    from the state (wr, wi) and force g, under the drive (``_Drive``: dr, di (steps, modes) at the step times t), the
-    turning inertia and its accelerations (``_Inertial``; empty: left out) and the local piecewise-linear forces
-    (``_Local``; empty: none), keeping the steps ``keep`` in ``out`` (``_Kept``)."""
+    products of (2 dofs + 2 angles) x modes and modes x dofs, the rest over the DOFs the turning tendons touch): from
+    the state (wr, wi) and force g, under the drive (``_Drive``: dr, di (steps, modes) at the step times t), the turning
+    inertia and its accelerations (``_Inertial``), the local piecewise-linear forces (``_Local``) and the rolling
+    bearings' laws beyond the bulk (``bearing_forces._Laws``; each empty: none), keeping ``keep`` in ``out`` (``_Kept``)."""
     Rr, Ri, R1, r, GaRr, GaRi, GbRr, GbRi, Or, Oi, Pfull, Pq, Pv, HP0, h, refactor, tiny = step
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     terms, (Oar, Oai, Py, ad) = inertial
@@ -706,6 +785,8 @@ def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # prag
     ka, kb, lo, hi = np.empty(nl), np.empty(nl), np.empty(nl), np.empty(nl)
     sa, s_prev, db_guess = np.empty(nl), np.empty(nl), np.empty(nl)
     Jl = np.zeros((nl, nr))
+    nb, law_iters, g_last, Dk = len(laws.d0), LAW_ITERATIONS + 1, g.copy(), np.zeros((nr, nr) if len(laws.d0) else (0, 0))
+    sy = _System(J, kk, bb, Pq, Pv, HP0, hr if turning else hr[:0], H, Py)
     if nl:  # g holds the bulk's linear spring on the local tendons at the start: their force before the first step
         phi0 = q0a + v0a * t[0] + x[2 * nr:2 * nr + na]
         _coefficients(J, phi0, rows, cols, c0, cc, cs, which)
@@ -741,8 +822,9 @@ def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # prag
             wsr[:] = br + GaRr @ gst
             wsi[:] = bi + GaRi @ gst
             xs = Or @ wsr + Oi @ wsi
-            if moved or _changed(idx, kk, kk_at, bb, bb_at, local.kmean, local.bmean) or (s == 0 and it == 0):
-                inv = _factor(J, kk, bb, Pq, Pv, HP0, hr if turning else hr[:0], H, Py, eye)
+            fresh = _law_tangent_due(laws, nb > 0 and it == 0 and law_iters > LAW_REFACTOR, xs[:nr] + Pq @ g, Dk)
+            if moved or _changed(idx, kk, kk_at, bb, bb_at, local.kmean, local.bmean) or (s == 0 and it == 0) or fresh:
+                inv = _factor(J, kk, bb, Pq, Pv, HP0, hr if turning else hr[:0], H, Py, eye, Dk)
                 at = phi.copy()
                 kk_at[:], bb_at[:] = kk, bb
                 moved = False
@@ -752,7 +834,7 @@ def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # prag
                 y[:ned] = xs[hc[:ned]]
                 y[ned:] = Oar @ wsr + Oai @ wsi + ad[s + 1]
                 _add_rows(gs, hr, -(H @ y + dc))
-            gn = _solve(inv, gs, J, kk, bb, Pq, Pv, HP0, hr if turning else hr[:0], H, Py)
+            gn, law_iters, inv = _law_solve(inv, gs, sy, eye, Dk, laws, xs[:nr], 2.0 * g - g_last if s else g, fresh)
             if not nl:
                 break
             db = Jl @ (q0R + xs[:nr] + Pq @ gn)
@@ -760,7 +842,7 @@ def _steps(step, tendons, inertial, local, wr, wi, g, drive, keep, out):  # prag
             db_guess[:] = db
             if settled:
                 break
-        g = gn
+        g_last, g = g, gn
         wr = wsr + GbRr @ g
         wi = wsi + GbRi @ g
         x = xs + Pfull @ g

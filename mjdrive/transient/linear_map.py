@@ -33,6 +33,7 @@ import scipy.linalg
 from ..analysis.linear import StateLinearisation, linearise_state
 from ..mjcf.builder import CompiledDriveTrain
 from .angle_follow import FollowingMap, Turning, TurningInertia
+from .bearing_forces import BearingForces, refusal
 from .gauss_follow import GaussFollowingMap
 
 CLUSTER = 1e-6  # eigenvalues below this fraction of the largest |s| (and below 1e-3 rad/s) form the rigid block
@@ -81,6 +82,7 @@ class LinearEquations:
             raise NotLinear("the linear scheme needs scalar joints only (nq = nv)")
         self.q0, self.v0 = np.array(q0, float), np.array(v0, float)
         self.cdt, self.follow = cdt, False  # follow: the carrier angles followed (``following``, angle_follow.py)
+        self.laws = None  # the rolling bearings' laws beyond this bulk (``loaded_equations``; None: none)
         self.turning = cdt.turning_angles() if cdt.has_rotating_coefficients() else np.zeros(0, int)
         if lin is None:
             lin = linearise_state(cdt, self.q0, self.v0)
@@ -191,6 +193,19 @@ class LinearEquations:
         out.follow = True
         return out
 
+    def with_laws(self) -> "LinearEquations":
+        """These equations (the bulk with the laws' tangents at the start, ``loaded_equations``) with the carrier angles
+        followed and the rolling bearings' laws beyond the bulk as a local force on the DOFs their laminae touch,
+        taken implicitly each step by the followed map (``bearing_forces.py``)."""
+        laws = self.laws
+        out = self if self.follow else self.following()
+        out = copy.copy(out)
+        ti = out.turning_inertia
+        extra = np.union1d(ti.dofs if ti is not None else np.zeros(0, np.int64), laws.dofs)
+        out.turning_parts = Turning(self.cdt, self.q0, self.v0, extra=extra)
+        out.bearing_laws = laws.about(self.q0, self.v0)
+        return out
+
     def frozen(self, Q: np.ndarray) -> np.ndarray:
         """The positions Q (k, nq) with the turning angles at the start pose's: what the channel maps (whose
         carrier-dependent entries follow those angles) must see of a state of this map, frozen at that pose
@@ -212,6 +227,24 @@ class LinearEquations:
         w = np.abs(s)
         order = np.argsort(s.imag)
         return s.imag[order] / (2 * np.pi), (-s.real / np.maximum(w, 1e-300))[order]
+
+
+def loaded_equations(cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray,
+                     lin: StateLinearisation | None = None) -> LinearEquations:
+    """The equations of a run whose rolling bearings run as their laws (``cdt.nonlinear_bearings``): the bulk
+    linearised about (q0, v0) with the laws' tangents and force there (``lin``: the compiled model's linearisation at
+    that state, when the run has it), the laws on ``laws`` for ``with_laws``; NotLinear where the laws are not taken
+    (ball bearings: ``bearing_forces.refusal``)."""
+    why = refusal(cdt)
+    if why:
+        raise NotLinear(why)
+    laws = BearingForces(cdt.nonlinear_bearings)
+    if lin is None:
+        with cdt.nonlinear_bearings.suspended():  # the compiled model's tangent springs, which ``loaded`` replaces
+            lin = linearise_state(cdt, np.asarray(q0, float), np.asarray(v0, float))
+    lm = LinearEquations(cdt, q0, v0, lin=laws.loaded(lin))
+    lm.laws = laws
+    return lm
 
 
 def _re(W: np.ndarray, Mc: np.ndarray) -> np.ndarray:
@@ -303,4 +336,4 @@ class LinearStepper:
         return Q, V, A, (self.lm.constraint(E, dE, A, Fk) if self.ties else None)
 
 
-__all__ = ["LinearEquations", "LinearMap", "LinearStepper", "NotLinear"]
+__all__ = ["LinearEquations", "LinearMap", "LinearStepper", "NotLinear", "loaded_equations"]

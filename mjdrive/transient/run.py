@@ -207,13 +207,11 @@ def _excitation(cdt, inputs, generator, flywheel, qvel0, rotor_speed, duration: 
 
 
 def _nonlinear(cdt: CompiledDriveTrain, drive_train: DriveTrain, generator: GeneratorModel | None) -> str | None:
-    """Why the run's equations are not linear (the linear scheme then does not apply), or None."""
+    """Why the run's equations are not linear (the linear scheme then does not apply), or None. The rolling
+    bearings' laws are not named here: the followed map takes them as local forces, and the linear-bulk schemes that do
+    not are refused with their reason (``bearing_forces.refusal``)."""
     if generator is not None and generator.speed_dependent:
         return f"the generator's torque depends on its speed ({type(generator).__name__})"
-    if cdt.nonlinear_bearings is not None:
-        return (f"the model's rolling bearings ({', '.join(cdt.nonlinear_bearings.laws)}) run as their nonlinear laws "
-                "(load-dependent stiffness, clearance, preload) in MuJoCo's passive forces; the linear-bulk schemes "
-                "would run their tangent springs at the model file's operating load")
     if has_excitation(drive_train):
         return "the model has excited meshes or bearing clearances (a varying stiffness, a transmission error, dead bands)"
     band = cdt.model.tendon_lengthspring

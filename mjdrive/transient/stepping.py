@@ -51,6 +51,7 @@ from ..analysis.linear import LinearModel, StateLinearisation, linearise_state
 from ..description.case import Accuracy
 from ..mjcf.builder import CompiledDriveTrain
 from . import schemes
+from .bearing_forces import LAWS_STEP_COST, refusal
 from .probes import (ZERO_SWING, eigen_probe, element_error, force_elements, forward_eigenvalues, modal_probe,
                      rigid_roots, simulate, spin_growth, swing)
 from .schemes import RETRIED, Band, Candidate, Failure, ProbeResult, RunError, Scheme, bound_ratio
@@ -402,6 +403,9 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     chosen = [schemes.get(n, rho_inf) for n in names]
     if nonlinear and integrator and chosen[0].linear:
         raise RunError(f"integrator {integrator}: {nonlinear}")
+    laws_refused = refusal(cdt, integrator) if integrator and getattr(chosen[0], "linear_bulk", False) else None
+    if laws_refused:
+        raise RunError(f"integrator {integrator}: {laws_refused}")
     if unchecked:
         if time_step is None:
             raise ValueError("an unchecked run needs an explicit time step")
@@ -472,7 +476,8 @@ class WholeProcess:
                "probe_reference_s": self.response_s}
         if choice is not None:
             h_shadow = reference_step(choice.dt, self.band.output_interval, self.stiffest_hz)
-            loop = choice.scheme.cost_per_step * self.duration / choice.dt
+            laws = getattr(choice.scheme, "linear_bulk", False) and self.prover.cdt.nonlinear_bearings is not None
+            loop = (LAWS_STEP_COST if laws else choice.scheme.cost_per_step) * self.duration / choice.dt
             ver = rk4 * self.window_s / h_shadow
             out.update(scheme=choice.integrator, loop=loop, verification=ver, total=loop + ver,
                        verification_share=ver / loop if loop > 0 else float("inf"))

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..bearing_forces import LAWS_STEP_COST
 from ..gauss_follow import STAGES, gauss_mode_errors
-from ..linear_map import LinearEquations, LinearStepper
+from ..linear_map import LinearEquations, LinearStepper, loaded_equations
 from .base import Band, Candidate, Failure, ProbeResult, RunContext, Scheme, Stepper
 from .linear_probes import _trapezoid_mode_errors
 
@@ -28,6 +29,7 @@ class LinearScheme(Scheme):
     meets the bound or what is left is the linearisation's error, which no step removes."""
 
     name, cost_per_step, retries, load_fraction, linear = "linear", LINEAR_COST, 1, 0.0, True
+    linear_bulk = True  # a rolling bearing's law only where ``bearing_forces.TAKES_LAWS`` names it (``refusal``)
     step_error, escalation = False, "linear-followed"  # a redo: the map that follows the carrier angles
     gear_scheme = None  # the scheme a run whose only nonlinearity is its gear excitation moves to (linear_local.py sets it)
 
@@ -50,6 +52,9 @@ class LinearScheme(Scheme):
                 and self.gear_scheme is not None):
             f = self.gear_scheme()
             return [Candidate(f.cost_per_step * c.n, f.name, c.n, c.how, 0, None, f)]
+        if result.failure is Failure.NOT_LINEAR and result.measured.get("bearing_laws_apply") and switch:
+            f = FollowedScheme()  # the rolling bearings' laws as local forces (``bearing_forces.py``), at their cost
+            return [Candidate(LAWS_STEP_COST * c.n, f.name, c.n, c.how, 0, None, f)]
         if result.failure is not Failure.ANGLES:
             return []
         return [Candidate(f.cost_per_step * c.n, f.name, c.n, c.how, 0, None, f) for f in (FollowedScheme(), GaussScheme())]
@@ -133,9 +138,14 @@ class LinearBlocks(Stepper):
 
     def start(self, d) -> tuple[np.ndarray, np.ndarray | None]:
         if self.stepper is None:
-            lm = LinearEquations(self.cdt, d.qpos.copy(), d.qvel.copy())
-            self.stepper = LinearStepper(lm.following() if self.follow else lm, self.h, ties=self.ties,
-                                         stages=self.stages)
+            q, v = d.qpos.copy(), d.qvel.copy()
+            if self.cdt.nonlinear_bearings is not None:  # the laws as local forces (``bearing_forces.py``)
+                lm = loaded_equations(self.cdt, q, v)
+                lm = lm.with_laws() if self.follow else lm
+            else:
+                lm = LinearEquations(self.cdt, q, v)
+                lm = lm.following() if self.follow else lm
+            self.stepper = LinearStepper(lm, self.h, ties=self.ties, stages=self.stages)
         return self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy())
 
     def block(self, buf: dict, t0: float, nb: int, sub: int, loads, *, refresh_every: int, stop: int | None) -> bool:

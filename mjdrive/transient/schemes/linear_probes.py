@@ -15,8 +15,9 @@ import numpy as np
 
 from ...analysis.linear import LinearisationError
 from ..angle_follow import FollowingMap, trapezoid_errors
+from ..bearing_forces import refusal
 from ..gauss_follow import GaussFollowingMap
-from ..linear_map import LinearEquations, LinearMap, NotLinear
+from ..linear_map import LinearEquations, LinearMap, NotLinear, loaded_equations
 from ..probes import inband_error
 from .base import Failure, ProbeResult, bound_ratio
 
@@ -35,12 +36,12 @@ class LinearProver:
 
     def __init__(self, cdt, *, bandwidth_hz, bounds, duration, excitation, nonlinear=None, rest=None):
         self.cdt, self.band, self.bounds, self.duration, self.ex = cdt, bandwidth_hz, bounds, duration, excitation
-        self.rest, self.nonlinear = rest, nonlinear  # rest: the run's linearisation at rest (shared if it starts there)
+        self.rest, self.nonlinear, self.laws = rest, nonlinear, cdt.nonlinear_bearings is not None  # laws: bearings'
         self._lm, self._followed, self._whole, self._window, self.angles = None, None, None, {}, {}  # angles: probed
 
     def frozen(self) -> LinearEquations:
         """The run's linearised equations about its starting state (built once, on the run's linearisation at rest
-        when it starts there; NotLinear, LinearisationError)."""
+        when it starts there; the rolling bearings' laws' tangents there, ``loaded_equations``; NotLinear, ...)."""
         if self.nonlinear:
             raise NotLinear(self.nonlinear)
         if self.ex is None:
@@ -48,13 +49,13 @@ class LinearProver:
         if self._lm is None:
             q, v = self.ex.state(0.0)  # the run's starting state
             at_rest = self.rest is not None and np.array_equal(q, self.rest.qpos) and np.array_equal(v, self.rest.qvel)
-            self._lm = LinearEquations(self.cdt, q, v, lin=self.rest if at_rest else None)
+            self._lm = (loaded_equations if self.laws else LinearEquations)(self.cdt, q, v, lin=self.rest if at_rest else None)
         return self._lm
 
     def followed(self) -> LinearEquations:
-        """The same equations with the carrier angles followed (``angle_follow.py``; built once)."""
+        """The same equations with the carrier angles followed (``angle_follow.py``; built once; the laws beyond the bulk)."""
         if self._followed is None:
-            self._followed = self.frozen().following()
+            self._followed = self.frozen().with_laws() if self.laws else self.frozen().following()
         return self._followed
 
     def _roots(self, h: float, n_run: int) -> ProbeResult:
@@ -79,7 +80,7 @@ class LinearProver:
 
     def eigen(self, scheme, h: float, n_run: int) -> ProbeResult:
         """The frozen map: its roots, then the angle probe (a map that depends on the angle fails: ``ANGLES``)."""
-        res = self._roots(h, n_run)
+        res = _refused(self, scheme) or self._roots(h, n_run)
         if res.failure:
             return res
         ra, frozen_bad = self.angle_probe(h)
@@ -92,7 +93,7 @@ class LinearProver:
     def followed_eigen(self, scheme, h: float, n_run: int) -> ProbeResult:
         """The map that follows the carrier angles is the scheme's rule (``scheme.mode_errors``: the trapezoidal rule's,
         the Gauss-Legendre rule's): its in-band errors at h."""
-        res = self._roots(h, n_run)
+        res = _refused(self, scheme) or self._roots(h, n_run)
         if res.failure:
             return res
         r = res.measured | self.angles
@@ -166,7 +167,7 @@ class LinearProver:
             if self.cdt.has_rotating_coefficients():
                 self.cdt.refresh(d)
             mujoco.mj_forward(m, d)
-            R = (d.qfrc_passive - d.qfrc_bias) - (lm.F0 - lm.C @ dv)  # what the linearisation leaves out
+            R = (d.qfrc_passive - d.qfrc_bias + _laws(self.cdt, d.qpos)) - (lm.F0 - lm.C @ dv)  # what it leaves out
         finally:
             m.wrap_prm[:] = saved
         elastic = ~np.isin(np.arange(lm.n), np.flatnonzero(np.abs(np.diag(lm.Km)) < 1e-9 * np.abs(lm.Km).max()))
@@ -229,6 +230,23 @@ class LinearProver:
             return r, (f"not linear: the response depends on the carrier angle (turned {worst:.3g} rad: in-band "
                        f"difference {spread:.3g} > {self.bounds.response_error:g}); the map is frozen at the start")
         return r, None
+
+
+def _laws(cdt, qpos: np.ndarray):
+    """What MuJoCo's passive forces lack of the rolling bearings' laws at qpos (the callback's correction, as the
+    bulk's F0 holds it: ``bearing_forces.BearingForces.loaded``), or 0 without laws."""
+    nl = cdt.nonlinear_bearings
+    return nl.correction(qpos) if nl is not None else 0.0
+
+
+def _refused(prover: LinearProver, scheme) -> ProbeResult | None:
+    """The scheme's refusal of the run's rolling-bearing laws (``bearing_forces.refusal``), or None (the eigen probes'
+    first check); where the laws apply (roller bearings) the frozen map's failure says so, so that the followed map
+    takes them (``LinearScheme.follow_ups``)."""
+    why = refusal(prover.cdt, scheme.name) if prover.laws else None
+    if why is None:
+        return None
+    return ProbeResult.fail(Failure.NOT_LINEAR, f"not linear: {why}", {"bearing_laws_apply": refusal(prover.cdt) is None})
 
 
 def _map_run(lm: LinearEquations, h: float, w0: np.ndarray, loads, t: np.ndarray, stages: int | None) -> np.ndarray:
