@@ -114,13 +114,13 @@ def test_the_run_is_mujocos_rk4_with_the_laws(tmp_path):
 
 
 def test_linear_bulk_schemes_that_do_not_take_the_laws_are_refused_with_the_reason(tmp_path):
-    """linear-followed takes the rolling bearings' laws as local forces (`transient.bearing_forces`); the frozen map,
-    the Gauss map and linear-local do not and are refused, naming the bearings and the scheme that takes them; a model
-    with rolling ball bearings is refused by every linear-bulk scheme (only roller laminae are taken)."""
+    """linear-followed and linear-gauss take the rolling bearings' laws as local forces (`transient.bearing_forces`);
+    the frozen map and linear-local do not and are refused, naming the bearings and the schemes that take them; a
+    model with rolling ball bearings is refused by every linear-bulk scheme (only roller laminae are taken)."""
     dt = md.parse_model(shaft_model())
-    for scheme in ("linear", "linear-gauss", "linear-local"):
+    for scheme in ("linear", "linear-local"):
         with pytest.raises(RunError, match=f"rolling bearings .*front, rear.* nonlinear laws.*{scheme} does not take "
-                                           "them .*only linear-followed"):
+                                           "them .*only linear-followed, linear-gauss"):
             run_case(dt, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path, integrator=scheme)
         assert mujoco.get_mjcb_passive() is None
     balls = md.parse_model(shaft_model(rolling=BALL))
@@ -129,24 +129,32 @@ def test_linear_bulk_schemes_that_do_not_take_the_laws_are_refused_with_the_reas
     assert mujoco.get_mjcb_passive() is None
 
 
-def _map_forces(lm, loads, q0, v0, h, n_out, forces):
-    """The bearing forces of the followed map of ``lm`` at step h over n_out samples at ``RATE``."""
+def _map_forces(lm, loads, q0, v0, h, n_out, forces, gauss=False):
+    """The bearing forces of the followed map of ``lm`` at step h over n_out samples at ``RATE`` (``gauss``: the
+    2-stage Gauss-Legendre map, its loads at the stage times)."""
     from mjdrive.transient.angle_follow import FollowingMap
+    from mjdrive.transient.gauss_follow import GaussFollowingMap
     from mjdrive.transient.linear_map import LinearMap
 
     sub = int(round(1.0 / RATE / h))
     tt = h * np.arange(n_out * sub + 1)
-    W, _ = FollowingMap(lm, h, LinearMap(lm, h)).run(lm.to_w(q0, v0, 0.0), loads(tt),
-                                                     np.arange(0, n_out * sub + 1, sub), tt)
+    keep = np.arange(0, n_out * sub + 1, sub)
+    if gauss:
+        gm = GaussFollowingMap(lm, h)
+        ts = gm.stage_times(tt)
+        W, _ = gm.run(lm.to_w(q0, v0, 0.0), loads(tt), keep, tt, loads(ts.ravel()).reshape(ts.shape + (-1,)))
+    else:
+        W, _ = FollowingMap(lm, h, LinearMap(lm, h)).run(lm.to_w(q0, v0, 0.0), loads(tt), keep, tt)
     return forces(lm.physical(W, tt[::sub])[0])
 
 
-def test_linear_followed_with_the_laws_converges_to_mujocos_rk4_with_them(tmp_path):
+def test_the_followed_maps_with_the_laws_converge_to_mujocos_rk4_with_them(tmp_path):
     """The followed map with the laws as local forces (the bulk at the laws' tangents at the loaded start, the rest
     implicit by Newton each step) against MuJoCo's RK4 with the laws in the callback at 1/16 of the output interval:
     the element-scaled in-band error of the bearing forces falls as the trapezoidal rule's h^2 (measured 0.113,
     0.0393, 0.0108 at 2.5e-4, 1.25e-4, 6.25e-5 s) and is far below the tangent springs' (0.544: the exact map of the
-    compiled model, as the linear schemes ran it)."""
+    compiled model, as the linear schemes ran it). The 2-stage Gauss-Legendre map with the laws at its stages falls at
+    about its order 4 (1.99e-3, 1.46e-4 at 2.5e-4, 1.25e-4 s against RK4 at 1/32 of the interval)."""
     from mjdrive.transient.linear_map import LinearEquations, LinearMap, loaded_equations
     from mjdrive.transient.loop import initial_state
 
@@ -174,6 +182,11 @@ def test_linear_followed_with_the_laws_converges_to_mujocos_rk4_with_them(tmp_pa
     print(f"laws as local forces {errs}, order {np.log2(errs[0] / errs[1]):.3g}; tangent springs {tangent_err:.3g}")
     assert errs[1] < 0.02 and np.log2(errs[0] / errs[1]) > 1.7
     assert tangent_err > 0.4 and errs[1] < 0.05 * tangent_err
+    ref32 = forces(_rk4(cdt, loads, q0, 1.0 / RATE / 32, n, laws=True))
+    gauss = [element_error(t, _map_forces(lm, loads, q0, v0, h, n, forces, gauss=True), t, ref32, names,
+                           case.bandwidth_hz)[0] for h in (1.0 / RATE, 0.5 / RATE)]
+    print(f"Gauss with the laws {gauss}, order {np.log2(gauss[0] / gauss[1]):.3g}")
+    assert gauss[1] < 5e-4 and np.log2(gauss[0] / gauss[1]) > 3.3
     assert mujoco.get_mjcb_passive() is None
 
 

@@ -32,12 +32,15 @@ from ..analysis.linear import StateLinearisation
 from ..mjcf.nonlinear_bearings import NonlinearBearings, lamina_law
 
 # the linear-bulk schemes that take the laws as local forces (the others keep the refusal, ``refusal``)
-TAKES_LAWS = ("linear-followed",)
+TAKES_LAWS = ("linear-followed", "linear-gauss")
 # the followed map's cost per step with the laws, relative to implicitfast (``schemes.base.Scheme.cost_per_step``): the
 # laws' evaluations dominate it (2.3 to 2.9 per step over the 11 613 laminae of the NREL 5 MW rolling model), as they
 # dominate MuJoCo's RK4 with the callback (4 per step). Measured on the NREL rated case cut to 1 s: the loop 72.0 CPU-s
 # for 102 000 steps of 9.80e-6 s (0.71 ms) against RK4's 82.4 CPU-s for 58 000 of 1.724e-5 s (1.42 ms, cost 2.6)
 LAWS_STEP_COST = 1.3
+# ... and the 2-stage Gauss map's, the laws at both stages: 1751 against the trapezoidal map's 753 us a step in one
+# process (5.56 against 2.32 evaluations a step; python -m benchmarks.bearing_laws_local), 2.33 x 1.3
+GAUSS_LAWS_STEP_COST = 3.0
 
 
 def refusal(cdt, scheme: str | None = None) -> str | None:

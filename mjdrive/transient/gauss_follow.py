@@ -25,7 +25,8 @@ amplitude change of an undamped mode (|R(i y)| = 1), so at the accuracy the whol
 modes (``stepping.accumulated_phase``: delta ~ 1e-5) its step is (omega h) ~ 0.3, against the trapezoidal rule's 0.01.
 The order of convergence against MuJoCo's RK4, the A-stability at a turned pose and the formula against the map's own
 roots: tests/test_gauss_follow.py. Only the followed map without local forces (excited meshes, dead bands: the
-trapezoidal kernel, ``angle_follow._steps``).
+trapezoidal kernel, ``angle_follow._steps``); the rolling bearings' laws beyond the bulk (``bearing_forces.py``) are
+taken at every stage, the stage solve Newton's iteration with their tangent (``_law_refine``).
 """
 
 from __future__ import annotations
@@ -35,7 +36,9 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .angle_follow import REFINED, REFINEMENTS, TINY, _add_rows, root_errors, _coefficients, _flush, _Inertia, _Kept
+from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _add_rows, _coefficients,
+                           _flush, _Inertia, _Kept, root_errors)
+from .bearing_forces import law_force, law_tangent, no_laws
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
 # the stage solve refactorised once the angles move this far: its 120 x 120 inverse on the NREL 5 MW gearbox costs 1.1 ms,
@@ -138,6 +141,8 @@ class GaussFollowingMap:
         self.lm, self.h, self.stages = lm, h, stages
         self.refactor, self.refined = REFACTOR_RAD, REFINED
         self.tt = tt = lm.turning_parts
+        bl = getattr(lm, "bearing_laws", None)  # the rolling bearings' laws at each stage (``bearing_forces.py``)
+        self.laws = bl.arrays(tt) if bl is not None else no_laws()
         S, Q, R, E, self.c = _blocks(lm, h, stages)
         r = lm.r
         self.r = r
@@ -250,7 +255,7 @@ class GaussFollowingMap:
         c = np.ascontiguousarray
         drive = _GaussDrive(c(XD), c(De.real), c(De.imag), c(ADk), np.asarray(t, float))
         _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep, _Kept(out_re, out_im, G),
-                     self.stats)
+                     self.stats, self.laws)
         Gf = np.zeros((len(keep), F.shape[1]))
         Gf[:, tt.dofs] = G
         return out_re + 1j * out_im, Gf
@@ -304,13 +309,17 @@ def _tendon_force(J, e, de, k, b, L0, q0R, f0, Kv0, Cv0):
 
 
 @numba.njit(cache=True)
-def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr):
-    """g at a state (outputs x, real state wv) at its own angle phi: the tendons' difference and, with the turning
-    inertia, its part with the accelerations solved for ((I + H Minv) g = g*, ``FollowingMap.first``; H Minv by
-    harmonic, ``_GaussStep.XA0``)."""
+def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, laws):
+    """g at a state (outputs x, real state wv) at its own angle phi: the tendons' difference, the rolling bearings'
+    laws beyond the bulk and, with the turning inertia, its part with the accelerations solved for ((I + H Minv) g =
+    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``)."""
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     _coefficients(J, phi, rows, cols, c0, cc, cs, which)
     g = _tendon_force(J, x[:nr], x[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
+    if len(laws.d0):
+        bl = np.empty(nr)
+        law_force(laws, np.ascontiguousarray(x[:nr]), bl)
+        g += bl
     hr, hc = inertia.rows, inertia.cols
     if len(hr) == 0:
         return g
@@ -354,9 +363,10 @@ def _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, out):
 
 
 @numba.njit(cache=True)
-def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr):
+def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
     """(I + H P)^-1 of the stage system at the stages' coefficients Js and the inertia's harmonics cosd - 1, sind of
-    each stage's angles (H Z by harmonic, no product with Z per factorisation)."""
+    each stage's angles (H Z by harmonic, no product with Z per factorisation), and the rolling bearings' laws'
+    stiffness beyond the bulk's at each stage, Dks (``bearing_forces.law_tangent``; (0, 0, 0): none)."""
     n2 = ns * nr
     M = np.eye(n2)
     Z = step.Z
@@ -369,7 +379,32 @@ def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr):
                 Hz += cosd[i, a] * step.HZc[i, a] + sind[i, a] * step.HZs[i, a]
             _add_rows(blk, hr, Hz)
         M[i * nr:(i + 1) * nr] += blk
+        if Dks.shape[0]:
+            M[i * nr:(i + 1) * nr] += Dks[i] @ Z[i, :nr]
     return np.ascontiguousarray(np.linalg.inv(M))
+
+
+@numba.njit(cache=True)
+def _law_refine(step, inv, gs, sy, laws, XE, g0):
+    """(g, iterations) of the stage forces with the rolling bearings' laws beyond the bulk at each stage's displacement
+    XE[i] + Z_i g (``bearing_forces.law_force``): Newton's iteration with the last factorisation's inverse (the laws'
+    tangent of its Dks) from g0, until the correction is below ``angle_follow.LAW_TOL`` of g (at most
+    ``LAW_ITERATIONS``; LAW_ITERATIONS + 1: not converged). ``sy``: (Js, Hs, k, b, hr, turning, nr, hg) as
+    ``_refine``'s."""
+    Js, Hs, k, b, hr, turning, nr, hg = sy
+    ns, Z = len(step.c), step.Z
+    bl, bi = np.empty(ns * nr), np.empty(nr)
+    g = g0.copy()
+    for it in range(LAW_ITERATIONS):
+        _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
+        for i in range(ns):
+            law_force(laws, XE[i] + Z[i, :nr] @ g, bi)
+            bl[i * nr:(i + 1) * nr] = bi
+        dg = inv @ (gs + bl - g - hg)
+        g = g + dg
+        if np.abs(dg).max() <= LAW_TOL * np.abs(g).max():
+            return g, it + 1
+    return g, LAW_ITERATIONS + 1
 
 
 class _GaussDrive(NamedTuple):
@@ -437,12 +472,13 @@ def _end(step, wr, wi, g, der, dei, Gm):
 
 
 @numba.njit(cache=True)
-def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats):  # pragma: no cover (compiled; tests)
+def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):  # pragma: no cover (compiled)
     """``GaussFollowingMap.run``'s steps, compiled: per step the stage angles predicted, each stage's coefficients and
     inertia there, the stage rows without g (``_stage_rows`` plus the loads' drive), the s nl solve for the stage
     forces (factorised when the angles moved ``refactor``, ``_refine``), the end state (``_end``); at the kept steps
     (``keep``, into ``out``: ``angle_follow._Kept``) the state and its own g (``_state_force``). ``stats``: the
-    refinements and factorisations counted."""
+    refinements and factorisations counted; ``laws``: the rolling bearings' laws at the stages (``_law_refine``; empty:
+    none), their tangent taken afresh once a step needed more than ``LAW_REFACTOR`` iterations."""
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     XD, Der, Dei, ADk, t = drive
     out_re, out_im, G = out
@@ -462,6 +498,9 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats):  # pr
     gs, hg = np.empty(ns * nr), np.empty(ns * nr)
     WS, XS, Gm = np.empty((ns, 2 * nw)), np.empty((ns, step.Ox.shape[0])), np.empty((nr, ns))
     phis = np.empty((ns, na))
+    nb = len(laws.d0)
+    Dks, XE = np.zeros((ns, nr, nr) if nb else (0, 0, 0)), np.zeros((ns, nr))
+    law_iters, g, g_last = LAW_ITERATIONS + 1, np.zeros(ns * nr), np.zeros(ns * nr)
     Oang = np.ascontiguousarray(Oe[2 * nr:])
     wv[:nw], wv[nw:] = wr, wi
     xa = Oang @ wv  # the angles and their rates (displacements from the start spin)
@@ -470,7 +509,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats):  # pr
     if len(keep) and keep[0] == 0:
         x = Oe @ wv
         G[0] = _state_force(x, wv, ADk[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons, inertia,
-                            step, nr)
+                            step, nr, laws)
         out_re[0], out_im[0] = wr, wi
         j = 1
     for s in range(len(t) - 1):
@@ -486,15 +525,28 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats):  # pr
                 _inertia_fast(Hs[i], dcs[i], phis[i] - inertia.p0, inertia)
                 _add_rows(gi, hr, -(Hs[i] @ xi[yidx] + dcs[i]))
             gs[i * nr:(i + 1) * nr] = gi
-        if s == 0 or (na > 0 and np.abs(phis[0] - at).max() > step.refactor):
+        guess = 2.0 * g - g_last if s > 1 else g
+        fresh = nb > 0 and law_iters > LAW_REFACTOR
+        for i in range(ns if nb else 0):  # the stages' displacements without g; the laws' tangent there when due
+            XE[i] = XS[i, :nr] + XD[s, i, :nr]
+            if fresh:
+                law_tangent(laws, XE[i] + step.Z[i, :nr] @ guess, Dks[i])
+        if s == 0 or fresh or (na > 0 and np.abs(phis[0] - at).max() > step.refactor):
             if turning:
                 for i in range(ns):
                     cosd[i] = np.cos(phis[i] - inertia.p0) - 1.0
                     sind[i] = np.sin(phis[i] - inertia.p0)
-            inv = _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr)
+            inv = _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks)
             at = phis[0].copy()
             stats[1] += 1
-        g = _refine(step, inv, gs, Js, Hs, k, b, hr, turning, nr, hg, stats)
+        g_last = g
+        if nb:
+            g, law_iters = _law_refine(step, inv, gs, (Js, Hs, k, b, hr, turning, nr, hg), laws, XE,
+                                       guess if s else inv @ gs)
+            if law_iters > LAW_ITERATIONS:
+                laws.stats[2] += 1
+        else:
+            g = _refine(step, inv, gs, Js, Hs, k, b, hr, turning, nr, hg, stats)
         wr, wi = _end(step, wr, wi, g, Der[s], Dei[s], Gm)
         if s % 256 == 0:
             _flush(wr, wi, step.tiny)
@@ -504,7 +556,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats):  # pr
         if j < len(keep) and keep[j] == s + 1:
             x = Oe @ wv
             G[j] = _state_force(x, wv, ADk[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons,
-                                inertia, step, nr)
+                                inertia, step, nr, laws)
             out_re[j], out_im[j] = wr, wi
             j += 1
 

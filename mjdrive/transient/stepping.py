@@ -51,7 +51,7 @@ from ..analysis.linear import LinearModel, StateLinearisation, linearise_state
 from ..description.case import Accuracy
 from ..mjcf.builder import CompiledDriveTrain
 from . import schemes
-from .bearing_forces import LAWS_STEP_COST, refusal
+from .bearing_forces import GAUSS_LAWS_STEP_COST, LAWS_STEP_COST, refusal
 from .probes import (ZERO_SWING, eigen_probe, element_error, force_elements, forward_eigenvalues, modal_probe,
                      rigid_roots, simulate, spin_growth, swing)
 from .schemes import RETRIED, Band, Candidate, Failure, ProbeResult, RunError, Scheme, bound_ratio
@@ -477,7 +477,9 @@ class WholeProcess:
         if choice is not None:
             h_shadow = reference_step(choice.dt, self.band.output_interval, self.stiffest_hz)
             laws = getattr(choice.scheme, "linear_bulk", False) and self.prover.cdt.nonlinear_bearings is not None
-            loop = (LAWS_STEP_COST if laws else choice.scheme.cost_per_step) * self.duration / choice.dt
+            cost = ((GAUSS_LAWS_STEP_COST if getattr(choice.scheme, "stages", None) else LAWS_STEP_COST) if laws
+                    else choice.scheme.cost_per_step)
+            loop = cost * self.duration / choice.dt
             ver = rk4 * self.window_s / h_shadow
             out.update(scheme=choice.integrator, loop=loop, verification=ver, total=loop + ver,
                        verification_share=ver / loop if loop > 0 else float("inf"))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bearing_forces import LAWS_STEP_COST
+from ..bearing_forces import GAUSS_LAWS_STEP_COST, LAWS_STEP_COST
 from ..gauss_follow import STAGES, gauss_mode_errors
 from ..linear_map import LinearEquations, LinearStepper, loaded_equations
 from .base import Band, Candidate, Failure, ProbeResult, RunContext, Scheme, Stepper
@@ -53,8 +53,9 @@ class LinearScheme(Scheme):
             f = self.gear_scheme()
             return [Candidate(f.cost_per_step * c.n, f.name, c.n, c.how, 0, None, f)]
         if result.failure is Failure.NOT_LINEAR and result.measured.get("bearing_laws_apply") and switch:
-            f = FollowedScheme()  # the rolling bearings' laws as local forces (``bearing_forces.py``), at their cost
-            return [Candidate(LAWS_STEP_COST * c.n, f.name, c.n, c.how, 0, None, f)]
+            # the rolling bearings' laws as local forces (``bearing_forces.py``), at their cost per step
+            return [Candidate(cost * c.n, f.name, c.n, c.how, 0, None, f)
+                    for f, cost in ((FollowedScheme(), LAWS_STEP_COST), (GaussScheme(), GAUSS_LAWS_STEP_COST))]
         if result.failure is not Failure.ANGLES:
             return []
         return [Candidate(f.cost_per_step * c.n, f.name, c.n, c.how, 0, None, f) for f in (FollowedScheme(), GaussScheme())]
