@@ -129,6 +129,30 @@ def test_linear_bulk_schemes_that_do_not_take_the_laws_are_refused_with_the_reas
     assert mujoco.get_mjcb_passive() is None
 
 
+@pytest.mark.parametrize("scheme", ["linear-followed", "linear-gauss"])
+def test_a_followed_run_with_the_laws_ends_verified(tmp_path, scheme):
+    """The followed maps with the laws, asked for: the probes pass, the shadow windows (MuJoCo's RK4 with the callback)
+    verify the run; the frozen map's NOT_LINEAR on such a run brings both followed maps in, at the laws' cost per
+    step."""
+    from mjdrive.transient.bearing_forces import GAUSS_LAWS_STEP_COST, LAWS_STEP_COST
+    from mjdrive.transient.schemes import Candidate, Failure, ProbeResult
+    from mjdrive.transient.schemes.linear import LinearScheme
+
+    dt = md.parse_model(shaft_model())
+    r = run_case(dt, side_case(0.05), case_dir=tmp_path, out_dir=tmp_path, integrator=scheme)
+    assert r.status == "completed" and mujoco.get_mjcb_passive() is None
+    run = json.loads((tmp_path / "run.json").read_text())
+    print(f"{scheme} at {run['step_choice']['time_step_s']:.4g} s: probe {run['response_error']['probe']:.3g}, windows "
+          f"{[round(w['error'], 6) for w in run['verification']['windows']]}")
+    assert run["step_choice"]["scheme"] == scheme and run["verification"]["windows"]
+    assert run["response_error"]["verified"] and run["verification"]["max_error"] < 0.01
+    failed = ProbeResult.fail(Failure.NOT_LINEAR, "not linear: the laws", {"bearing_laws_apply": True})
+    c = Candidate(1.0, "linear", 4, "", 0, None, LinearScheme())
+    ups = LinearScheme().follow_ups(c, failed, None, switch=True)
+    assert [(u.name, u.cost) for u in ups] == [("linear-followed", 4 * LAWS_STEP_COST),
+                                                ("linear-gauss", 4 * GAUSS_LAWS_STEP_COST)]
+
+
 def _map_forces(lm, loads, q0, v0, h, n_out, forces, gauss=False):
     """The bearing forces of the followed map of ``lm`` at step h over n_out samples at ``RATE`` (``gauss``: the
     2-stage Gauss-Legendre map, its loads at the stage times)."""

@@ -1,4 +1,4 @@
-"""The rolling bearings' own laws as local forces in the linear-bulk schemes (issue 27, item 3).
+"""The rolling bearings' own laws as local forces in the followed linear-bulk schemes (issue 27, item 3).
 
 On MuJoCo's side a run takes each rolling bearing's law in the passive callback (`mjcf.nonlinear_bearings`: the
 compiled tangent spring K_t plus the correction c(q) = -sum_b R_b^T (F_b(R_b dq) - K_t,b R_b dq), dq = q - qpos0).
@@ -10,9 +10,11 @@ and F0 + c(q0), so its modes are the loaded state's), and what the laws add beyo
 
 is a local force on the few DOFs the rollers' laminae touch (G the laminae's map from the DOFs, d0 their
 compressions at q0, q(d) = k <d>^(10/9) each lamina's load: the linear torsional and axial springs of the laws cancel
-out of it). The followed map (``angle_follow.FollowingMap``, the trapezoidal rule) takes g_b at the end of each step,
-implicitly: Newton's iteration on the step's force with the laminae's tangent G^T diag(q'(d) - q'(d0)) G
-(``law_tangent``) in its factorisation. Damping stays the compiled (linear) one, as in the callback.
+out of it). The followed maps take g_b implicitly: the trapezoidal rule (``angle_follow.FollowingMap``,
+``linear-followed``) at the end of each step, the 2-stage Gauss-Legendre rule (``gauss_follow.GaussFollowingMap``,
+``linear-gauss``) at each stage, by Newton's iteration on the step's (stage) forces with the laminae's tangent
+G^T diag(q'(d) - q'(d0)) G (``law_tangent``) in their factorisation. Damping stays the compiled (linear) one, as in
+the callback.
 
 One concept here: the laminae's map, compressions and law are the callback's (``_Laminae``, ``lamina_law``), not a
 copy. Ball bearings (contact angles that move with the load, ``load6`` bearing by bearing) are not taken: a model
@@ -56,7 +58,7 @@ def refusal(cdt, scheme: str | None = None) -> str | None:
                 "the linear-bulk schemes (only roller laminae are): they run in MuJoCo's passive forces")
     if scheme is not None and scheme not in TAKES_LAWS:
         return (f"the model's rolling bearings ({names}) run as their nonlinear laws (load-dependent stiffness, "
-                f"clearance, preload); {scheme} does not take them (only {', '.join(TAKES_LAWS)} does, as local "
+                f"clearance, preload); {scheme} does not take them (only {', '.join(TAKES_LAWS)} take them, as local "
                 "forces): it would run their tangent springs at the model file's operating load")
     return None
 
