@@ -475,8 +475,8 @@ class FollowingMap:
         w = np.array(w0, complex)
         g = self.first(w, t[0], F[0])
         nw, nk = len(w), len(keep)
-        out = _Kept(np.zeros((nk, nw)), np.zeros((nk, nw)), np.zeros((nk, len(tt.dofs))))
-        Gs = np.zeros((nk, self.spin.GbR.shape[1]))  # the spin speed terms' force at the kept steps
+        out = _Kept(np.zeros((nk, nw)), np.zeros((nk, nw)), np.zeros((nk, len(tt.dofs))),
+                    np.zeros((nk, self.spin.GbR.shape[1])))
         c = np.ascontiguousarray
         step = _Step(self.R.real.copy(), self.R.imag.copy(), c(self.R1), lm.r,
                      *(c(x) for x in (self.GaR.real, self.GaR.imag, self.GbR.real, self.GbR.imag, self.O[:, :nw],
@@ -496,8 +496,8 @@ class FollowingMap:
             acc = _Acceleration(c(self.OA[ac, :nw]), c(self.OA[ac, nw:]), c(Py), c(self._accelerations(F)[:, ac]))
         _steps(step, tendons, _Inertial(inertia, acc), self.local, self.spin, self.laws, w.real.copy(),
                w.imag.copy(), g, _Drive(c(drive.real), c(drive.imag), np.asarray(t, float)),
-               np.asarray(keep, np.int64), out, Gs)
-        out_re, out_im, G = out
+               np.asarray(keep, np.int64), out)
+        out_re, out_im, G, Gs = out
         Gf = np.zeros((nk, F.shape[1]))
         Gf[:, tt.dofs] = G
         if self.spin_terms is not None:  # the speed terms' force at the kept states (their accelerations)
@@ -605,11 +605,13 @@ class _Drive(NamedTuple):
 
 
 class _Kept(NamedTuple):
-    """What ``_steps`` keeps at the kept steps: the state's real and imaginary parts and the force g."""
+    """What ``_steps`` keeps at the kept steps: the state's real and imaginary parts, the force g and the spin speed
+    terms' force (``SpinSpeedTerms``)."""
 
     re: np.ndarray
     im: np.ndarray
     G: np.ndarray
+    Gs: np.ndarray
 
 
 @numba.njit(cache=True)
@@ -935,18 +937,15 @@ def _spin_drive(br, bi, spin, fs_now, fs_prev):
 
 
 @numba.njit(cache=True)
-def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, out, Gs):  # pragma: no cover (compiled)
-    """``FollowingMap.run``'s steps, compiled (the recursion is sequential and its matrices small: per step a few
-    products of (2 dofs + 2 angles) x modes and modes x dofs, the rest over the DOFs the turning tendons touch):
-    from the state (wr, wi) and force g, under the drive (``_Drive``: dr, di (steps, modes) at the step times t), the
-    turning inertia and its accelerations (``_Inertial``), the local piecewise-linear forces (``_Local``), the spin
-    speed terms (``_Spin``, explicit) and the rolling bearings' laws beyond the bulk (``bearing_forces._Laws``,
-    implicit; each empty: none), keeping the steps ``keep`` in ``out`` (``_Kept``), the spin terms' force there in
-    ``Gs``."""
+def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, out):  # pragma: no cover (compiled)
+    """``FollowingMap.run``'s steps, compiled (per step a few products of (2 dofs + 2 angles) x modes and modes x
+    dofs, the rest over the DOFs the turning tendons touch): from (wr, wi) and g under the drive (``_Drive``), the
+    turning inertia (``_Inertial``), the local forces (``_Local``), the spin speed terms (``_Spin``, explicit) and the
+    rolling bearings' laws beyond the bulk (``bearing_forces._Laws``, implicit), each empty: none; ``keep`` in ``out``."""
     Rr, Ri, R1, r, GaRr, GaRi, GbRr, GbRi, Or, Oi, Pfull, Pq, Pv, HP0, h, refactor, tiny = step
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     terms, (Oar, Oai, Py, ad) = inertial
-    (dr, di, t), (out_re, out_im, G) = drive, out
+    (dr, di, t), (out_re, out_im, G, Gs) = drive, out
     fs_now, fs_prev, dvs = np.zeros(spin.GbR.shape[1]), np.zeros(spin.GbR.shape[1]), np.empty(spin.Or.shape[0])
     svals = np.empty(len(spin.value))
     hr, hc = terms.rows, terms.cols

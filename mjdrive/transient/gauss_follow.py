@@ -254,7 +254,8 @@ class GaussFollowingMap:
         w = np.array(w0, complex)
         c = np.ascontiguousarray
         drive = _GaussDrive(c(XD), c(De.real), c(De.imag), c(ADk), np.asarray(t, float))
-        _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep, _Kept(out_re, out_im, G),
+        _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep,
+                     _Kept(out_re, out_im, G, np.zeros((len(keep), 0))),
                      self.stats, self.laws)
         Gf = np.zeros((len(keep), F.shape[1]))
         Gf[:, tt.dofs] = G
@@ -481,7 +482,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):
     none), their tangent taken afresh once a step needed more than ``LAW_REFACTOR`` iterations."""
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     XD, Der, Dei, ADk, t = drive
-    out_re, out_im, G = out
+    out_re, out_im, G, _ = out  # no spin speed terms (``angle_follow.SpinSpeedTerms``) in this map
     cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows

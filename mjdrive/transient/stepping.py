@@ -455,13 +455,37 @@ class WholeProcess:
         length = window_length(band.bandwidth_hz, fs, duration)
         n, k_last = int(round(length * fs)), int(round(duration * fs))
         self.windows = mandatory_windows(ex.loads, duration, fs, length)
-        self.window_s = sum(min(n, k_last - k) * dt for k, _ in self.windows)  # the RK4 time the windows step
+        self._n, self._k_last, self._dt = n, k_last, dt
+        self.window_s = self._windows_s(n)  # the RK4 time the windows step
+        # a gear run (the probes' excitation carries its MeshExcitation's factory): its windows last the in-band
+        # modes' memory (``verify.long_window``)
+        self.long = getattr(ex, "gears", None) is not None
         # the response probe's RK4 reference, at least once for the scheme that passes; a turning model's at the step and
         # at its half (``Prover._converged``): three window lengths at the coarser step
         turning = prover.spinning and prover.cdt.has_rotating_coefficients()
         self.response_s = ex.duration * (3 if turning else 1)
         self.rk4 = schemes.reference()
         self.refused = ""  # why the converged stepping's own probe refused it (then it is not tried again)
+
+    def _windows_s(self, n: int) -> float:
+        """The time the mandatory windows step when each lasts ``n`` output samples, as ``ShadowVerifier`` takes them:
+        ending by the run's end, a window inside another not taken again."""
+        k_last = self._k_last
+        last = max(k_last - n, 0)
+        taken: list[int] = []
+        for k, _ in self.windows:
+            k = min(k, last)
+            if not any(j <= k and k + min(n, k_last - k) <= j + n for j in taken):
+                taken.append(k)
+        return sum(min(n, k_last - k) * self._dt for k in taken)
+
+    def window_time(self, choice: StepChoice) -> float:
+        """The time the mandatory windows of ``choice`` step: a gear run's last its in-band modes' memory (the
+        probe's ``phase_memory_s``, at least a window, at most the run; ``ShadowVerifier.n_long``), not the short
+        windows' length."""
+        memory = float(choice.measured.get("phase_memory_s", 0.0) or 0.0) if self.long else 0.0
+        n_long = int(min(max(self._n, round(memory / self._dt)), self._k_last))
+        return self._windows_s(n_long) if n_long > self._n else self.window_s
 
     def covers_run(self) -> bool:
         return self.window_s + self.response_s >= self.duration * (1 - 1e-9)
@@ -480,7 +504,10 @@ class WholeProcess:
             cost = ((GAUSS_LAWS_STEP_COST if getattr(choice.scheme, "stages", None) else LAWS_STEP_COST) if laws
                     else choice.scheme.cost_per_step)
             loop = cost * self.duration / choice.dt
-            ver = rk4 * self.window_s / h_shadow
+            # each window: RK4 at the shadow's step, and the run's own scheme replayed over it (``verify.replay``)
+            window_s = self.window_time(choice)
+            ver = rk4 * window_s / h_shadow + cost * window_s / choice.dt
+            out["mandatory_window_s"] = window_s
             out.update(scheme=choice.integrator, loop=loop, verification=ver, total=loop + ver,
                        verification_share=ver / loop if loop > 0 else float("inf"))
         return out
