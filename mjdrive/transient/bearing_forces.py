@@ -131,6 +131,19 @@ class BearingForces:
 
 
 @numba.njit(cache=True)
+def _compressions(laws, e):
+    """(laminae,) G e: the laminae's compression change at the displacements e (dofs,) (G sparse by rows)."""
+    n = len(laws.d0)
+    ge = np.empty(n)
+    for i in range(n):
+        s = 0.0
+        for p in range(laws.indptr[i], laws.indptr[i + 1]):
+            s += laws.data[p] * e[laws.indices[p]]
+        ge[i] = s
+    return ge
+
+
+@numba.njit(cache=True)
 def law_force(laws, e, out):
     """out (dofs,) = g_b(e) = -G^T [q(d0 + G e) - q(d0) - q'(d0) G e] at the displacements e (dofs,) from the start."""
     out[:] = 0.0
@@ -138,12 +151,7 @@ def law_force(laws, e, out):
     if n == 0:
         return
     laws.stats[0] += 1
-    ge = np.empty(n)
-    for i in range(n):
-        s = 0.0
-        for p in range(laws.indptr[i], laws.indptr[i + 1]):
-            s += laws.data[p] * e[laws.indices[p]]
-        ge[i] = s
+    ge = _compressions(laws, e)
     q, sl = np.empty(n), np.empty(n)
     lamina_law(laws.d0 + ge, laws.k, laws.n, q, sl)
     for i in range(n):
@@ -161,12 +169,7 @@ def law_tangent(laws, e, K):
     if n == 0:
         return
     laws.stats[1] += 1
-    d = np.empty(n)
-    for i in range(n):
-        s = laws.d0[i]
-        for p in range(laws.indptr[i], laws.indptr[i + 1]):
-            s += laws.data[p] * e[laws.indices[p]]
-        d[i] = s
+    d = laws.d0 + _compressions(laws, e)
     q, sl = np.empty(n), np.empty(n)
     lamina_law(d, laws.k, laws.n, q, sl)
     for i in range(n):
