@@ -3,6 +3,7 @@ rated torque with gravity, modes there against the constant-spring model, K_gamm
 trend with a hub moment.
 
     python -m benchmarks.nrel_rolling_bearings [--plot kgamma.png]
+    python -m benchmarks.nrel_rolling_bearings --carrier-clearance-um 0 200 500
     python -m benchmarks.nrel_rolling_bearings --write-model models/nrel_5mw_drivetrain_rolling.yaml
 
 The model file is written by ``--write-model`` from models/nrel_5mw_drivetrain.yaml (the constant springs of the
@@ -37,6 +38,7 @@ import numpy as np
 
 import mjdrive as md
 from mjdrive.analysis.loaded import loaded_equilibrium
+from mjdrive.description.loader import parse_model
 from mjdrive.io.yaml import read_yaml
 
 from .nrel_bearing_ratings import REFERENCE, estimated_rating
@@ -125,14 +127,29 @@ def rolling_variant() -> dict:
     return data
 
 
-def at_load(dt, cdt, hub_moment: float = 0.0):
-    """The loaded state at rated torque with the model's gravity and the model rebuilt at it; ``hub_moment``
-    (N m) about the rotor's tilt_x."""
+def loaded_state(dt, cdt, hub_moment: float = 0.0):
+    """The loaded state at rated torque with the model's gravity; ``hub_moment`` (N m) about the rotor's tilt_x."""
     extra = np.zeros(cdt.nv)
     extra[cdt.components["rotor"].dofs["tilt_x"]] = hub_moment
-    state = loaded_equilibrium(cdt, dt.rolling_bearings(), torque=RATED_ROTOR, input="rotor", fix="generator",
-                               extra_load=extra)
+    return loaded_equilibrium(cdt, dt.rolling_bearings(), torque=RATED_ROTOR, input="rotor", fix="generator",
+                              extra_load=extra)
+
+
+def at_load(dt, cdt, hub_moment: float = 0.0):
+    """The loaded state (``loaded_state``) and the model rebuilt at it."""
+    state = loaded_state(dt, cdt, hub_moment)
     return state, md.build(dt.with_bearing_loads(state.bearing_loads))
+
+
+def with_carrier_clearance(clearance_um: float):
+    """The rolling model with the low-speed carrier's bearings PLC-A and PLC-B at a radial operating clearance
+    (um; the model file's 0): a sensitivity of K_gamma's hub-moment trend, not a model of the gearbox."""
+    data = read_yaml(ROLLING_MODEL.read_text())
+    for b in data["bearings"]:
+        if b["name"] in ("PLC-A", "PLC-B"):
+            b["rolling"]["clearance_um"] = float(clearance_um)
+    return parse_model(data, source=f"{ROLLING_MODEL} (PLC-A, PLC-B clearance {clearance_um:g} um)",
+                       base_dir=ROLLING_MODEL.parent)
 
 
 def write_model(path: Path) -> None:
@@ -193,12 +210,26 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--plot", type=Path, help="K_gamma against the hub moment (.png)")
     ap.add_argument("--modes", type=int, default=16, help="modes tabulated")
+    ap.add_argument("--carrier-clearance-um", type=float, nargs="+", metavar="UM",
+                    help="only the K_gamma hub-moment sweep, with PLC-A and PLC-B at these radial clearances")
     ap.add_argument("--write-model", type=Path, help="write the model file (its rolling bearings at the rated "
                     "loaded state) and stop")
     args = ap.parse_args(argv)
     if args.write_model is not None:
         write_model(args.write_model)
         print(f"wrote {args.write_model}")
+        return
+    moments = np.linspace(-4.0e6, 4.0e6, 5)  # both senses about the rotor's tilt_x (gravity nods it one way)
+    if args.carrier_clearance_um:
+        for um in args.carrier_clearance_um:
+            dt = with_carrier_clearance(um)
+            cdt = md.build(dt)
+            for mh in moments:
+                s = loaded_state(dt, cdt, mh)
+                F = {n: np.hypot(*s.bearing_loads[n][:2]) / 1e3 for n in ("PLC-A", "PLC-B")}
+                print(f"carrier clearance {um:g} um, hub moment {mh / 1e6:4.1f} MN m: K_gamma "
+                      + ", ".join(f"{k} {v:.5f}" for k, v in sorted(s.load_sharing.items()))
+                      + f"; radial load PLC-A {F['PLC-A']:.1f} kN, PLC-B {F['PLC-B']:.1f} kN")
         return
     dt = md.load_model(ROLLING_MODEL)
     cdt = md.build(dt)
@@ -230,10 +261,9 @@ def main(argv=None) -> None:
     fr = [m for m in roll.modes if m.frequency_hz > 1e-3]
     for i in range(min(args.modes, len(fc), len(fr))):
         print(f"{i + 1:3d} {fc[i].frequency_hz:22.3f} {fr[i].frequency_hz:21.3f}  {fc[i].family} / {fr[i].family}")
-    moments = np.linspace(-4.0e6, 4.0e6, 5)  # both senses about the rotor's tilt_x (gravity nods it one way)
     kg = []
     for mh in moments:
-        s, _ = at_load(dt, cdt, mh)
+        s = loaded_state(dt, cdt, mh)
         kg.append([s.load_sharing[k] for k in sorted(s.load_sharing)])
         print(f"hub moment {mh / 1e6:4.1f} MN m: K_gamma " +
               ", ".join(f"{k} {v:.5f}" for k, v in zip(sorted(s.load_sharing), kg[-1])))
