@@ -123,6 +123,10 @@ def test_linear_bulk_schemes_that_do_not_take_the_laws_are_refused_with_the_reas
                                            "them .*only linear-followed, linear-gauss"):
             run_case(dt, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path, integrator=scheme)
         assert mujoco.get_mjcb_passive() is None
+    # an unchecked step without a scheme takes the first default, the frozen map: refused as when asked for
+    with pytest.raises(RunError, match="an unchecked step without an integrator takes linear: .*linear does not take"):
+        run_case(dt, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path, time_step=1e-4, unchecked=True)
+    assert mujoco.get_mjcb_passive() is None
     balls = md.parse_model(shaft_model(rolling=BALL))
     with pytest.raises(RunError, match="ball bearings .*front, rear.* are not taken as local forces"):
         run_case(balls, side_case(0.01), case_dir=tmp_path, out_dir=tmp_path, integrator="linear-followed")

@@ -102,6 +102,30 @@ def test_not_an_aerodyn_blade_file_names_it(tmp_path):
         read_aerodyn_blade(p)
 
 
+def test_an_aerodyn_blade_table_without_blafid_reads_and_one_without_chord_is_named(tmp_path):
+    """BlAFID is optional (``AeroBlade.airfoil_id`` None); a table short of BlChord is an ElastoDynError, not an
+    IndexError."""
+    import re
+
+    from mjdrive.io.elastodyn import read_aerodyn_blade
+
+    number = re.compile(r"^-?[\d.]+(e[-+]?\d+)?$", re.I)
+
+    def cut(ncol):
+        out = []
+        for line in AERO_BLADE.read_text().splitlines():
+            parts = line.split()
+            out.append("  ".join(parts[:ncol]) if len(parts) >= 7 and all(number.match(x) for x in parts[:7]) else line)
+        p = tmp_path / f"blade{ncol}.dat"
+        p.write_text("\n".join(out))
+        return p
+
+    six = read_aerodyn_blade(cut(6))
+    assert six.airfoil_id is None and np.array_equal(six.chord, read_aerodyn_blade(AERO_BLADE).chord)
+    with pytest.raises(ElastoDynError, match="BlChord"):
+        read_aerodyn_blade(cut(5))
+
+
 def test_aero_shares_of_one_section_are_its_velocity_ratio():
     """A damper at one radius r0 only: the section's velocity is a phi(r0) psi' + (r0 - a phi(r0)) theta', so
     g1 = a phi(r0) / r0 and g2 = g1^2 (nothing left on the relative angle)."""

@@ -97,10 +97,13 @@ def read_aerodyn_blade(path: str | Path) -> AeroBlade:
     except (KeyError, StopIteration, ValueError, IndexError):
         raise ElastoDynError(f"{path}: not an AeroDyn blade file (NumBlNds and its table of BlSpn, BlCrvAC, BlSwpAC, "
                              "BlCrvAng, BlTwist, BlChord, BlAFID)") from None
-    blade = AeroBlade(table[:, 0], np.radians(table[:, 4]), table[:, 5], table[:, 6].astype(int))
+    if table.ndim != 2 or table.shape[1] < 6:
+        raise ElastoDynError(f"{path}: the NumBlNds table needs BlSpn, BlCrvAC, BlSwpAC, BlCrvAng, BlTwist, BlChord")
+    ids = table[:, 6].astype(int) if table.shape[1] > 6 else None  # BlAFID, when the table has it
+    blade = AeroBlade(table[:, 0], np.radians(table[:, 4]), table[:, 5], ids)
     if np.any(np.diff(blade.span) <= 0) or blade.span[0] != 0.0 or np.any(blade.chord <= 0):
         raise ElastoDynError(f"{path}: BlSpn must rise from 0 and every BlChord be > 0")
-    if np.any(blade.airfoil_id < 1):
+    if ids is not None and np.any(ids < 1):
         raise ElastoDynError(f"{path}: every BlAFID must be >= 1")
     return blade
 

@@ -26,7 +26,10 @@ modes (``stepping.accumulated_phase``: delta ~ 1e-5) its step is (omega h) ~ 0.3
 The order of convergence against MuJoCo's RK4, the A-stability at a turned pose and the formula against the map's own
 roots: tests/test_gauss_follow.py. Only the followed map without local forces (excited meshes, dead bands: the
 trapezoidal kernel, ``angle_follow._steps``); the rolling bearings' laws beyond the bulk (``bearing_forces.py``) are
-taken at every stage, the stage solve Newton's iteration with their tangent (``_law_refine``).
+taken at every stage, the stage solve Newton's iteration with their tangent (``_law_refine``). Not in this map: the
+velocity terms' change with the spins' speed (``angle_follow.SpinSpeedTerms``, which the trapezoidal map adds): its
+velocity terms stay those of the start speed, the error that after the NREL grid fault's 2-10 % change of the
+high-speed spins moves the 91/94 Hz whirl modes by 3.5e-4 per 2 % (docs/transient.md); the shadow windows measure it.
 """
 
 from __future__ import annotations

@@ -403,9 +403,13 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     chosen = [schemes.get(n, rho_inf) for n in names]
     if nonlinear and integrator and chosen[0].linear:
         raise RunError(f"integrator {integrator}: {nonlinear}")
-    laws_refused = refusal(cdt, integrator) if integrator and getattr(chosen[0], "linear_bulk", False) else None
+    # an unchecked run without a scheme takes the first default, which the laws may refuse as well
+    first = integrator or (names[0] if unchecked else None)
+    laws_refused = refusal(cdt, first) if first and getattr(chosen[0], "linear_bulk", False) else None
     if laws_refused:
-        raise RunError(f"integrator {integrator}: {laws_refused}")
+        raise RunError(f"integrator {first}: {laws_refused}" if integrator else
+                       f"an unchecked step without an integrator takes {first}: {laws_refused}; name one that takes "
+                       "them (--integrator)")
     if unchecked:
         if time_step is None:
             raise ValueError("an unchecked run needs an explicit time step")
@@ -483,7 +487,8 @@ class WholeProcess:
         """The time the mandatory windows of ``choice`` step: a gear run's last its in-band modes' memory (the
         probe's ``phase_memory_s``, at least a window, at most the run; ``ShadowVerifier.n_long``), not the short
         windows' length."""
-        memory = float(choice.measured.get("phase_memory_s", 0.0) or 0.0) if self.long else 0.0
+        # as ``run._verify``: a probe without a memory (no in-band mode's phase error) gives windows over the run
+        memory = float(choice.measured.get("phase_memory_s", 0.0) or self.duration) if self.long else 0.0
         n_long = int(min(max(self._n, round(memory / self._dt)), self._k_last))
         return self._windows_s(n_long) if n_long > self._n else self.window_s
 
