@@ -60,8 +60,13 @@ def _forces(ch):
 def _reference(a, tmp: Path, chosen: Path, band: float, fs: float) -> None:
     """The chosen excited run against the excited model's own RK4 over the whole run."""
     rec = json.loads((chosen / "run.json").read_text())
-    h = float(rec["verification"]["reference"].split()[2])  # "rk4 at H s"
-    print(f"reference: MuJoCo RK4 at {h:.4g} s on the excited model (the shadow windows' step)", flush=True)
+    if "reference" in rec["verification"]:
+        h = float(rec["verification"]["reference"].split()[2])  # "rk4 at H s"
+        print(f"reference: MuJoCo RK4 at {h:.4g} s on the excited model (the shadow windows' step)", flush=True)
+    else:  # the run is MuJoCo's converged stepping, verified by construction: checked against RK4 at a quarter step
+        h = rec["step_choice"]["time_step_s"] / 4
+        print(f"reference: MuJoCo RK4 at {h:.4g} s on the excited model (the run is RK4, verified by construction: "
+              "a quarter of its step)", flush=True)
     r = run(MODELS["excited"], a.case, tmp / "rk4", integrator="rk4", time_step=h, unchecked=True, verify=False)
     t, ch = load_run(chosen)
     tr, chr_ = load_run(tmp / "rk4")

@@ -492,6 +492,18 @@ class WholeProcess:
         n_long = int(min(max(self._n, round(memory / self._dt)), self._k_last))
         return self._windows_s(n_long) if n_long > self._n else self.window_s
 
+    def converged_step(self, choice: StepChoice | None) -> float:
+        """The step of MuJoCo's converged stepping that stands in for ``choice``: RK4 at 2/omega_max (``h_ref``: the
+        windows' step at the output interval), where its in-band error is (omega h)^4-small; on a gear run (dead bands,
+        a stepped stiffness: RK4 converges slower through their events) the step the choice's own shadow windows take
+        (``verify.reference_step`` of its step: min(h/4, 2/omega_max)), so that the run *is* their reference. The
+        excited NREL grid fault's linear-local at 2.63e-5 s has windows at 6.58e-6 s, and RK4 at 2/omega_max (1.389e-5
+        s) read 0.0082 over the run against RK4 at a quarter of its step (``benchmarks.excitation_cost``) with
+        3.4e-6 stated."""
+        if choice is None or not self.long:
+            return self.h_ref
+        return min(self.h_ref, reference_step(choice.dt, self.band.output_interval, self.stiffest_hz))
+
     def covers_run(self) -> bool:
         return self.window_s + self.response_s >= self.duration * (1 - 1e-9)
 
@@ -499,8 +511,9 @@ class WholeProcess:
         """The predicted cost (implicitfast steps) of ``choice`` (its loop and mandatory windows) and of the whole run
         by MuJoCo's converged stepping."""
         rk4 = self.rk4.cost_per_step
+        h_conv = self.converged_step(choice)
         out = {"unit": "implicitfast steps (Scheme.cost_per_step x steps)",
-               "mujoco_converged_s": self.h_ref, "mujoco_converged": rk4 * self.duration / self.h_ref,
+               "mujoco_converged_s": h_conv, "mujoco_converged": rk4 * self.duration / h_conv,
                "mandatory_windows": [why for _, why in self.windows], "mandatory_window_s": self.window_s,
                "probe_reference_s": self.response_s}
         if choice is not None:
@@ -520,7 +533,7 @@ class WholeProcess:
     def choice(self, searched: StepChoice | None = None) -> StepChoice | None:
         """MuJoCo's converged stepping over the whole run, its eigen probe passed (stability at its step; its in-band
         modes' phase over their memory: ``Prover.prove``'s bound), or None when that fails (``searched`` stands)."""
-        p, h = self.prover, self.h_ref
+        p, h = self.prover, self.converged_step(searched)
         if self.refused:
             return None
         r = p.eigen(self.rk4, h, int(self.duration / h))
@@ -563,7 +576,7 @@ class WholeProcess:
         pred["chosen"] = searched.integrator
         pred["why"] = (f"predicted {pred['total']:.3g} implicitfast steps ({pred['loop']:.3g} loop + "
                        f"{pred['verification']:.3g} mandatory shadow windows) against {pred['mujoco_converged']:.3g} "
-                       f"for MuJoCo's converged stepping (RK4 at {self.h_ref:.3g} s) over the whole run"
+                       f"for MuJoCo's converged stepping (RK4 at {pred['mujoco_converged_s']:.3g} s) over the whole run"
                        + (f", which its own probe refused ({self.refused})" if self.refused else ""))
         return dataclasses.replace(searched, whole_process=pred)
 
