@@ -40,7 +40,7 @@ import numba
 import numpy as np
 
 from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _add_rows, _coefficients,
-                           _flush, _Inertia, _Kept, root_errors)
+                           _flush, _Inertia, _inertia_at, _Kept, root_errors)
 from .bearing_forces import law_force, law_tangent, no_laws
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
@@ -328,7 +328,7 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
     if len(hr) == 0:
         return g
     delta = phi - inertia.p0
-    _inertia_fast(H, dc, delta, inertia)
+    _inertia_at(H, dc, delta, inertia)
     ned = int(np.sum(hc < 2 * nr))
     y = np.empty(len(hc))
     y[:ned] = x[hc[:ned]]
@@ -340,17 +340,6 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
     A = np.eye(nr)
     _add_rows(A, hr, X)
     return np.linalg.solve(A, g)
-
-
-@numba.njit(cache=True)
-def _inertia_fast(H, dc, delta, inertia):
-    """``angle_follow._inertia_at`` (the same sums) in whole-array operations, the harmonics' entries contiguous."""
-    c, s = np.cos(delta) - 1.0, np.sin(delta)
-    H[:] = inertia.H0
-    dc[:] = 0.0
-    for a in range(len(delta)):
-        H += c[a] * inertia.Hc[a] + s[a] * inertia.Hs[a]
-        dc += c[a] * inertia.cc[a] + s[a] * inertia.cs[a]
 
 
 @numba.njit(cache=True)
@@ -526,7 +515,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):
             xi = XS[i] + XD[s, i]
             gi = _tendon_force(Js[i], xi[:nr], xi[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
             if turning:
-                _inertia_fast(Hs[i], dcs[i], phis[i] - inertia.p0, inertia)
+                _inertia_at(Hs[i], dcs[i], phis[i] - inertia.p0, inertia)
                 _add_rows(gi, hr, -(Hs[i] @ xi[yidx] + dcs[i]))
             gs[i * nr:(i + 1) * nr] = gi
         guess = 2.0 * g - g_last if s > 1 else g

@@ -299,6 +299,26 @@ class LinearMap:
         return out
 
 
+def map_of(lm: LinearEquations, h: float, stages: int | None = None):
+    """The discrete map of ``lm`` at h: the exact one (``LinearMap``), or with the angles followed the trapezoidal rule
+    (``FollowingMap``, ``stages`` None) or the Gauss-Legendre rule of that many stages (``GaussFollowingMap``)."""
+    if lm.follow and stages:
+        return GaussFollowingMap(lm, h, stages)
+    return FollowingMap(lm, h, LinearMap(lm, h)) if lm.follow else LinearMap(lm, h)
+
+
+def run_map(m, w0: np.ndarray, F: np.ndarray, keep: np.ndarray, t: np.ndarray, loads):
+    """(W, G) of the map ``m`` (``map_of``) from w0 under the loads F (steps + 1, nv) at the step times t, at the steps
+    ``keep``: G the followed maps' force there (None for the exact map); the Gauss rule takes ``loads`` at its stage
+    times."""
+    if isinstance(m, GaussFollowingMap):
+        ts = m.stage_times(t)
+        return m.run(w0, F, keep, t, loads(ts.ravel()).reshape(ts.shape + (F.shape[1],)))
+    if isinstance(m, FollowingMap):
+        return m.run(w0, F, keep, t)
+    return m.run(w0, F, keep), None
+
+
 class LinearStepper:
     """The time loop's stepper for the linear scheme: blocks of output samples at once; ``stages``: the followed
     equations stepped by the Gauss-Legendre rule of that many stages (``gauss_follow.py``; None: the trapezoidal rule,
@@ -306,10 +326,7 @@ class LinearStepper:
 
     def __init__(self, lm: LinearEquations, h: float, ties: bool, stages: int | None = None):
         self.lm, self.h, self.ties, self.w = lm, h, ties, None
-        if lm.follow and stages:
-            self.map = GaussFollowingMap(lm, h, stages)
-        else:
-            self.map = FollowingMap(lm, h, LinearMap(lm, h)) if lm.follow else LinearMap(lm, h)
+        self.map = map_of(lm, h, stages)
 
     def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
         """Start at (q, v) at time t (0: the run's start; later: a shadow window's replay of the run from a sample)
@@ -329,18 +346,11 @@ class LinearStepper:
         t = t0 + self.h * np.arange(samples * sub + 1)
         F = loads(t)
         keep = np.arange(sub, samples * sub + 1, sub)
-        if isinstance(self.map, GaussFollowingMap):
-            ts = self.map.stage_times(t)
-            W, G = self.map.run(self.w, F, keep, t, loads(ts.ravel()).reshape(ts.shape + (F.shape[1],)))
-            Fk = F[keep] + G
-        elif self.lm.follow:
-            W, G = self.map.run(self.w, F, keep, t)
-            Fk = F[keep] + G
-        else:
-            W, Fk = self.map.run(self.w, F, keep), F[keep]
+        W, G = run_map(self.map, self.w, F, keep, t, loads)
+        Fk = F[keep] if G is None else F[keep] + G
         self.w = W[-1]
         Q, V, A, E, dE = self.lm.states(W, t[keep], Fk)
         return Q, V, A, (self.lm.constraint(E, dE, A, Fk) if self.ties else None)
 
 
-__all__ = ["LinearEquations", "LinearMap", "LinearStepper", "NotLinear", "loaded_equations"]
+__all__ = ["LinearEquations", "LinearMap", "LinearStepper", "NotLinear", "loaded_equations", "map_of", "run_map"]

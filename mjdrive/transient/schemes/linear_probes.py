@@ -14,10 +14,9 @@ import mujoco
 import numpy as np
 
 from ...analysis.linear import LinearisationError
-from ..angle_follow import FollowingMap, trapezoid_errors
+from ..angle_follow import trapezoid_errors
 from ..bearing_forces import refusal
-from ..gauss_follow import GaussFollowingMap
-from ..linear_map import LinearEquations, LinearMap, NotLinear, loaded_equations
+from ..linear_map import LinearEquations, LinearMap, NotLinear, loaded_equations, map_of, run_map
 from ..probes import inband_error
 from .base import Failure, ProbeResult, bound_ratio
 
@@ -252,14 +251,7 @@ def _refused(prover: LinearProver, scheme) -> ProbeResult | None:
 def _map_run(lm: LinearEquations, h: float, w0: np.ndarray, loads, t: np.ndarray, stages: int | None) -> np.ndarray:
     """W at every step t of the map of ``lm`` from w0 under ``loads(t)``: the exact map, or with the angles followed the
     trapezoidal rule (``stages`` None) or the Gauss-Legendre rule of that many stages (its loads at the stage times)."""
-    F, keep = loads(t), np.arange(len(t))
-    if lm.follow and stages:
-        gm = GaussFollowingMap(lm, h, stages)
-        ts = gm.stage_times(t)
-        return gm.run(w0, F, keep, t, loads(ts.ravel()).reshape(ts.shape + (F.shape[1],)))[0]
-    if lm.follow:
-        return FollowingMap(lm, h, LinearMap(lm, h)).run(w0, F, keep, t)[0]
-    return LinearMap(lm, h).run(w0, F, keep)
+    return run_map(map_of(lm, h, stages), w0, loads(t), np.arange(len(t)), t, loads)[0]
 
 
 def _trapezoid_mode_errors(f: np.ndarray, z: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
