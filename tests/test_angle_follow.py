@@ -189,16 +189,20 @@ def test_the_followed_maps_acceleration_is_mujocos_at_turned_states(side_load, d
     assert errors[False] > 0.05  # what the followed map stepped before the turning inertia
 
 
+@pytest.mark.parametrize("gauss", [False, True])
 @pytest.mark.parametrize("deg", [17.0, 90.0])
-def test_the_followed_maps_acceleration_is_mujocos_after_a_speed_change(side_load, deg):
+def test_the_followed_maps_acceleration_is_mujocos_after_a_speed_change(side_load, deg, gauss):
     """At a turned state whose spins run 10 % faster than the start's (the NREL 5 MW high-speed shaft's after its grid
     fault) and whose planets and central members move (a vibration velocity), the followed map's acceleration with
     the spin speed terms (``SpinSpeedTerms``: the bias's quadratic part with a spin in it, turned with the carrier) is
     MuJoCo's qacc, in the kinetic-energy norm relative to the change of MuJoCo's qacc that the speed change alone makes
     (measured 6.8e-5 at 17 and 7.5e-5 at 90 degrees: the vibration's own quadratic terms, left out); without them
     (the bias linearised about the start speed, as before) 0.049 at either angle: the Coriolis and centrifugal
-    terms of the speed change."""
+    terms of the speed change. The same for the Gauss followed map (``gauss_follow.GaussFollowingMap``: its start, and
+    a replayed window's, takes the same force)."""
     import mujoco
+
+    from mjdrive.transient.gauss_follow import GaussFollowingMap
 
     cdt, q0, v0, f, lm = side_load
     t = np.deg2rad(deg) / v0[cdt.turning_angles()[0]]
@@ -222,7 +226,7 @@ def test_the_followed_maps_acceleration_is_mujocos_after_a_speed_change(side_loa
         lf = lm.following()
         if not speeds:
             lf.spin_terms = None
-        fm = FollowingMap(lf, 1e-5, LinearMap(lf, 1e-5))
+        fm = GaussFollowingMap(lf, 1e-5) if gauss else FollowingMap(lf, 1e-5, LinearMap(lf, 1e-5))
         w = lf.to_w(q, v, t)
         F = f + fm.spin_force(w, t)
         F[fm.tt.dofs] += fm.first(w, t, F)

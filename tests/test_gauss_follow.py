@@ -52,7 +52,9 @@ def test_the_root_and_its_errors_are_the_pade_approximants(wh):
 
 def _turned_map(cdt, lm, h, turn):
     """The one-step map X (2n, 2n) in the state x = (eta, eta') of the Gauss followed map with the carrier turned by
-    ``turn`` and held there (no rate), the equations homogeneous."""
+    ``turn`` and held there (no rate), the equations homogeneous and linear (the spin speed terms, quadratic in the
+    state, left out)."""
+    lm.spin_terms = None
     fm = GaussFollowingMap(lm, h)
     fm.tt.q0a = fm.tt.q0a + turn
     fm.O[2 * fm.nr:] = 0.0  # the angle rows: the pose held
@@ -174,3 +176,43 @@ def test_the_stage_solve_agrees_with_one_factorised_every_step(side_load):
     W0, G0 = g0.run(w0, F + lf.F0, keep, t, Fs + lf.F0)
     assert np.abs(W0 - W).max() <= 1e-11 * np.abs(W).max()
     assert np.abs(G0 - G).max() <= 1e-9 * np.abs(G).max()
+
+
+def test_after_a_speed_change_it_runs_as_mujoco_with_the_spin_speed_terms(side_load):
+    """The side-load case started with every spin 10 % faster than the speed its equations are linearised about (the
+    NREL 5 MW high-speed shaft's change after its grid fault), 0.1 s at 4e-5 s against MuJoCo's RK4 at 2.5e-6 s from
+    the same state: the Gauss map with the spin speed terms (``angle_follow.SpinSpeedTerms``: the bias's quadratic part
+    with a spin in it, explicit at each step's start and extrapolated to its stages) against the same map without them
+    (its velocity terms those of the start speed: the planets' centrifugal and Coriolis forces of the speed change
+    left out). Element-scaled in-band error at 1500 Hz of the planet bearings, which carry those forces: measured with
+    1.8e-5, without 2.4e-4. (The central members' bearings, swings of 0.1 to 0.26 N, read 2.2e-2 to 3.6e-2 with and
+    without alike: an error these terms do not touch.)"""
+    cdt, q0, v0, f, lm = side_load
+    spins = [i for i, lb in enumerate(cdt.dof_labels) if lb.endswith(":spin")]
+    v = v0.copy()
+    v[spins] *= 1.1
+    T, out, h_ref, h = 0.1, 1.6e-4, 2.5e-6, 4e-5
+    _, Qr, Vr = mujoco_rk4(cdt, q0, v, f, h_ref, T, int(round(out / h_ref)))
+    rec = make_recorder(cdt, None)
+    brec = BlockRecorder(cdt, rec)
+    forces = [i for i, n in enumerate(rec.names) if n.startswith("bearing/s1_planet") and n.endswith("_N")]
+    names = [rec.names[i] for i in forces]
+    assert len(names) == 12  # four planets' bearings, three components each
+    Yr = brec.values(Qr, Vr, np.zeros_like(Vr))[:, forces]
+    n = int(round(T / h))
+    t = h * np.arange(n + 1)
+    keep = np.arange(0, n + 1, int(round(out / h)))
+    F = np.ascontiguousarray(np.broadcast_to(f, (n + 1, cdt.nv)))
+    errors = {}
+    for speeds in (True, False):
+        lf = lm.following()
+        if not speeds:
+            lf.spin_terms = None
+        gm = GaussFollowingMap(lf, h)
+        assert (gm.spin_terms is not None) == speeds
+        W = gm.run(lf.to_w(q0, v, 0.0), F, keep, t, np.broadcast_to(f, (n, gm.stages, cdt.nv)))[0]
+        Q, V = lf.physical(W, t[keep])
+        errors[speeds] = element_error(t[keep], brec.values(Q, V, np.zeros_like(V))[:, forces], t[keep], Yr, names,
+                                       1500.0)[0]
+    assert errors[True] < 4e-5, errors
+    assert errors[False] > 5 * errors[True], errors

@@ -356,6 +356,19 @@ def no_spin(nw: int, na: int) -> _Spin:
                  np.zeros((nw, 0)))
 
 
+def spin_load(sp, spin, w: np.ndarray, phi: np.ndarray, nv: int) -> np.ndarray:
+    """(nv,) the spin speed terms' force -c_spin of ``sp`` (``SpinSpeedTerms``; None: zeros) at the block state w
+    whose turning angles are phi, ``spin`` its ``_Spin`` (the velocity deviations Re(MV w) of its DOFs: Or, Oi); one
+    formula for the trapezoidal and the Gauss followed maps' states they did not step to."""
+    out = np.zeros(nv)
+    if sp is None:
+        return out
+    dv = np.zeros(nv)
+    dv[sp.dofs] = spin.Or @ w.real + spin.Oi @ w.imag
+    out[sp.rows] = sp.force(dv, phi - sp.p0)
+    return out
+
+
 class FollowingMap:
     """The trapezoidal rule, step h, of the equations of ``lm`` (``LinearEquations``) with the turning tendons and the
     turning inertial terms (``lm.turning_inertia``, ``TurningInertia``; None: left out) at the angle each step
@@ -426,16 +439,8 @@ class FollowingMap:
     def spin_force(self, w: np.ndarray, t: float) -> np.ndarray:
         """(nv,) the spin speed terms' force -c_spin (``SpinSpeedTerms``) at the state w at time t (zeros when left
         out): what ``run`` adds to the loads each step, for the accelerations of a state it did not step to."""
-        out = np.zeros(self.lm.cdt.nv)
-        sp = self.spin_terms
-        if sp is None:
-            return out
-        x = self._outputs(w)
-        phi = self.tt.q0a + self.tt.v0a * t + x[2 * self.nr:2 * self.nr + self.na]
-        dv = np.zeros(self.lm.cdt.nv)
-        dv[sp.dofs] = self.spin.Or @ w.real + self.spin.Oi @ w.imag
-        out[sp.rows] = sp.force(dv, phi - sp.p0)
-        return out
+        phi = self.tt.q0a + self.tt.v0a * t + self._outputs(w)[2 * self.nr:2 * self.nr + self.na]
+        return spin_load(self.spin_terms, self.spin, w, phi, self.lm.cdt.nv)
 
     def first(self, w: np.ndarray, t: float, f: np.ndarray | None = None) -> np.ndarray:
         """g (dofs,) of the state w at time t at its own angle, under the loads f (nv,) (the turning inertia's

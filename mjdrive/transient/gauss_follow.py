@@ -27,10 +27,13 @@ modes (``stepping.accumulated_phase``: delta ~ 1e-5) its step is (omega h) ~ 0.3
 The order of convergence against MuJoCo's RK4, the A-stability at a turned pose and the formula against the map's own
 roots: tests/test_gauss_follow.py. Only the followed map without local forces (excited meshes, dead bands: the
 trapezoidal kernel, ``angle_follow._steps``); the rolling bearings' laws beyond the bulk (``bearing_forces.py``) are
-taken at every stage, the stage solve Newton's iteration with their tangent (``_law_refine``). Not in this map: the
-velocity terms' change with the spins' speed (``angle_follow.SpinSpeedTerms``, which the trapezoidal map adds): its
-velocity terms stay those of the start speed, the error that after the NREL grid fault's 2-10 % change of the
-high-speed spins moves the 91/94 Hz whirl modes by 3.5e-4 per 2 % (docs/transient.md); the shadow windows measure it.
+taken at every stage, the stage solve Newton's iteration with their tangent (``_law_refine``). The velocity terms'
+change with the spins' speed (``angle_follow.SpinSpeedTerms``, -c_spin) is taken as the trapezoidal map takes it:
+explicitly, at each step's start, extrapolated linearly from the last step's to the stage times (``_spin_arrays``): an
+O(h^2) part of a small term. Without it (before) the NREL 5 MW 1.5 kHz grid fault of ``benchmarks.contract_audit
+b1500_long`` read 2.76e-3 against MuJoCo's RK4 over 0.6 s at any step (8.3e-5, 4.2e-5, 2.1e-5 s); with it 1.30e-3
+(8.3e-5 and 4.2e-5 s): the 2-10 % change of the high-speed spins after the fault moves the 91/94 Hz whirl modes by
+3.5e-4 per 2 % of the start speed's equations (docs/turning_linearisation.md section 6).
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ import numba
 import numpy as np
 
 from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _add_rows, _coefficients,
-                           _flush, _Inertia, _inertia_at, _Kept, root_errors)
+                           _flush, _Inertia, _inertia_at, _Kept, _Spin, _spin_at, no_spin, root_errors, spin_load)
 from .bearing_forces import law_force, law_tangent, no_laws
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
@@ -180,12 +183,50 @@ class GaussFollowingMap:
                                       + (np.vstack([np.zeros((2 * nr, nr)), Minv]) if i == j else 0.0)
                                       for j in range(stages)]) for i in range(stages)])
         self.BR = lm.B_w[:, dofs]  # (nw, nr) g into the block coordinates
+        self.spin_terms, self.spin, self.spin_drive = self._spin_arrays()
+
+    def _spin_arrays(self):
+        """The velocity terms' change with the spin speeds (``angle_follow.SpinSpeedTerms``, ``lm.spin_terms``), taken
+        as the trapezoidal map takes them: explicitly, their force -c_spin at the step's start (f_now) and the last
+        step's (f_prev) extrapolated linearly to each stage's time, u_j = (1 + c_j) f_now - c_j f_prev. (terms or None,
+        their entries ``angle_follow._Spin`` (its trapezoidal drive fields empty), ``_SpinDrive``: the stage rows' and
+        the end's response to f_now and f_prev)."""
+        lm, ns, nr, nw, c = self.lm, self.stages, self.nr, len(self.R) + self.r, np.ascontiguousarray
+        sp = getattr(lm, "spin_terms", None)
+        nx = self.Ox.shape[0]
+        if sp is None or not len(sp):
+            z = np.zeros
+            return None, no_spin(nw, self.na), _SpinDrive(z((ns, nx, 0)), z((ns, nx, 0)), z((2 * nw, 0)),
+                                                          z((2 * nw, 0)))
+        if not np.array_equal(sp.angles, self.tt.angles):
+            raise ValueError("the spin speed terms turn with other angles than the turning tendons")
+        rows = sp.rows
+        X = [[self.OxQB[i][j][:, rows] for j in range(ns)] for i in range(ns)]  # the stage rows of stage i to u_j
+        for i in range(ns):
+            X[i][i][2 * nr:] += self.MinvAc[:, rows]
+        E = [np.vstack([self.EB[j][:, rows].real, self.EB[j][:, rows].imag]) for j in range(ns)]  # the end's [Re; Im]
+        now = [1.0 + self.c[j] for j in range(ns)]
+        prev = [-self.c[j] for j in range(ns)]
+        drive = _SpinDrive(c(np.array([sum(now[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
+                           c(np.array([sum(prev[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
+                           c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))))
+        MV, e = lm.MV[sp.dofs], np.zeros((0, 0))
+        spin = _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag), e, e,
+                     np.zeros((nw, len(rows))), np.zeros((nw, len(rows))))
+        return sp, spin, drive
+
+    def spin_force(self, w: np.ndarray, t: float) -> np.ndarray:
+        """(nv,) the spin speed terms' force -c_spin at the state w at time t (``angle_follow.spin_load``; zeros when
+        left out), for the accelerations of a state the map did not step to."""
+        phi = self.tt.q0a + self.tt.v0a * t + np.real(self.O[2 * self.nr:2 * self.nr + self.na] @ w)
+        return spin_load(self.spin_terms, self.spin, w, phi, self.lm.cdt.nv)
 
     def first(self, w: np.ndarray, t: float, f: np.ndarray | None = None) -> np.ndarray:
         """g (dofs,) of the state w at time t at its own angle, under the loads f (nv,) (``FollowingMap.first``)."""
         nv = self.lm.cdt.nv
         f = np.zeros(nv) if f is None else np.asarray(f, float)
-        _, G = self.run(w, f[None], np.zeros(1, np.int64), np.array([float(t)]), np.zeros((0, self.stages, nv)))
+        _, G = self.run(w, f[None], np.zeros(1, np.int64), np.array([float(t)]), np.zeros((0, self.stages, nv)),
+                        spin=False)
         return G[0, self.tt.dofs]
 
     def stage_times(self, t: np.ndarray) -> np.ndarray:
@@ -266,11 +307,11 @@ class GaussFollowingMap:
             self._drive0 = (XD0, sum(self.EB[j] @ F0 for j in range(ns)), AD0)
         return self._drive0
 
-    def run(self, w0: np.ndarray, F: np.ndarray, keep: np.ndarray, t: np.ndarray, Fs: np.ndarray):
+    def run(self, w0: np.ndarray, F: np.ndarray, keep: np.ndarray, t: np.ndarray, Fs: np.ndarray, spin: bool = True):
         """(W, G) at the step indices ``keep`` (ascending, 0 = the start w0) of len(t) - 1 steps, the generalised forces
         F (steps + 1, nv) at the step times t (the kept states' accelerations) and Fs (steps, stages, nv) at the stage
         times (``stage_times``); G (len(keep), nv) the force g at the kept states (to be added to the loads for the
-        outputs, as ``FollowingMap.run``)."""
+        outputs, as ``FollowingMap.run``), with the spin speed terms' there unless ``spin`` is False (``first``)."""
         lm, tt, ns, nr = self.lm, self.tt, self.stages, self.nr
         nw = len(w0)
         steps = len(t) - 1
@@ -300,14 +341,16 @@ class GaussFollowingMap:
                    tt.q0a, tt.v0a)
         self.stats = np.zeros(2, np.int64)  # refinements, factorisations
         out_re, out_im, G = np.zeros((len(keep), nw)), np.zeros((len(keep), nw)), np.zeros((len(keep), nr))
+        Gs = np.zeros((len(keep), self.spin.GbR.shape[1]))
         w = np.array(w0, complex)
         c = np.ascontiguousarray
         drive = _GaussDrive(c(XD), c(De.real), c(De.imag), c(ADk), np.asarray(t, float))
-        _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep,
-                     _Kept(out_re, out_im, G, np.zeros((len(keep), 0))),
-                     self.stats, self.laws)
+        _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep, _Kept(out_re, out_im, G, Gs),
+                     self.stats, self.laws, self.spin, self.spin_drive)
         Gf = np.zeros((len(keep), F.shape[1]))
         Gf[:, tt.dofs] = G
+        if spin and self.spin_terms is not None:  # the speed terms' force at the kept states (their accelerations)
+            Gf[:, self.spin_terms.rows] += Gs
         return out_re + 1j * out_im, Gf
 
 
@@ -439,6 +482,17 @@ def _law_refine(step, inv, gs, sy, laws, XE, g0):
     return g, LAW_ITERATIONS + 1
 
 
+class _SpinDrive(NamedTuple):
+    """The spin speed terms' drive for ``_gauss_steps`` (``GaussFollowingMap._spin_arrays``): of the stage rows per
+    stage by their force at the step's start (Xnow) and at the last step's (Xprev), of the end state [Re; Im] (Enow,
+    Eprev)."""
+
+    Xnow: np.ndarray
+    Xprev: np.ndarray
+    Enow: np.ndarray
+    Eprev: np.ndarray
+
+
 class _GaussDrive(NamedTuple):
     """The loads' drive of a run for ``_gauss_steps``: of the stage rows per step and stage (XD), of the end (Der + i
     Dei) per step, of the kept states' accelerations (ADk); the step times t."""
@@ -493,16 +547,21 @@ def _end(step, wr, wi, g, der, dei):
 
 
 @numba.njit(cache=True)
-def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):  # pragma: no cover (compiled)
+def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, spin, sdrive):  # pragma: no cover
     """``GaussFollowingMap.run``'s steps, compiled: per step the stage angles predicted, each stage's coefficients and
     inertia there, the stage rows without g (``_stage_rows`` plus the loads' drive), the s nl solve for the stage
     forces (factorised when the angles moved ``refactor``, ``_refine``), the end state (``_end``); at the kept steps
     (``keep``, into ``out``: ``angle_follow._Kept``) the state and its own g (``_state_force``). ``stats``: the
     refinements and factorisations counted; ``laws``: the rolling bearings' laws at the stages (``_law_refine``; empty:
-    none), their tangent taken afresh once a step needed more than ``LAW_REFACTOR`` iterations."""
+    none), their tangent taken afresh once a step needed more than ``LAW_REFACTOR`` iterations; ``spin``, ``sdrive``:
+    the spin speed terms (``angle_follow._Spin``, ``_SpinDrive``; empty: none), explicit, at each step's start and
+    extrapolated to its stages, their force at the kept states into ``out``'s last field."""
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     XD, Der, Dei, ADk, t = drive
-    out_re, out_im, G, _ = out  # no spin speed terms (``angle_follow.SpinSpeedTerms``) in this map
+    out_re, out_im, G, Gsp = out
+    nsp = len(spin.value)
+    fs_now, fs_prev = np.zeros(sdrive.Enow.shape[1]), np.zeros(sdrive.Enow.shape[1])
+    dvs, svals, de = np.empty(spin.Or.shape[0]), np.empty(nsp), np.zeros(2 * len(wr))
     cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows
@@ -531,11 +590,21 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):
         x = Oe @ wv
         G[0] = _state_force(x, wv, ADk[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons, inertia,
                             step, nr, laws)
+        if nsp:
+            _spin_at(Gsp[0], spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
         out_re[0], out_im[0] = wr, wi
         j = 1
     for s in range(len(t) - 1):
         acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
         _stage_rows(step, wv, XS)
+        if nsp:  # -c_spin at the step's start, extrapolated to the stages from the last step's (first step: held)
+            _spin_at(fs_now, spin, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, dvs, svals)
+            if s == 0:
+                fs_prev[:] = fs_now
+            for i in range(ns):
+                XS[i] += sdrive.Xnow[i] @ fs_now + sdrive.Xprev[i] @ fs_prev
+            de = sdrive.Enow @ fs_now + sdrive.Eprev @ fs_prev
+            fs_prev[:] = fs_now
         for i in range(ns):
             ch = cn[i] * h
             phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
@@ -568,7 +637,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):
                 laws.stats[2] += 1
         else:
             g = _refine(step, inv, gs, (Js, Hs, k, b, hr, turning, nr, hg), stats, guess if s > 1 else inv @ gs)
-        wr, wi = _end(step, wr, wi, g, Der[s], Dei[s])
+        wr, wi = _end(step, wr, wi, g, Der[s] + de[:nw], Dei[s] + de[nw:])
         if s % 256 == 0:
             _flush(wr, wi, step.tiny)
         wv[:nw], wv[nw:] = wr, wi
@@ -578,6 +647,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):
             x = Oe @ wv
             G[j] = _state_force(x, wv, ADk[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons,
                                 inertia, step, nr, laws)
+            if nsp:
+                _spin_at(Gsp[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
             out_re[j], out_im[j] = wr, wi
             j += 1
 

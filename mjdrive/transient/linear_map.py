@@ -334,8 +334,7 @@ class LinearStepper:
         self.w = self.lm.to_w(q, v, t)
         F = np.array(f[None], float)
         if self.lm.follow:
-            if isinstance(self.map, FollowingMap):
-                F[0] += self.map.spin_force(self.w, t)
+            F[0] += self.map.spin_force(self.w, t)  # both followed maps take the spin speed terms
             F[0, self.map.tt.dofs] += self.map.first(self.w, t, F[0])
         _, _, A, E, dE = self.lm.states(self.w[None], np.full(1, float(t)), F)
         return A[0], (self.lm.constraint(E, dE, A, F)[0] if self.ties else None)
