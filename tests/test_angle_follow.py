@@ -236,6 +236,38 @@ def test_the_followed_maps_acceleration_is_mujocos_after_a_speed_change(side_loa
     assert errors[False] > 1e-2, errors  # what the followed map stepped before the spin speed terms
 
 
+def test_the_spin_speed_terms_move_the_accelerations_the_turning_inertia_takes(side_load):
+    """The trapezoidal map's explicit spin speed force (``SpinSpeedTerms``) moves the state; the turning inertia's
+    -dM(phi) e'' takes the accelerations, which it must move as well (M0^-1 of that force). Once it did not: on the
+    1.5 kHz NREL grid fault (``benchmarks.contract_audit b1500_long``) the map with the terms read 9.6e-3 against RK4
+    over the run at 1.04e-5 s, without them 2.8e-3; now 1.3e-3, as the Gauss map. Here: the side-load case started at
+    90 degrees with every spin 30 % faster than its linearisation's speed, 0.1 s at 2.5e-6 s against MuJoCo's RK4 at
+    2.5e-6 s, element-scaled in-band error of the planet bearings at 1500 Hz: measured 1.65e-4 (before 2.65e-4; the
+    terms left out 1.43e-3)."""
+    cdt, q0, v0, f, lm = side_load
+    spins = [i for i, lb in enumerate(cdt.dof_labels) if lb.endswith(":spin")]
+    t0 = np.deg2rad(90.0) / v0[cdt.turning_angles()[0]]
+    q, v = q0 + v0 * t0, v0.copy()
+    v[spins] *= 1.3
+    T, out, h = 0.1, 1.6e-4, 2.5e-6
+    _, Qr, Vr = mujoco_rk4(cdt, q, v, f, h, T, int(round(out / h)))
+    rec = make_recorder(cdt, None)
+    brec = BlockRecorder(cdt, rec)
+    forces = [i for i, n in enumerate(rec.names) if n.startswith("bearing/s1_planet") and n.endswith("_N")]
+    names = [rec.names[i] for i in forces]
+    Yr = brec.values(Qr, Vr, np.zeros_like(Vr))[:, forces]
+    n = int(round(T / h))
+    t = t0 + h * np.arange(n + 1)
+    keep = np.arange(0, n + 1, int(round(out / h)))
+    F = np.ascontiguousarray(np.broadcast_to(f, (n + 1, cdt.nv)))
+    lf = lm.following()
+    W = FollowingMap(lf, h, LinearMap(lf, h)).run(lf.to_w(q, v, t0), F, keep, t)[0]
+    Q, V = lf.physical(W, t[keep])
+    err = element_error(t[keep] - t0, brec.values(Q, V, np.zeros_like(V))[:, forces], t[keep] - t0, Yr, names,
+                        1500.0)[0]
+    assert err < 2e-4, err
+
+
 def test_the_followed_map_with_its_inertia_runs_a_revolution_as_mujoco(side_load):
     """One carrier revolution of the side-load case, the followed map at 2.5e-6 s against MuJoCo's RK4 at 5e-6 s
     (RK4 at 1e-5 s is 2.1e-4 from it at 2.5e-6 s, falling as h^4): element-scaled in-band error at 1500 Hz (no floor)

@@ -493,12 +493,19 @@ class FollowingMap:
         if self.inertia is None:  # no acceleration rows: the compiled steps skip them
             inertia = _Inertia(np.zeros((0, 0)), np.zeros((na, 0, 0)), np.zeros((na, 0, 0)), np.zeros((na, 0)),
                                np.zeros((na, 0)), np.zeros(na), np.zeros(0, np.int64), np.zeros(0, np.int64))
-            acc = _Acceleration(np.zeros((0, nw)), np.zeros((0, nw)), np.zeros((0, nr)), np.zeros((len(t), 0)))
+            acc = _Acceleration(np.zeros((0, nw)), np.zeros((0, nw)), np.zeros((0, nr)), np.zeros((len(t), 0)),
+                                np.zeros((0, self.spin.GbR.shape[1])))
         else:
             inertia = self.inertia
             Py = np.vstack([self.Pq, self.Pv, self.Pa])[inertia.cols]  # H's columns of y: their response to g
             ac = inertia.cols[inertia.cols >= 2 * nr] - 2 * nr  # the accelerations H acts on
-            acc = _Acceleration(c(self.OA[ac, :nw]), c(self.OA[ac, nw:]), c(Py), c(self._accelerations(F)[:, ac]))
+            # the spin speed terms' force moves the accelerations the inertia takes, as it moves the state (it once
+            # did not: on the 1.5 kHz NREL grid fault, contract_audit b1500_long, the map with them read 9.6e-3 against
+            # RK4, without them 2.8e-3)
+            sa = (self.MinvR[ac][:, self.spin_terms.rows] if self.spin_terms is not None
+                  else np.zeros((len(ac), 0)))
+            acc = _Acceleration(c(self.OA[ac, :nw]), c(self.OA[ac, nw:]), c(Py), c(self._accelerations(F)[:, ac]),
+                                c(sa))
         _steps(step, tendons, _Inertial(inertia, acc), self.local, self.spin, self.laws, w.real.copy(),
                w.imag.copy(), g, _Drive(c(drive.real), c(drive.imag), np.asarray(t, float)),
                np.asarray(keep, np.int64), out)
@@ -585,12 +592,14 @@ class _Inertia(NamedTuple):
 
 class _Acceleration(NamedTuple):
     """The accelerations for ``_steps`` on the DOFs H acts on: their rows of the state (Or, Oi), the response of H's
-    columns of y to g over a step (P), the loads' and the start force's part of the accelerations at each step (a)."""
+    columns of y to g over a step (P), the loads' and the start force's part of the accelerations at each step (a), the
+    spin speed terms' force's part (S: M0^-1 on its rows; the force extrapolated to the step's end as in the state)."""
 
     Or: np.ndarray
     Oi: np.ndarray
     P: np.ndarray
     a: np.ndarray
+    S: np.ndarray
 
 
 class _Inertial(NamedTuple):
@@ -931,9 +940,11 @@ def _spin_at(f, spin, wr, wi, delta, dvs, svals):
 
 
 @numba.njit(cache=True)
-def _spin_drive(br, bi, spin, fs_now, fs_prev):
+def _spin_drive(br, bi, spin, fs_now, fs_prev, fs_end):
     """The spin speed terms' drive of a step: -c_spin at its start (``fs_now``) and extrapolated linearly to its end
-    (2 fs_now - fs_prev), through Ga, Gb (Ga = Gb off the rigid block: one product with their sum)."""
+    (``fs_end`` = 2 fs_now - fs_prev, also the accelerations' the turning inertia takes), through Ga, Gb (Ga = Gb off
+    the rigid block: one product with their sum)."""
+    fs_end[:] = 2.0 * fs_now - fs_prev
     fe = 3.0 * fs_now - fs_prev
     br += spin.GbR @ fe
     bi += spin.GbI @ fe
@@ -952,10 +963,10 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
     rolling bearings' laws beyond the bulk (``bearing_forces._Laws``, implicit), each empty: none; ``keep`` in ``out``."""
     Rr, Ri, R1, r, GaRr, GaRi, GbRr, GbRi, Or, Oi, Pfull, Pq, Pv, HP0, h, refactor, tiny = step
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
-    terms, (Oar, Oai, Py, ad) = inertial
+    terms, (Oar, Oai, Py, ad, As) = inertial
     (dr, di, t), (out_re, out_im, G, Gs) = drive, out
     fs_now, fs_prev, dvs = np.zeros(spin.GbR.shape[1]), np.zeros(spin.GbR.shape[1]), np.empty(spin.Or.shape[0])
-    svals = np.empty(len(spin.value))
+    svals, fs_end = np.empty(len(spin.value)), np.zeros_like(fs_now)  # fs_end: at the step's end (``_spin_drive``)
     hr, hc = terms.rows, terms.cols
     turning = len(hr) > 0  # the inertial terms taken
     H, dc = np.empty_like(terms.H0), np.empty(len(hr))
@@ -1004,7 +1015,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         moved = na > 0 and np.abs(phi - at).max() > refactor
         _predict(br, bi, wr, wi, R1, Rr, Ri, r, dr[s], di[s])
         _spin_at(fs_now, spin, wr, wi, q0a + v0a * t[s] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
-        _spin_drive(br, bi, spin, fs_now, fs_prev)  # -c_spin at the step's start, extrapolated to its end
+        _spin_drive(br, bi, spin, fs_now, fs_prev, fs_end)  # -c_spin at the step's start, extrapolated to its end
         for it in range(LOCAL_ITERATIONS if nl else 1):
             gst = g
             if nl:
@@ -1023,7 +1034,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
             gs = f0 + Kv0 @ e + Cv0 @ de - J.T @ (kk * (J @ (q0R + e)) - off + bb * (J @ de))
             if turning:
                 y[:ned] = xs[hc[:ned]]
-                y[ned:] = Oar @ wsr + Oai @ wsi + ad[s + 1]
+                y[ned:] = Oar @ wsr + Oai @ wsi + ad[s + 1] + As @ fs_end
                 _add_rows(gs, hr, -(H @ y + dc))
             gn, law_iters, inv = _law_solve(inv, gs, sy, eye, Dk, laws, xs[:nr], 2.0 * g - g_last if s else g, fresh)
             if not nl:

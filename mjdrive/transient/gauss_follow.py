@@ -183,37 +183,7 @@ class GaussFollowingMap:
                                       + (np.vstack([np.zeros((2 * nr, nr)), Minv]) if i == j else 0.0)
                                       for j in range(stages)]) for i in range(stages)])
         self.BR = lm.B_w[:, dofs]  # (nw, nr) g into the block coordinates
-        self.spin_terms, self.spin, self.spin_drive = self._spin_arrays()
-
-    def _spin_arrays(self):
-        """The velocity terms' change with the spin speeds (``angle_follow.SpinSpeedTerms``, ``lm.spin_terms``), taken
-        as the trapezoidal map takes them: explicitly, their force -c_spin at the step's start (f_now) and the last
-        step's (f_prev) extrapolated linearly to each stage's time, u_j = (1 + c_j) f_now - c_j f_prev. (terms or None,
-        their entries ``angle_follow._Spin`` (its trapezoidal drive fields empty), ``_SpinDrive``: the stage rows' and
-        the end's response to f_now and f_prev)."""
-        lm, ns, nr, nw, c = self.lm, self.stages, self.nr, len(self.R) + self.r, np.ascontiguousarray
-        sp = getattr(lm, "spin_terms", None)
-        nx = self.Ox.shape[0]
-        if sp is None or not len(sp):
-            z = np.zeros
-            return None, no_spin(nw, self.na), _SpinDrive(z((ns, nx, 0)), z((ns, nx, 0)), z((2 * nw, 0)),
-                                                          z((2 * nw, 0)))
-        if not np.array_equal(sp.angles, self.tt.angles):
-            raise ValueError("the spin speed terms turn with other angles than the turning tendons")
-        rows = sp.rows
-        X = [[self.OxQB[i][j][:, rows] for j in range(ns)] for i in range(ns)]  # the stage rows of stage i to u_j
-        for i in range(ns):
-            X[i][i][2 * nr:] += self.MinvAc[:, rows]
-        E = [np.vstack([self.EB[j][:, rows].real, self.EB[j][:, rows].imag]) for j in range(ns)]  # the end's [Re; Im]
-        now = [1.0 + self.c[j] for j in range(ns)]
-        prev = [-self.c[j] for j in range(ns)]
-        drive = _SpinDrive(c(np.array([sum(now[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
-                           c(np.array([sum(prev[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
-                           c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))))
-        MV, e = lm.MV[sp.dofs], np.zeros((0, 0))
-        spin = _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag), e, e,
-                     np.zeros((nw, len(rows))), np.zeros((nw, len(rows))))
-        return sp, spin, drive
+        self.spin_terms, self.spin, self.spin_drive = _spin_arrays(self)
 
     def spin_force(self, w: np.ndarray, t: float) -> np.ndarray:
         """(nv,) the spin speed terms' force -c_spin at the state w at time t (``angle_follow.spin_load``; zeros when
@@ -352,6 +322,36 @@ class GaussFollowingMap:
         if spin and self.spin_terms is not None:  # the speed terms' force at the kept states (their accelerations)
             Gf[:, self.spin_terms.rows] += Gs
         return out_re + 1j * out_im, Gf
+
+
+def _spin_arrays(gm):
+    """The Gauss map ``gm``'s velocity terms' change with the spin speeds (``angle_follow.SpinSpeedTerms``,
+    ``lm.spin_terms``), taken as the trapezoidal map takes them: explicitly, their force -c_spin at the step's start
+    (f_now) and the last step's (f_prev) extrapolated linearly to each stage's time, u_j = (1 + c_j) f_now - c_j f_prev.
+    (terms or None, their entries ``angle_follow._Spin`` (its trapezoidal drive fields empty), ``_SpinDrive``: the
+    stage rows' and the end's response to f_now and f_prev)."""
+    lm, ns, nr, nw, c = gm.lm, gm.stages, gm.nr, len(gm.R) + gm.r, np.ascontiguousarray
+    sp = getattr(lm, "spin_terms", None)
+    nx = gm.Ox.shape[0]
+    if sp is None or not len(sp):
+        z = np.zeros
+        return None, no_spin(nw, gm.na), _SpinDrive(z((ns, nx, 0)), z((ns, nx, 0)), z((2 * nw, 0)), z((2 * nw, 0)))
+    if not np.array_equal(sp.angles, gm.tt.angles):
+        raise ValueError("the spin speed terms turn with other angles than the turning tendons")
+    rows = sp.rows
+    X = [[gm.OxQB[i][j][:, rows] for j in range(ns)] for i in range(ns)]  # the stage rows of stage i to u_j
+    for i in range(ns):
+        X[i][i][2 * nr:] += gm.MinvAc[:, rows]
+    E = [np.vstack([gm.EB[j][:, rows].real, gm.EB[j][:, rows].imag]) for j in range(ns)]  # the end's [Re; Im]
+    now = [1.0 + gm.c[j] for j in range(ns)]
+    prev = [-gm.c[j] for j in range(ns)]
+    drive = _SpinDrive(c(np.array([sum(now[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
+                       c(np.array([sum(prev[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
+                       c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))))
+    MV, e = lm.MV[sp.dofs], np.zeros((0, 0))
+    spin = _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag), e, e,
+                 np.zeros((nw, len(rows))), np.zeros((nw, len(rows))))
+    return sp, spin, drive
 
 
 class _GaussStep(NamedTuple):
@@ -547,6 +547,21 @@ def _end(step, wr, wi, g, der, dei):
 
 
 @numba.njit(cache=True)
+def _spin_step(spin, sdrive, wr, wi, delta, first, fs_now, fs_prev, work, XS):
+    """The spin speed terms' part of a step (``_SpinDrive``): -c_spin at the step's start state (wr, wi), its turning
+    angles turned by delta (fs_now; the last step's fs_prev, held on the ``first`` step), into the stage rows XS; the
+    end's drive [Re; Im] returned; fs_prev moves on."""
+    _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1])
+    if first:
+        fs_prev[:] = fs_now
+    for i in range(XS.shape[0]):
+        XS[i] += sdrive.Xnow[i] @ fs_now + sdrive.Xprev[i] @ fs_prev
+    de = sdrive.Enow @ fs_now + sdrive.Eprev @ fs_prev
+    fs_prev[:] = fs_now
+    return de
+
+
+@numba.njit(cache=True)
 def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, spin, sdrive):  # pragma: no cover
     """``GaussFollowingMap.run``'s steps, compiled: per step the stage angles predicted, each stage's coefficients and
     inertia there, the stage rows without g (``_stage_rows`` plus the loads' drive), the s nl solve for the stage
@@ -598,13 +613,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
         _stage_rows(step, wv, XS)
         if nsp:  # -c_spin at the step's start, extrapolated to the stages from the last step's (first step: held)
-            _spin_at(fs_now, spin, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, dvs, svals)
-            if s == 0:
-                fs_prev[:] = fs_now
-            for i in range(ns):
-                XS[i] += sdrive.Xnow[i] @ fs_now + sdrive.Xprev[i] @ fs_prev
-            de = sdrive.Enow @ fs_now + sdrive.Eprev @ fs_prev
-            fs_prev[:] = fs_now
+            de = _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0, fs_now, fs_prev,
+                            (dvs, svals), XS)
         for i in range(ns):
             ch = cn[i] * h
             phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
