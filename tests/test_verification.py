@@ -21,11 +21,12 @@ def test_a_passing_run_lists_every_window_and_states_the_largest(tmp_path):
     assert r.status == rec["status"] == "completed" and v["enabled"]
     windows = v["windows"]
     assert len(windows) == len(r.verification.windows) >= 2
-    assert {w["why"] for w in windows} >= {"start", "load change", "end"}
+    assert {w["why"] for w in windows} >= {"start", "load change"}
     assert next(w for w in windows if w["why"] == "start")["start_s"] == 0.0  # the loads applied to the start state
     fault = next(w for w in windows if w["why"] == "load change")
     assert fault["start_s"] <= 0.5 < fault["start_s"] + fault["length_s"]  # the grid fault's start detected
-    end = next(w for w in windows if w["why"] == "end")
+    # the run's end: its own window, or inside the fault's, which lasts the in-band modes' memory after it
+    end = max(windows, key=lambda w: w["start_s"] + w["length_s"])
     assert abs(end["start_s"] + end["length_s"] - rec["time_reached_s"]) < 1e-9
     errors = [w["error"] for w in windows]
     assert all(0 <= e <= v["bound"] for e in errors)
@@ -36,8 +37,8 @@ def test_a_passing_run_lists_every_window_and_states_the_largest(tmp_path):
 
 def test_a_too_large_unchecked_step_fails_naming_the_window(tmp_path):
     # the implicit midpoint rule at 2.5e-4 s: omega h = 2.4 at the 1500 Hz band edge, stable but far from accurate
-    # the fault's window spans it (20 Hz, 2 periods: 0.1 s) and a window of 30 ms after it
-    with pytest.raises(VerificationError, match=r"shadow window \[0\.497, 0\.63\] s \(load change\).*> the bound 0\.01") as e:
+    # the fault's window spans it (20 Hz, 2 periods: 0.1 s) and the in-band modes' memory after it, here to the run's end
+    with pytest.raises(VerificationError, match=r"shadow window \[0\.497, 1\] s \(load change\).*> the bound 0\.01") as e:
         run(MODEL, CASE, tmp_path / "bad", integrator="midpoint", time_step=2.5e-4, unchecked=True)
     assert e.value.window.error > 0.01 and e.value.window.worst_channel.startswith("mesh/")
     rec = json.loads((tmp_path / "bad" / "run.json").read_text())  # the files are written, claiming nothing more
@@ -95,6 +96,49 @@ def test_a_load_change_longer_than_a_window_lies_inside_one_window():
     wave = lambda t: np.where((t > 0.1) & (t < 0.1 + 8.5 / 3), np.sin(2 * np.pi * 3 * (t - 0.1)), 0.0)[:, None]  # noqa: E731
     k, _, n = mandatory_windows(wave, 3.0, fs, length)[1]
     assert n == round((MAX_CHANGE_WINDOWS + 1.1) * length * fs)
+
+
+def test_the_largest_load_changes_window_lasts_the_modes_memory_after_it():
+    """A drift of the equations that outlasts a short window (the 1.5 kHz NREL grid fault, ``benchmarks.contract_audit
+    b1500_long``: its load change's window of 0.147 s read 2.8e-4, the run drifted to 1.3e-3 against RK4 by 0.45 s)
+    must lie inside a window: the largest change's lasts the in-band modes' memory after it, at most
+    MEMORY_WINDOW_MAX_S, ending by the run's end; a smaller change keeps its short window."""
+    from mjdrive.transient.verify import MEMORY_WINDOW_MAX_S
+
+    fs, length = 2000.0, 0.02
+
+    def two(t):  # a step of 100 at 0.3 s, a smaller one of 30 at 1.6 s
+        return (np.where(t > 0.3, 100.0, 0.0) + np.where(t > 1.6, 30.0, 0.0))[:, None]
+
+    short = mandatory_windows(two, 2.0, fs, length)
+    assert [w[1] for w in short] == ["start", "load change", "load change", "end"]
+    ws = mandatory_windows(two, 2.0, fs, length, memory_s=0.5)
+    (k1, n1), (k2, n2) = ws[1][::2], ws[2][::2]
+    assert abs(k1 / fs - 0.298) < 1e-3 and abs((k1 + n1) / fs - 0.8) < 2e-3  # the step and 0.5 s after it
+    assert (k2, n2) == short[2][::2]  # the smaller change: its short window
+    k, _, n = mandatory_windows(two, 2.0, fs, length, memory_s=80.0)[1]  # a long memory: capped
+    assert abs((k + n) / fs - (0.3 + MEMORY_WINDOW_MAX_S)) < 2e-3
+    k, _, n = mandatory_windows(two, 0.9, fs, length, memory_s=5.0)[1]  # ... and by the run's end
+    assert k + n == round(0.9 * fs)
+
+
+def test_a_second_load_change_near_the_end_keeps_its_own_window():
+    """A change of 0.2 s from 0.56 s in a 0.8 s run (windows of 0.1 s) has its window moved back to end at the run's
+    end (from 0.49 s); an earlier change, half a period of 20 Hz at 0.43 s, has its window from 0.42 s. The two are
+    changes in their own right (0.105 s apart): the second once lost its window to the first's ([0.42, 0.555] s), and
+    the end window ([0.7, 0.8] s) does not hold its onset: no window saw it."""
+    fs, length = 2000.0, 0.1
+
+    def burst(t, t0, t1):
+        return np.where((t > t0) & (t < t1), 50.0 * np.sin(2 * np.pi * 20 * (t - t0)), 0.0)
+
+    def loads(t):
+        return (burst(t, 0.43, 0.455) + burst(t, 0.56, 0.76))[:, None]
+
+    ws = mandatory_windows(loads, 0.8, fs, length)
+    changes = [(k / fs, (k + n) / fs) for k, why, n in ws if why == "load change"]
+    assert any(a <= 0.56 and b >= 0.76 for a, b in changes), ws  # the second change inside a window of its own
+    assert any(a <= 0.43 and b >= 0.455 for a, b in changes), ws
 
 
 def test_a_chosen_run_whose_window_fails_is_redone_at_a_smaller_step(tmp_path, monkeypatch):

@@ -182,7 +182,9 @@ def test_a_long_case_keeps_the_linear_map_its_windows_and_says_why(tmp_path):
     assert wp["total"] == pytest.approx(wp["loop"] + wp["verification"]) and wp["total"] < wp["mujoco_converged"]
     assert wp["verification_share"] == pytest.approx(wp["verification"] / wp["loop"])
     v = rec["verification"]
-    assert {w["why"] for w in v["windows"]} >= {"start", "load change", "end"}  # every mandatory window still taken
+    assert {w["why"] for w in v["windows"]} >= {"start", "load change"}  # every mandatory window still taken
+    # the end: its own window, or inside the fault's, over the in-band modes' memory after it
+    assert max(w["start_s"] + w["length_s"] for w in v["windows"]) == pytest.approx(rec["time_reached_s"], abs=1e-9)
     assert v["choice"] == wp["why"] and "chosen over MuJoCo's converged stepping" in r.verification.summary()
 
 

@@ -52,7 +52,8 @@ from .loop import TimeLoop, initial_state, response_window
 from .probes import set_method
 from .recorder import make_recorder
 from .rotor_aero import AeroRotor
-from .stepping import AccuracyBounds, Excitation, RunError, StepChoice, choose_step, redo_cost, rest_linearisation
+from .stepping import (AccuracyBounds, ConvergedRefused, Excitation, RunError, StepChoice, choose_step, redo_cost,
+                       rest_linearisation)
 from .verify import ShadowVerifier, Verification, VerificationError, check
 
 BLAS_THREADS = 1  # a run's dense matrices (tens to a few hundred DOF) are fastest on one BLAS thread
@@ -393,9 +394,10 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                 else:
                     integrator, rho_inf, time_step = scheme, choice["rho_inf"], choice["time_step_s"] * ratio
             except RunError as e:
-                if converged is not None:  # the converged stepping's eigen probe refused it: the smaller step instead
+                if converged is not None:  # the converged stepping refused by its probe, or failed: the smaller step
                     (integrator, rho_inf, time_step), converged = smaller, None
-                    redone[-1]["next"] += f"; refused ({e}): {integrator} at {time_step:.4g} s"
+                    what = "refused" if isinstance(e, ConvergedRefused) else "failed"
+                    redone[-1]["next"] += f"; {what} ({e}): {integrator} at {time_step:.4g} s"
                     continue
                 # a redo's escalated scheme whose probes pass no step (the followed map's accumulated phase at a
                 # lightly damped mode): that scheme's ``escalation``, as when its window had failed

@@ -432,7 +432,7 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     if converged is not None and excitation is not None:
         ref = WholeProcess(prover, band, duration).choice(redo=converged)
         if ref is None:
-            raise RunError(f"MuJoCo's converged stepping at {converged[0]:.4g} s: its eigen probe refused it")
+            raise ConvergedRefused(f"MuJoCo's converged stepping at {converged[0]:.4g} s: its eigen probe refused it")
         return ref
     if WHOLE_PROCESS and not integrator and time_step is None and candidates is None and excitation is not None:
         judge = WholeProcess(prover, band, duration)
@@ -442,6 +442,12 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
                 return ref
     choice = _search([s.candidate(band) for s in chosen], prover, band, duration=duration, switch=not integrator)
     return judge.decide(choice) if judge is not None else choice
+
+
+class ConvergedRefused(RunError):
+    """A failed run's redo by MuJoCo's converged stepping (``choose_step(..., converged=...)``) that its own eigen probe
+    refused (``run.run_case`` then redoes the run at a smaller step of its scheme); any other ``RunError`` of that redo
+    is a failure of its own, said as such."""
 
 
 class WholeProcess:
@@ -468,7 +474,7 @@ class WholeProcess:
         length = window_length(band.bandwidth_hz, fs, duration)
         n, k_last = int(round(length * fs)), int(round(duration * fs))
         self.windows = mandatory_windows(ex.loads, duration, fs, length)
-        self._n, self._k_last, self._dt = n, k_last, dt
+        self._n, self._k_last, self._dt, self._length = n, k_last, dt, length
         self.window_s = self._windows_s(n)  # the RK4 time the windows step
         # a gear run (the probes' excitation carries its MeshExcitation's factory): its windows last the in-band
         # modes' memory (``verify.long_window``)
@@ -480,12 +486,13 @@ class WholeProcess:
         self.rk4 = schemes.reference()
         self.refused = ""  # why the converged stepping's own probe refused it (then it is not tried again)
 
-    def _windows_s(self, n: int) -> float:
-        """The time the mandatory windows step when each lasts at least ``n`` output samples (a load change's: its
-        length), as ``ShadowVerifier`` takes them: ending by the run's end, a window inside another not taken again."""
+    def _windows_s(self, n: int, windows=None) -> float:
+        """The time the mandatory windows (default ``self.windows``) step when each lasts at least ``n`` output samples
+        (a load change's: its length), as ``ShadowVerifier`` takes them: ending by the run's end, a window inside
+        another not taken again."""
         k_last = self._k_last
         taken: list[tuple[int, int]] = []
-        for k, _, nk in self.windows:
+        for k, _, nk in self.windows if windows is None else windows:
             nk = max(nk, n)
             k = min(k, max(k_last - nk, 0))
             if not any(j <= k and k + min(nk, k_last - k) <= j + nj for j, nj in taken):
@@ -495,9 +502,13 @@ class WholeProcess:
     def window_time(self, choice: StepChoice) -> float:
         """The time the mandatory windows of ``choice`` step: a gear run's last its in-band modes' memory (the
         probe's ``phase_memory_s``, at least a window, at most the run; ``ShadowVerifier.n_long``), not the short
-        windows' length."""
+        windows' length; another run's largest load change's window lasts that memory after it (at most
+        ``verify.MEMORY_WINDOW_MAX_S``, ``verify.mandatory_windows``)."""
         # as ``run._verify``: a probe without a memory (no in-band mode's phase error) gives windows over the run
-        memory = float(choice.measured.get("phase_memory_s", 0.0) or self.duration) if self.long else 0.0
+        memory = float(choice.measured.get("phase_memory_s", 0.0) or self.duration)
+        if not self.long:  # the largest load change's window over the memory after it (``verify.mandatory_windows``)
+            return self._windows_s(self._n, mandatory_windows(self.prover.ex.loads, self.duration, 1.0 / self._dt,
+                                                              self._length, memory_s=memory))
         n_long = int(min(max(self._n, round(memory / self._dt)), self._k_last))
         return self._windows_s(n_long) if n_long > self._n else self.window_s
 
@@ -694,6 +705,7 @@ __all__ = [
     "AccuracyBounds",
     "Excitation",
     "Prover",
+    "ConvergedRefused",
     "RunError",
     "StepChoice",
     "choose_step",

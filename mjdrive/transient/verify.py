@@ -69,6 +69,9 @@ MAX_EVENTS = 3  # load changes verified (the largest)
 MAX_INTERVAL_WINDOWS = 20  # evenly spaced windows at most, when the budget allows
 EVENT_THRESHOLD = 0.1  # a load change: its rate above this fraction of the run's largest
 MAX_CHANGE_WINDOWS = 10  # a load change's window spans the change, at most this many window lengths of it
+# the largest load change's window lasts the in-band modes' memory after it (``mandatory_windows``), at most this long
+# (simulated s: the CPU budget; on NREL 5 MW at 100 Hz RK4 steps about 11 CPU-s per simulated second)
+MEMORY_WINDOW_MAX_S = 1.0
 # a run that is MuJoCo's converged stepping: its windows' difference to RK4 at half its step, times 2^p / (2^p - 1) at
 # p = 1, bounds its step error for any order of convergence p >= 1 (module docstring)
 SELF_CHECK_FACTOR = 2.0
@@ -179,7 +182,12 @@ def load_changes(loads, duration: float, length: float, n: int = 20001) -> list[
     """(onset, end) in s of the large load changes of ``loads(t)`` (k,) -> (k, nv): where the rate of change (summed
     over DOFs, on ``n`` instants) rises above ``EVENT_THRESHOLD`` of its largest until its last crossing back, crossings
     less than ``length`` apart one change, the ``MAX_EVENTS`` with the largest peaks; none for loads that do not
-    change."""
+    change. In time order (``load_changes_by_size``: the largest first)."""
+    return sorted(load_changes_by_size(loads, duration, length, n))
+
+
+def load_changes_by_size(loads, duration: float, length: float, n: int = 20001) -> list[tuple[float, float]]:
+    """``load_changes``, the largest peak rate first."""
     t = np.linspace(0.0, duration, n)
     rate = np.abs(np.diff(loads(t), axis=0)).sum(axis=1)
     top = float(rate.max()) if len(rate) else 0.0
@@ -200,7 +208,7 @@ def load_changes(loads, duration: float, length: float, n: int = 20001) -> list[
             chosen.append((t0, t1))
         if len(chosen) == MAX_EVENTS:
             break
-    return sorted(chosen)
+    return chosen
 
 
 def load_events(loads, duration: float, length: float, n: int = 20001) -> list[float]:
@@ -209,7 +217,7 @@ def load_events(loads, duration: float, length: float, n: int = 20001) -> list[f
 
 
 def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: float,
-                      k_last: int | None = None) -> list[tuple[int, str, int]]:
+                      k_last: int | None = None, memory_s: float = 0.0) -> list[tuple[int, str, int]]:
     """The windows every verified run takes, (first sample, why, samples): the start (a load change: the loads
     applied to the starting state; the regression's flexible pinion at 1500 rpm missed its start transient by 69x a
     bearing's band while no window looked there), the large load changes of ``loads`` (``load_changes``: from a tenth
@@ -219,23 +227,34 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
     than a window (a 5 Hz fault of 2 periods, 0.4 s, on NREL at 100 Hz: its 0.1 s window read 6.5e-4, the end's 1.05e-3,
     while the run drifted to 2.4e-3 against RK4 by the fault's end, ``benchmarks.contract_audit long``) must lie inside
     one. A load change within a window length of another is the same change (it is verified even when the start
-    window lies just before it: a change at 0.02 s after a start window of 0.02 s was once skipped); a sample already
+    window lies just before it: a change at 0.02 s after a start window of 0.02 s was once skipped; a change whose window
+    lies inside one already taken is not taken again); a sample already
     taken is not taken twice (the longer window kept: a change that outlasts a short run moves its window back to
-    the start's). ``ShadowVerifier.verify`` steps them and the step choice predicts their cost from them
+    the start's). The largest change's window lasts ``memory_s`` after the change's end (the in-band modes' memory,
+    ``stepping.accumulated_phase``'s ``phase_memory_s``), at most ``MEMORY_WINDOW_MAX_S``, ending by the run's end: a
+    drift of the equations that outlasts a short window (the 1.5 kHz NREL grid fault of ``benchmarks.contract_audit
+    b1500_long``: its load change's window of 0.147 s read 2.8e-4 while the run drifted to 1.3e-3 against RK4 by
+    0.45 s) lies inside it. ``ShadowVerifier.verify`` steps them and the step choice predicts their cost from them
     (``stepping.whole_process``)."""
     fs = output_rate_hz
     k_last = int(round(reached_s * fs)) if k_last is None else k_last
     n = int(round(length_s * fs))
     out = [(0, "start", n)]
-    for te, tend in load_changes(loads, reached_s, length_s):
+    changes = load_changes_by_size(loads, reached_s, length_s)
+    for te, tend in sorted(changes):
         nk = min(int(round((min(tend - te, MAX_CHANGE_WINDOWS * length_s) + 1.1 * length_s) * fs)), k_last)
         nk = max(n, nk)
-        k = int(round(max(0.0, te - 0.1 * length_s) * fs))
-        out.append((min(k, max(k_last - nk, 0)), "load change", nk))
+        k = min(int(round(max(0.0, te - 0.1 * length_s) * fs)), max(k_last - nk, 0))
+        if (te, tend) == changes[0] and memory_s > 0:  # the largest: over the modes' memory after it
+            k_mem = int(round((min(tend, te + MAX_CHANGE_WINDOWS * length_s) + min(memory_s, MEMORY_WINDOW_MAX_S)) * fs))
+            nk = max(nk, min(k_mem, k_last) - k)
+        out.append((k, "load change", nk))
     out.append((max(k_last - n, 0), "end", n))
     taken: list[tuple[int, str, int]] = []
     for k, why, nk in out:
-        if why == "load change" and any(abs(k - j) < n for j, _, _ in taken if j != 0):
+        # a change whose window lies inside one taken (not merely near one: a second change near the run's end, its
+        # window moved back to end there, lost it to an earlier change's that ended before it began)
+        if why == "load change" and any(j <= k and k + nk <= j + nj for j, _, nj in taken):
             continue
         same = [i for i, (j, _, _) in enumerate(taken) if j == k]
         if same:  # one window from that sample, as long as the longer (a change that outlasts a short run)
@@ -271,7 +290,7 @@ class ShadowVerifier:
                  self_check: bool = False):
         """``memory_s``: the in-band modes' memory (``stepping.accumulated_phase``'s ``phase_memory_s``), the length
         of every window of a run with gear excitation (module docstring; at least ``window_length``, at most the
-        run). ``self_check``: the run is MuJoCo's converged stepping (RK4, ``StepChoice.reference_run``): its windows
+        run), and of the largest load change's after it (``mandatory_windows``). ``self_check``: the run is MuJoCo's converged stepping (RK4, ``StepChoice.reference_run``): its windows
         step RK4 at half its step (``check_step``) and state ``SELF_CHECK_FACTOR`` times the difference."""
         self.loop, self.k_done, self.bound, self.self_check = loop, k_done, bound, self_check
         m = loop.m
@@ -291,7 +310,7 @@ class ShadowVerifier:
         self.names = [names[c] for c in self.cols]
         # the force channels alone, evaluated on both sides of every window (the run's other channels are not judged)
         self.recorder = BlockRecorder(loop.cdt, loop.rec.subset(self.cols), loop.ex)
-        reached = loop.times[k_done]
+        reached, self.memory_s = loop.times[k_done], memory_s
         self.length = window_length(self.band, self.fs, reached)
         self.n = int(round(self.length * self.fs))
         # a run with gear excitation: windows over the memory (module docstring); otherwise ``self.n``
@@ -312,7 +331,8 @@ class ShadowVerifier:
         their length, the end); a run with gear excitation's long windows (``n_long``) end by the run's end as the
         short ones do. ``verify`` adds evenly spaced ones while the budget lasts."""
         lp = self.loop
-        out = mandatory_windows(lp.loads, lp.times[self.k_done], self.fs, self.length, self.k_done)
+        out = mandatory_windows(lp.loads, lp.times[self.k_done], self.fs, self.length, self.k_done,
+                                memory_s=self.memory_s)
         if self.n_long > self.n:
             out = [(min(k, max(self.k_done - max(nk, self.n_long), 0)), why, max(nk, self.n_long))
                    for k, why, nk in out]
@@ -324,9 +344,9 @@ class ShadowVerifier:
         ref = f"rk4 at {self.h:.4g} s" + (" (half the run's step)" if self.self_check else "")
         v = Verification(True, self.bound, self.enforced, ref, run_cpu_s=run_cpu_s,
                          why_not_enforced=self.why_not_enforced, accumulated=accumulated,
-                         note=f"windows of {self.length:.4g} s (a load change's over its length): the load changes "
-                              f"and the end, then evenly spaced ones while the verification stays within "
-                              f"{100 * CPU_SHARE:g} % of the run's CPU")
+                         note=f"windows of {self.length:.4g} s (a load change's over it, the largest's and the modes' memory "
+                              f"after it, {min(self.memory_s, MEMORY_WINDOW_MAX_S):.3g} s, by the run's end): the load "
+                              f"changes, the end, then evenly spaced ones within {100 * CPU_SHARE:g} % of the run's CPU")
         if self.n_long > self.n:
             v.note = (f"windows of {self.n_long / self.fs:.4g} s (the in-band modes' memory, capped by the run: a run "
                       f"with gear excitation, whose drift the accumulated-phase bound does not cover) from the start, "
