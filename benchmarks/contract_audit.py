@@ -1,6 +1,6 @@
 """Audit of the accuracy contract (issue 24, first acceptance item) on variants of the NREL grid fault nobody tuned for.
 
-    python -m benchmarks.contract_audit [VARIANT ...] [--list] [--keep DIR]
+    python -m benchmarks.contract_audit [VARIANT ...] [--list] [--keep DIR] [--integrator NAME]
 
 For each variant of ``models/cases/nrel_grid_fault.yaml`` on ``models/nrel_5mw_drivetrain.yaml`` (the case cut and
 changed in memory, as ``whole_process.case_of`` does: a band sets ``bandwidth_hz`` and the output rate
@@ -128,7 +128,7 @@ def _per_window(t, Y, tr, Yr, names, band, span=0.1) -> list[float]:
             if ((ti >= t0) & (ti < t0 + span)).any()]
 
 
-def audit(name: str, keep: Path | None) -> dict:
+def audit(name: str, keep: Path | None, integrator: str | None = None) -> dict:
     case = case_of(name)
     tmp = Path(tempfile.mkdtemp(prefix=f"mjdrive_audit_{name}_")) if keep is None else keep / name
     dm = load_model(MODEL)
@@ -138,7 +138,7 @@ def audit(name: str, keep: Path | None) -> dict:
     reuse = keep is not None and (tmp / "default" / "run.json").exists()  # --keep: a finished variant is re-read
     try:
         if not reuse:
-            run_case(dm, case, out_dir=tmp / "default", **kw)
+            run_case(dm, case, out_dir=tmp / "default", **kw, **({"integrator": integrator} if integrator else {}))
         row["status"] = "ok"
     except VerificationError as e:  # the run refused its own claim: a named error, the contract kept
         row["status"] = f"refused: {e}"
@@ -201,6 +201,7 @@ def main(argv=None) -> int:
     p.add_argument("variants", nargs="*", help=f"any of {', '.join(VARIANTS)} (default: all)")
     p.add_argument("--list", action="store_true", help="list the variants and exit")
     p.add_argument("--keep", type=Path, help="keep every run's files under this folder (runs found there are re-read)")
+    p.add_argument("--integrator", help="force this scheme in the run audited (its step still chosen by its probes)")
     a = p.parse_args(argv)
     if a.list:
         for k, v in VARIANTS.items():
@@ -211,7 +212,7 @@ def main(argv=None) -> int:
         p.error(f"unknown variant(s) {', '.join(bad)}; choose from {', '.join(VARIANTS)}")
     rows = []
     for name in a.variants or list(VARIANTS):
-        r = audit(name, a.keep)
+        r = audit(name, a.keep, a.integrator)
         rows.append(r)
         print(f"{name}: {r['what']}; {r['status']}; {r['scheme']} at {r['h']:.4g} s, {r['windows']} window(s), "
               f"accumulated phase {r['accumulated']}, redone {r['redone']}; stated {r['stated']:.3g}; measured "

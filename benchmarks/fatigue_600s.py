@@ -1,6 +1,7 @@
 """The 600 s fatigue case of the NREL 5 MW drive train: issue 24's accuracy contract at issue 13's cost target.
 
     python -m benchmarks.fatigue_600s [--out DIR] [--predict] [--reference DIR] [--window T0,SECONDS]
+        [--integrator NAME]
 
 Gates (exit 1 when one is missed): the **whole process** of ``mjdrive simulate models/nrel_5mw_drivetrain.yaml
 --case models/cases/nrel_fatigue_600s.yaml --out DIR`` (a child process, its CPU from the operating system: import,
@@ -85,8 +86,9 @@ def window(t0: float, seconds: float, h_linear: float) -> None:
               f"error {e:.3g} ({worst})")
 
 
-def predict() -> int:
-    """The step choice and the loop's CPU predicted from 2000 steps of it (``--predict``)."""
+def predict(integrator: str | None = None) -> int:
+    """The step choice and the loop's CPU predicted from 2000 steps of it (``--predict``; ``integrator``: that scheme
+    forced)."""
     from mjdrive.description.case import load_case
     from mjdrive.description.loader import load_model
     from mjdrive.transient.loop import TimeLoop
@@ -95,7 +97,7 @@ def predict() -> int:
     run_mod = importlib.import_module("mjdrive.transient.run")
     case, cdir = load_case(CASE)
     cpu = time.process_time()
-    p = run_mod.prepare(load_model(MODEL), case, cdir)
+    p = run_mod.prepare(load_model(MODEL), case, cdir, **({"integrator": integrator} if integrator else {}))
     prep = time.process_time() - cpu
     _choice(p.step.record())
     n_out = max(1, int(round(2000 * p.step.dt * case.output_rate_hz)))  # about 2000 steps, whole output intervals
@@ -126,12 +128,13 @@ def _choice(rec: dict) -> None:
         print(f"  tried {x['scheme']} at {x['time_step_s']:.4g} s: {x['failed']}")
 
 
-def simulate(out: Path) -> tuple[float, float, int]:
-    """``mjdrive simulate`` of the case in a child process: (its CPU seconds, wall seconds, exit code)."""
+def simulate(out: Path, integrator: str | None = None) -> tuple[float, float, int]:
+    """``mjdrive simulate`` of the case in a child process: (its CPU seconds, wall seconds, exit code); ``integrator``:
+    that scheme forced (its step still chosen by its probes)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.perf_counter()
     rc = subprocess.call([sys.executable, "-m", "mjdrive.cli", "simulate", str(MODEL), "--case", str(CASE), "--out",
-                          str(out)])
+                          str(out)] + (["--integrator", integrator] if integrator else []))
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return cpu, time.perf_counter() - wall, rc
@@ -143,11 +146,12 @@ def main(argv=None) -> int:
     ap.add_argument("--predict", action="store_true", help="only the step choice and the predicted loop CPU")
     ap.add_argument("--reference", default=None, help="a run of the same case by another scheme")
     ap.add_argument("--window", default=None, help="T0,SECONDS: the in-band error against RK4 there")
+    ap.add_argument("--integrator", default=None, help="force this scheme (its step still chosen by its probes)")
     a = ap.parse_args(argv)
     if a.predict:
-        return predict()
+        return predict(a.integrator)
     out = Path(a.out) if a.out else Path(tempfile.mkdtemp(prefix="mjdrive_fatigue_")) / "run"
-    cpu, wall, rc = simulate(out)
+    cpu, wall, rc = simulate(out, a.integrator)
     if not (out / "run.json").exists():
         print(f"mjdrive simulate exited {rc} without run.json")
         return 1

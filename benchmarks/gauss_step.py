@@ -1,13 +1,15 @@
 """The Gauss followed map's cost per step on the 600 s fatigue case (NREL 5 MW, ``linear-gauss`` at 8e-4 s), and its
 stage solve against one factorised at every step.
 
-    python -m benchmarks.gauss_step [--steps 2000] [--repeat 3] [--exact]
+    python -m benchmarks.gauss_step [--steps 2000] [--repeat 3] [--exact] [--integrator linear-gauss-exp]
+        [--time-step 1e-3]
 
 From the case's start state (``TimeLoop.start``, unchecked: no probes), ``GaussFollowingMap.run`` over ``--steps``
 steps with the run's loads at the steps and stage times, timed by ``time.process_time`` (best of ``--repeat``; the
 first call compiles or loads the kernels and is not counted): µs a step, the refinements and factorisations
 (``stats``). ``--exact``: the same steps with the solve factorised at every step (``refactor = -1``), and the largest
-difference of the kept states and of the stage forces g, each over its largest.
+difference of the kept states and of the stage forces g, each over its largest. ``--integrator``: the Gauss nodes'
+other rule, ``linear-gauss-exp`` (the exponential collocation: the same steps, other matrices), ``--time-step`` its step.
 """
 
 from __future__ import annotations
@@ -34,11 +36,13 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--exact", action="store_true", help="also against a solve factorised at every step")
+    ap.add_argument("--integrator", default="linear-gauss", choices=("linear-gauss", "linear-gauss-exp"))
+    ap.add_argument("--time-step", type=float, default=8e-4)
     a = ap.parse_args(argv)
     run_mod = importlib.import_module("mjdrive.transient.run")
     case, cdir = load_case(CASE)
     case = case.with_options(duration=1.0)
-    p = run_mod.prepare(load_model(MODEL), case, cdir, integrator="linear-gauss", time_step=8e-4, unchecked=True)
+    p = run_mod.prepare(load_model(MODEL), case, cdir, integrator=a.integrator, time_step=a.time_step, unchecked=True)
     set_method(p.cdt.model, p.step.dt, p.step.scheme)
     loop = TimeLoop(p, 10, None)
     loop.start()

@@ -31,6 +31,13 @@ taken at every stage, the stage solve Newton's iteration with their tangent (``_
 velocity terms' change with the spins' speed (``angle_follow.SpinSpeedTerms``, which the trapezoidal map adds): its
 velocity terms stay those of the start speed, the error that after the NREL grid fault's 2-10 % change of the
 high-speed spins moves the 91/94 Hz whirl modes by 3.5e-4 per 2 % (docs/transient.md); the shadow windows measure it.
+
+``exponential`` > 0: the rigid block and the roots with |s h| <= it by the exponential collocation at the same nodes
+(``exp_collocation``: exp(c_i z) and the phi integrals of the Lagrange polynomials, the homogeneous part exact; the
+scheme ``linear-gauss-exp``), the stiffer roots by the Gauss rule. Its in-band errors are not a formula: ``held_map``
+(the one-step matrix with H held at a pose) and ``held_rule_errors`` measure them, and its growth: unlike the Gauss
+rule's map R(h A) of the whole held system, it grows at turned poses (NREL 5 MW at 1e-3 s: |mu| 1 + 0.024 to 0.054 per
+step), so the Gauss rule stays the default (docs/transient.md, benchmarks/exp_collocation.py).
 """
 
 from __future__ import annotations
@@ -50,6 +57,10 @@ STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
 # the stage forces 4.3e-9 of their largest from a solve factorised at every step (the first 1.6 s of the 600 s fatigue
 # case; 7.8e-10 at 0.03 rad; the refinement from inv g* at 0.03 rad: 9.3e-9, with 6 % more refinements)
 REFACTOR_RAD = 0.045
+# the exponential collocation's roots: |s h| at most this (``_blocks``); the stiffer ones by the Gauss rule, quasi-static at
+# its stages. All roots exponential, the turning differences g couple the in-band modes to the stiff ones (mesh modes,
+# |s h| >> 1) and the in-band frequency errors grow to 1e-2 (order reduction, benchmarks/exp_collocation.py)
+EXP_STIFF = 1.0
 
 
 def gauss_tableau(stages: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -91,42 +102,186 @@ def gauss_mode_errors(f: np.ndarray, z: np.ndarray, h: float, stages: int = STAG
     return fe, ae
 
 
-def _blocks(lm, h: float, stages: int):
+def lagrange_coefficients(c: np.ndarray) -> np.ndarray:
+    """(s, s) the monomial coefficients of the Lagrange polynomials on the nodes c: l_j(tau) = sum_m C[j, m] tau^m."""
+    s = len(c)
+    C = np.zeros((s, s))
+    for j in range(s):
+        others = np.delete(c, j)
+        p = np.polynomial.Polynomial.fromroots(others) / np.prod(c[j] - others)
+        C[j, :len(p.coef)] = p.coef
+    return C
+
+
+def phi_moments(X: np.ndarray, c: float, stages: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """(exp(c X), [int_0^c exp((c - tau) X) tau^m dtau, m < stages]) of the square matrices X (..., n, n): the blocks of
+    exp(c M), M = [[X, I, 0 ..], [0, 0, I ..] ..] of (stages + 1) blocks, whose first block row is c^k phi_k(c X)
+    (``scipy.linalg.expm``, batched; stable at small and large |X|, no phi recurrence), times m!. At c = 1, m = 0, 1:
+    phi1(X), phi2(X) (the exact map's, ``linear_map._dense_phi``)."""
+    from math import factorial
+
+    from scipy.linalg import expm
+
+    n = X.shape[-1]
+    M = np.zeros(X.shape[:-2] + ((stages + 1) * n, (stages + 1) * n), np.result_type(X, float))
+    M[..., :n, :n] = X
+    for k in range(stages):
+        M[..., k * n:(k + 1) * n, (k + 1) * n:(k + 2) * n] = np.eye(n)
+    E = expm(c * M)
+    return E[..., :n, :n], [factorial(m) * E[..., :n, (m + 1) * n:(m + 2) * n] for m in range(stages)]
+
+
+def exp_collocation(X: np.ndarray, h: float, stages: int = STAGES):
+    """The exponential collocation at the Gauss nodes of w' = X w / h + u(t) over one step h, u interpolated by the
+    Lagrange polynomials l_j on the nodes (X = L h, square (..., n, n); a root: n = 1): per stage i the map of w,
+    exp(c_i X) (S[i]), and of u_j, h int_0^{c_i} exp((c_i - tau) X) l_j(tau) dtau (Q[i][j]); the end's map of w, exp(X)
+    (R), and of u_j, h int_0^1 exp((1 - tau) X) l_j(tau) dtau (E[j]). The homogeneous part is exact; only u's
+    interpolation is not."""
+    _, _, c = gauss_tableau(stages)
+    C = lagrange_coefficients(c)
+    S, Q = [], []
+    for ci in c:
+        e, mom = phi_moments(X, ci, stages)
+        S.append(e)
+        Q.append([h * sum(C[j, m] * mom[m] for m in range(stages)) for j in range(stages)])
+    R, mom = phi_moments(X, 1.0, stages)
+    return S, Q, R, [h * sum(C[j, m] * mom[m] for m in range(stages)) for j in range(stages)]
+
+
+def _gauss_maps(X: np.ndarray, h: float, stages: int):
+    """``exp_collocation``'s maps of the Gauss-Legendre rule (Butcher A, b): N = (I - A (x) X)^-1, S = N 1, Q = h N A,
+    R = I + X b^T S, E_j = h b_j I + X b^T Q_j (X square (..., n, n))."""
+    A, b, _ = gauss_tableau(stages)
+    n = X.shape[-1]
+    K = np.linalg.inv(np.eye(stages * n) - np.kron(A, X) if X.ndim == 2 else
+                      np.eye(stages * n)[None] - np.einsum("ij,kab->kiajb", A, X).reshape(len(X), stages * n, -1))
+    S1, Q1 = K @ np.kron(np.ones((stages, 1)), np.eye(n)), h * K @ np.kron(A, np.eye(n))
+    S = [S1[..., i * n:(i + 1) * n, :] for i in range(stages)]
+    Q = [[Q1[..., i * n:(i + 1) * n, j * n:(j + 1) * n] for j in range(stages)] for i in range(stages)]
+    R = np.eye(n) + sum(b[i] * X @ S[i] for i in range(stages))
+    E = [h * b[j] * np.eye(n) + sum(b[i] * X @ Q[i][j] for i in range(stages)) for j in range(stages)]
+    return S, Q, R, E
+
+
+def _blocks(lm, h: float, stages: int, exponential: float = 0.0):
     """The rule's closed forms on the block coordinates of ``lm``: per stage i the stage state's map of w (S[i], (nw,
     nw) complex), per stages (i, j) the stage state's map of the stage force B u_j (Q[i][j]), the end's map of w (R) and
-    of B u_j (E[j]); the rigid block dense (a Kronecker product), the roots diagonal."""
-    A, b, c = gauss_tableau(stages)
+    of B u_j (E[j]); the rigid block dense, the roots diagonal. ``exponential`` > 0: the rigid block and the roots with
+    |s h| <= ``exponential`` by the exponential collocation at the Gauss nodes (``exp_collocation``: their homogeneous
+    part exact), the other roots by the Gauss-Legendre rule (R the (s, s) Pade approximant); 0: all by the Gauss rule."""
+    _, _, c = gauss_tableau(stages)
+    maps = exp_collocation if exponential > 0 else _gauss_maps
     r, s = lm.r, lm.s
-    z = s * h
     nw = r + len(s)
-    N = np.linalg.inv(np.eye(stages)[None] - z[:, None, None] * A[None])  # (k, stages, stages)
-    Sd, Qd = N.sum(axis=2), h * N @ A
-    Rd, Ed = 1 + z * (Sd @ b), h * np.einsum("i,kij->kj", b, N)
+    Z = (s * h).astype(complex).reshape(-1, 1, 1)
+    Sk, Qk, Rk, Ek = _gauss_maps(Z, h, stages)  # the roots, one at a time
+    soft = np.abs(Z[:, 0, 0]) <= exponential
+    if soft.any():  # those by the exponential collocation; the stiff ones stay the Gauss rule's (quasi-static at its
+        Se, Qe, Re, Ee = exp_collocation(Z[soft], h, stages)  # stages; and no exp of a stiff root's large |z|)
+        Rk[soft] = Re
+        for i in range(stages):
+            Sk[i][soft], Ek[i][soft] = Se[i], Ee[i]
+            for j in range(stages):
+                Qk[i][j][soft] = Qe[i][j]
     S = [np.zeros((nw, nw), complex) for _ in range(stages)]
     Q = [[np.zeros((nw, nw), complex) for _ in range(stages)] for _ in range(stages)]
     E = [np.zeros((nw, nw), complex) for _ in range(stages)]
     R = np.zeros((nw, nw), complex)
     d = np.arange(r, nw)
     for i in range(stages):
-        S[i][d, d] = Sd[:, i]
-        E[i][d, d] = Ed[:, i]
+        S[i][d, d] = Sk[i][:, 0, 0]
+        E[i][d, d] = Ek[i][:, 0, 0]
         for j in range(stages):
-            Q[i][j][d, d] = Qd[:, i, j]
-    R[d, d] = Rd
+            Q[i][j][d, d] = Qk[i][j][:, 0, 0]
+    R[d, d] = Rk[:, 0, 0]
     if r:
-        A1 = np.real(lm.A1)
-        K = np.linalg.inv(np.eye(stages * r) - h * np.kron(A, A1))
-        S1, Q1 = K @ np.kron(np.ones((stages, 1)), np.eye(r)), h * K @ np.kron(A, np.eye(r))
+        S1, Q1, R1, E1 = maps(h * np.real(lm.A1).astype(complex if exponential > 0 else float), h, stages)
         blk = slice(0, r)
-        R[blk, blk] = np.eye(r) + h * sum(b[i] * A1 @ S1[i * r:(i + 1) * r] for i in range(stages))
+        R[blk, blk] = R1
         for i in range(stages):
-            S[i][blk, blk] = S1[i * r:(i + 1) * r]
+            S[i][blk, blk], E[i][blk, blk] = S1[i], E1[i]
             for j in range(stages):
-                Q[i][j][blk, blk] = Q1[i * r:(i + 1) * r, j * r:(j + 1) * r]
-        for j in range(stages):
-            E[j][blk, blk] = h * b[j] * np.eye(r) + h * sum(b[i] * A1 @ Q1[i * r:(i + 1) * r, j * r:(j + 1) * r]
-                                                            for i in range(stages))
+                Q[i][j][blk, blk] = Q1[i][j]
     return S, Q, R, E, c
+
+
+def held_map(lm, h: float, angles: np.ndarray, exponential: float = 0.0, stages: int = STAGES) -> np.ndarray:
+    """The one-step map X (2n, 2n) in the state x = (eta, eta') of the followed map of ``lm`` (``GaussFollowingMap``,
+    ``exponential`` as its) with the turning angles at ``angles`` (``lm.turning_parts.angles``' order) and held there
+    (no displacement of them; the stage angles advanced by the start spin only, as the steps do), the equations
+    homogeneous (no loads, no preload): the steps' own closed forms (``_gauss_steps``: the stage rows, the turning
+    differences g at each stage's coefficients, the stage solve's exact inverse ``_factor``, the end) assembled as a
+    matrix instead of stepped (tests/test_exp_collocation.py checks it against the map's steps)."""
+    fm = GaussFollowingMap(lm, h, stages, exponential)
+    if len(fm.laws.d0):
+        raise ValueError("held_map: the rolling bearings' laws are not linear")
+    fm.O = fm.O.copy()
+    fm.O[2 * fm.nr:] = 0.0  # the angle rows: the pose held
+    step, inertia = fm._arrays()
+    tt, ns, nr, na, r = fm.tt, fm.stages, fm.nr, fm.na, fm.r
+    nw = len(fm.R) + r
+    nt = int(tt.rows.max()) + 1 if len(tt.rows) else 0
+    Js, Hs = np.zeros((ns, nt, nr)), np.zeros((ns,) + inertia.H0.shape)
+    dcs, cosd, sind = np.zeros((ns, len(inertia.rows))), np.zeros((ns, na)), np.zeros((ns, na))
+    turning = len(inertia.rows) > 0
+    G = np.zeros((ns * nr, 2 * nw))  # the stage forces g* of the real state [Re w, Im w]
+    for i in range(ns):
+        phi = np.asarray(angles, float) + tt.v0a * fm.c[i] * h
+        _coefficients(Js[i], phi, tt.rows, tt.cols, tt.c0, tt.cc, tt.cs, tt.which)
+        J, X = Js[i], step.OxS[i]
+        Gi = (tt.Kv0 - J.T @ (tt.k[:, None] * J)) @ X[:nr] + (tt.Cv0 - J.T @ (tt.b[:, None] * J)) @ X[nr:2 * nr]
+        if turning:
+            _inertia_at(Hs[i], dcs[i], phi - inertia.p0, inertia)
+            Gi[inertia.rows] -= Hs[i] @ X[step.yidx]
+            cosd[i], sind[i] = np.cos(phi - inertia.p0) - 1.0, np.sin(phi - inertia.p0)
+        G[i * nr:(i + 1) * nr] = Gi
+    inv = _factor(step, Js, cosd, sind, tt.k, tt.b, inertia.rows, turning, ns, nr, np.zeros((0, 0, 0)))
+    Xw = step.EB @ (inv @ G)  # the end's response to the stage forces, plus R w (``_end``)
+    d = np.arange(r, nw)
+    Xw[:r, :r] += step.R1
+    Xw[d, d] += step.Rr
+    Xw[d, nw + d] -= step.Ri
+    Xw[nw + d, d] += step.Ri
+    Xw[nw + d, nw + d] += step.Rr
+    Xw[nw:nw + r] = 0.0  # the rigid block is real
+    Pout = np.hstack([lm.P_out.real, -lm.P_out.imag])  # x = Re(P_out w)
+    Pin = np.vstack([lm.P_inv.real, lm.P_inv.imag])  # w of x
+    return Pout @ Xw @ Pin
+
+
+def held_root_errors(X: np.ndarray, s: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency error, amplitude change per 100 periods) of the map X's eigenvalue nearest exp(s h) (in log) for each
+    continuous root s (Im > 0) against exp(s h) (``angle_follow.root_errors``): a map's errors measured, no formula."""
+    mu = np.linalg.eigvals(X).astype(complex)
+    lg = np.log(mu)
+    got = np.array([mu[np.argmin(np.abs(lg - x * h))] for x in s], complex)
+    return root_errors(got, np.asarray(s, complex), h)
+
+
+def pade_roots(mu: np.ndarray, h: float) -> np.ndarray:
+    """The continuous roots s with R(s h) = mu of the 2-stage rule's root (``gauss_root``): the small root of
+    (mu - 1) z^2 / 12 - (mu + 1) z / 2 + (mu - 1) = 0, in the form that stays accurate as mu -> 1. The Gauss map of
+    equations held at a pose is R(h A) exactly (a Runge-Kutta method on a linear system), so these are A's roots."""
+    mu = np.asarray(mu, complex)
+    b = (mu + 1) / 2
+    return 2 * (mu - 1) / (b + np.sqrt(b * b - (mu - 1) ** 2 / 3)) / h
+
+
+def held_rule_errors(lm, h: float, angles: np.ndarray, exponential: float, band_hz: float):
+    """(s, frequency error, amplitude change per 100 periods, growth) of the followed map at h (``exponential`` as
+    ``GaussFollowingMap``'s) with H held at ``angles`` (``held_map``), on the in-band oscillating roots s of those held
+    equations themselves (Im s in (1, 2 pi band_hz]): s from the Gauss map's eigenvalues inverted exactly
+    (``pade_roots``), so that only the rule's error is measured, not the equations' (what the windows measure).
+    ``growth``: the map's largest |eigenvalue| beyond the Gauss map's (A-stable; its largest is a rigid drift's, 1 +
+    1e-7): > 0, the rule grows where the equations do not."""
+    mu_g = np.linalg.eigvals(held_map(lm, h, angles, 0.0))
+    s = pade_roots(mu_g, h)
+    s = s[(s.imag > 1.0) & (s.imag <= 2 * np.pi * band_hz)]
+    if not exponential > 0:
+        return (s, *gauss_errors(s, h), 0.0)
+    X = held_map(lm, h, angles, exponential)
+    growth = float(np.abs(np.linalg.eigvals(X)).max() - max(np.abs(mu_g).max(), 1.0))
+    return (s, *held_root_errors(X, s, h), growth)
 
 
 def _real(X: np.ndarray) -> np.ndarray:
@@ -139,16 +294,16 @@ class GaussFollowingMap:
     ``turning_parts`` and ``turning_inertia``), in the block coordinates w of ``lm`` (module docstring). Same use as
     ``angle_follow.FollowingMap``, the loads also at the stage times (``stage_times``, ``run``)."""
 
-    def __init__(self, lm, h: float, stages: int = STAGES):
+    def __init__(self, lm, h: float, stages: int = STAGES, exponential: float = 0.0):
         if getattr(lm, "local_forces", None) is not None:
             raise ValueError("the Gauss followed map takes no local forces (excited meshes, dead bands): the "
                              "trapezoidal map (angle_follow.FollowingMap) steps them")
-        self.lm, self.h, self.stages = lm, h, stages
+        self.lm, self.h, self.stages, self.exponential = lm, h, stages, exponential
         self.refactor, self.refined = REFACTOR_RAD, REFINED
         self.tt = tt = lm.turning_parts
         bl = getattr(lm, "bearing_laws", None)  # the rolling bearings' laws at each stage (``bearing_forces.py``)
         self.laws = bl.arrays(tt) if bl is not None else no_laws()
-        S, Q, R, E, self.c = _blocks(lm, h, stages)
+        S, Q, R, E, self.c = _blocks(lm, h, stages, exponential)
         r = lm.r
         self.r = r
         self.Sd = np.array([np.diag(S[i])[r:] for i in range(stages)])  # (stages, k) the roots' stage maps
@@ -582,4 +737,6 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws):
             j += 1
 
 
-__all__ = ["GaussFollowingMap", "STAGES", "gauss_errors", "gauss_mode_errors", "gauss_root", "gauss_tableau"]
+__all__ = ["EXP_STIFF", "GaussFollowingMap", "STAGES", "exp_collocation", "gauss_errors", "gauss_mode_errors", "gauss_root",
+           "gauss_tableau", "held_map", "held_root_errors", "held_rule_errors", "lagrange_coefficients", "pade_roots",
+           "phi_moments"]

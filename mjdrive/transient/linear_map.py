@@ -34,7 +34,7 @@ from ..analysis.linear import StateLinearisation, linearise_state
 from ..mjcf.builder import CompiledDriveTrain
 from .angle_follow import FollowingMap, SpinSpeedTerms, Turning, TurningInertia
 from .bearing_forces import BearingForces, refusal
-from .gauss_follow import GaussFollowingMap
+from .gauss_follow import GaussFollowingMap, phi_moments
 
 CLUSTER = 1e-6  # eigenvalues below this fraction of the largest |s| (and below 1e-3 rad/s) form the rigid block
 MAX_CONDITION = 1e10  # the diagonalising basis of the rest must be at least this well conditioned
@@ -58,11 +58,8 @@ def _phi(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _dense_phi(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(e^Z, phi1(Z), phi2(Z)) of a small square matrix, from one exponential of the block [[Z, I, 0], [0, 0, I], [0, 0, 0]]."""
-    r = len(Z)
-    big = np.zeros((3 * r, 3 * r))
-    big[:r, :r], big[:r, r:2 * r], big[r:2 * r, 2 * r:] = Z, np.eye(r), np.eye(r)
-    E = scipy.linalg.expm(big)
-    return E[:r, :r], E[:r, r:2 * r], E[:r, 2 * r:]
+    e, (p1, p2) = phi_moments(Z, 1.0, 2)
+    return e, p1, p2
 
 
 class LinearEquations:
@@ -299,11 +296,12 @@ class LinearMap:
         return out
 
 
-def map_of(lm: LinearEquations, h: float, stages: int | None = None):
+def map_of(lm: LinearEquations, h: float, stages: int | None = None, exponential: float = 0.0):
     """The discrete map of ``lm`` at h: the exact one (``LinearMap``), or with the angles followed the trapezoidal rule
-    (``FollowingMap``, ``stages`` None) or the Gauss-Legendre rule of that many stages (``GaussFollowingMap``)."""
+    (``FollowingMap``, ``stages`` None) or the Gauss-Legendre rule of that many stages (``GaussFollowingMap``;
+    ``exponential``: the exponential collocation at its nodes, ``gauss_follow.exp_collocation``)."""
     if lm.follow and stages:
-        return GaussFollowingMap(lm, h, stages)
+        return GaussFollowingMap(lm, h, stages, exponential)
     return FollowingMap(lm, h, LinearMap(lm, h)) if lm.follow else LinearMap(lm, h)
 
 
@@ -324,9 +322,9 @@ class LinearStepper:
     equations stepped by the Gauss-Legendre rule of that many stages (``gauss_follow.py``; None: the trapezoidal rule,
     ``angle_follow.FollowingMap``)."""
 
-    def __init__(self, lm: LinearEquations, h: float, ties: bool, stages: int | None = None):
+    def __init__(self, lm: LinearEquations, h: float, ties: bool, stages: int | None = None, exponential: float = 0.0):
         self.lm, self.h, self.ties, self.w = lm, h, ties, None
-        self.map = map_of(lm, h, stages)
+        self.map = map_of(lm, h, stages, exponential)
 
     def start(self, q: np.ndarray, v: np.ndarray, f: np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
         """Start at (q, v) at time t (0: the run's start; later: a shadow window's replay of the run from a sample)

@@ -75,6 +75,8 @@ register("linear-followed", lambda rho: linear.FollowedScheme(),
          "the linearised equations, the carrier angles followed: the trapezoidal rule")
 register("linear-gauss", lambda rho: linear.GaussScheme(),
          "the linearised equations, the carrier angles followed: the 2-stage Gauss-Legendre rule (order 4)")
+register("linear-gauss-exp", lambda rho: linear.GaussExpScheme(),
+         "the linearised equations, the carrier angles followed: exponential collocation at the 2 Gauss nodes")
 register("linear-local", lambda rho: linear_local.LocalScheme(),
          "the linearised equations, the carrier angles followed, the excited meshes and dead bands as local forces")
 register("midpoint", alpha.midpoint, "mjdrive's core at rho_inf 1: the implicit midpoint rule")

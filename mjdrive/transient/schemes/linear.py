@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..bearing_forces import GAUSS_LAWS_STEP_COST, LAWS_STEP_COST
-from ..gauss_follow import STAGES, gauss_mode_errors
+from ..gauss_follow import EXP_STIFF, STAGES, gauss_mode_errors
 from ..linear_map import LinearEquations, LinearStepper, loaded_equations
 from .base import Band, Candidate, Failure, ProbeResult, RunContext, Scheme, Stepper
 from .linear_probes import _trapezoid_mode_errors
@@ -79,6 +79,7 @@ class FollowedScheme(LinearScheme):
     step_error, escalation = True, "generalized-alpha"  # a redo whose smaller step did not help: the core
     rule = "the trapezoidal rule"
     stages = None  # the Gauss-Legendre stages (None: the trapezoidal rule, ``angle_follow.FollowingMap``)
+    exponential = 0.0  # > 0: the exponential collocation at the Gauss nodes (``GaussFollowingMap``), its errors measured
 
     @staticmethod
     def mode_errors(f: np.ndarray, z: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
@@ -90,7 +91,7 @@ class FollowedScheme(LinearScheme):
         return prover.linear.followed_eigen, prover.response, prover.linear.speed
 
     def response_window(self, prover, h: float):
-        return prover.linear.window(self.equations(prover), h, stages=self.stages)
+        return prover.linear.window(self.equations(prover), h, stages=self.stages, exponential=self.exponential)
 
     def follow_ups(self, c, result, band, *, switch):
         return []
@@ -104,7 +105,7 @@ class FollowedScheme(LinearScheme):
         return prover.linear.followed()
 
     def stepper(self, run: RunContext) -> Stepper:
-        return LinearBlocks(run, follow=True, stages=self.stages)
+        return LinearBlocks(run, follow=True, stages=self.stages, exponential=self.exponential)
 
 
 class GaussScheme(FollowedScheme):
@@ -124,6 +125,21 @@ class GaussScheme(FollowedScheme):
         return gauss_mode_errors(f, z, h, STAGES)
 
 
+class GaussExpScheme(GaussScheme):
+    """The followed equations by the exponential collocation at the 2 Gauss nodes (``gauss_follow.exp_collocation``):
+    the rigid block and the roots with |s h| <= ``EXP_STIFF`` exact in their homogeneous part, the stiffer roots by the
+    Gauss rule (quasi-static at its stages), only the turning differences g interpolated over the step. No formula
+    holds its errors (they come from how g couples the modes): the eigen probe measures them at the run's turns
+    (``linear_probes.held_errors``). On NREL 5 MW's 100 Hz band at 1e-3 s they are 1.7e-5 to 3.0e-5 where the Gauss
+    rule's are 1.6e-4, but the map grows there (|mu| 1 + 0.024 to 0.054 per step with the carrier turned: the Gauss
+    rule's stability is that of a Runge-Kutta method of the whole system, this map's is not), so its probes refuse
+    that step (benchmarks/exp_collocation.py, docs/transient.md). Not in the default search: only when named."""
+
+    name, exponential = "linear-gauss-exp", EXP_STIFF
+    rule = (f"the exponential collocation at the {STAGES} Gauss nodes (roots with |s h| <= {EXP_STIFF:g}; the stiffer "
+            "ones by the Gauss rule; its errors measured at the run's turns)")
+
+
 class LinearBlocks(Stepper):
     """The linear schemes in the time loop: blocks of output samples at once (``linear_map.LinearStepper``), their
     exact accelerations; the equations are the step choice's, or built at the start state (an unchecked run)."""
@@ -131,10 +147,10 @@ class LinearBlocks(Stepper):
     exact_accelerations = True
     stages = None  # the Gauss-Legendre stages of the followed map (None: the trapezoidal rule)
 
-    def __init__(self, run: RunContext, follow: bool, stages: int | None = None):
-        self.cdt, self.h, self.follow, self.stages = run.cdt, run.h, follow, stages
+    def __init__(self, run: RunContext, follow: bool, stages: int | None = None, exponential: float = 0.0):
+        self.cdt, self.h, self.follow, self.stages, self.exponential = run.cdt, run.h, follow, stages, exponential
         self.ties = bool(run.cdt.model.neq)
-        self.stepper = (LinearStepper(run.equations, run.h, ties=self.ties, stages=stages)
+        self.stepper = (LinearStepper(run.equations, run.h, ties=self.ties, stages=stages, exponential=exponential)
                         if run.equations is not None else None)
 
     def start(self, d, t: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
@@ -146,7 +162,7 @@ class LinearBlocks(Stepper):
             else:
                 lm = LinearEquations(self.cdt, q, v)
                 lm = lm.following() if self.follow else lm
-            self.stepper = LinearStepper(lm, self.h, ties=self.ties, stages=self.stages)
+            self.stepper = LinearStepper(lm, self.h, ties=self.ties, stages=self.stages, exponential=self.exponential)
         return self.stepper.start(d.qpos.copy(), d.qvel.copy(), d.qfrc_applied.copy(), t)
 
     def block(self, buf: dict, t0: float, nb: int, sub: int, loads, *, refresh_every: int, stop: int | None) -> bool:

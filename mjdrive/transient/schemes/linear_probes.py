@@ -16,6 +16,7 @@ import numpy as np
 from ...analysis.linear import LinearisationError
 from ..angle_follow import trapezoid_errors
 from ..bearing_forces import refusal
+from ..gauss_follow import held_rule_errors
 from ..linear_map import LinearEquations, LinearMap, NotLinear, loaded_equations, map_of, run_map
 from ..probes import inband_error
 from .base import Failure, ProbeResult, bound_ratio
@@ -27,6 +28,10 @@ ANGLE_NEGLIGIBLE_RAD = 1e-3  # a run whose parts turn less than this needs no an
 # NREL carrier bearings' side forces, 0.6 % of the largest force, which a frozen map holds fixed in direction while
 # they turn with the carrier: 200 % of their swing over a 600 s run, against MuJoCo's run)
 ANGLE_FLOOR = 1e-4
+# a rule whose errors are measured (``held_errors``) states the largest at the run's turns times this, for
+# the angles between them (the exponential collocation on NREL 5 MW at 1e-3 s, the low-speed carrier at 0.7, 2.0 and
+# 4.0 rad: the fatigue case's accumulated phase 0.031, 0.018, 0.032 rad, a spread of 1.8; benchmarks/exp_collocation.py)
+HELD_SAFETY = 2.0
 
 
 class LinearProver:
@@ -98,7 +103,8 @@ class LinearProver:
         r = res.measured | self.angles
         f, z = self.frozen().frequencies()
         inside = f <= self.band
-        fe, ae = getattr(scheme, "mode_errors", _trapezoid_mode_errors)(f[inside], z[inside], h)
+        fe, ae = (held_errors(self, h, scheme.exponential, f[inside], r) if getattr(scheme, "exponential", 0.0) else
+                  getattr(scheme, "mode_errors", _trapezoid_mode_errors)(f[inside], z[inside], h))  # measured, or a formula
         for x, a, b in zip(res.modes, fe, ae):
             x.update(frequency_error=float(a), amplitude_change_per_100_periods=float(b))
         r.update(max_frequency_error=float(np.abs(fe).max(initial=0.0)),
@@ -110,28 +116,27 @@ class LinearProver:
                                     f"carrier angles followed: {getattr(scheme, 'rule', 'the trapezoidal rule')})", r, modes=res.modes, ratio=ratio)
         return ProbeResult(r, res.modes)
 
-    def window(self, lm: LinearEquations, h: float, turn: np.ndarray | None = None, stages: int | None = None):
-        """(t, channels) of the response window stepped by the map of ``lm``; ``turn``: the window's start state
-        turned rigidly by these positions (the angle probe); ``stages``: the followed equations by the Gauss-Legendre
-        rule of that many stages (None: the trapezoidal rule). The run's own windows (the frozen or the followed
-        equations, no turn) are computed once per step and rule: the response, speed and angle probes all read them."""
+    def window(self, lm: LinearEquations, h: float, turn: np.ndarray | None = None, stages: int | None = None,
+               exponential: float = 0.0):
+        """(t, channels) of the response window stepped by the map of ``lm``; ``turn``: its start state turned rigidly
+        by these positions (the angle probe); ``stages``, ``exponential``: the followed map's rule (``map_of``; None:
+        the trapezoidal rule). The run's own windows (no turn) are computed once per step and rule: the probes share."""
         own = turn is None and (lm is self._lm or lm is self._followed)
-        key = (lm is self._followed, h, stages if lm.follow else None)
+        key = (lm is self._followed, h, stages if lm.follow else None, exponential)
         if own and key in self._window:
             return self._window[key]
-        out = self._window_of(lm, h, turn, stages)
+        out = self._window_of(lm, h, turn, stages, exponential)
         if own:
             self._window[key] = out
         return out
 
-    def _window_of(self, lm: LinearEquations, h: float, turn: np.ndarray | None, stages: int | None = None):
+    def _window_of(self, lm: LinearEquations, h: float, turn, stages: int | None = None, exponential: float = 0.0):
         ex = self.ex
         q, v = ex.state(ex.t0)
-        if turn is not None:
-            q = q + turn
+        q = q + turn if turn is not None else q
         n = int(round(ex.duration / h))
         t = h * np.arange(n + 1)
-        W = _map_run(lm, h, lm.to_w(q, v, 0.0), lambda x: ex.loads(ex.t0 + x), t, stages)
+        W = _map_run(lm, h, lm.to_w(q, v, 0.0), lambda x: ex.loads(ex.t0 + x), t, stages, exponential)
         Q, V = lm.physical(W, t)
         return ex.t0 + t, ex.channels(Q, V, lm.frozen(Q))
 
@@ -238,6 +243,35 @@ def _laws(cdt, qpos: np.ndarray):
     return nl.correction(qpos) if nl is not None else 0.0
 
 
+def held_errors(prover: LinearProver, h: float, exponential: float, f: np.ndarray, r: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency error, amplitude change per 100 periods) of the followed map of ``prover`` at h (the 2-stage Gauss
+    nodes, ``exponential`` as ``gauss_follow.GaussFollowingMap``'s) on the in-band modes f [Hz] of the start: measured,
+    not a formula. At each of the run's turns (``LinearProver.turns``; the start pose when nothing turns) the map's
+    one-step matrix with H held there against the exact roots of those held equations (``gauss_follow.held_rule_errors``);
+    per mode the root nearest f (within 5 %; else the turn's largest), the largest over the turns, times ``HELD_SAFETY``
+    (magnitudes). The map's growth, its largest |eigenvalue| beyond the Gauss map's over the turns (into ``r``,
+    ``held_growth_per_step``), counts as every mode's amplitude change over its 100 periods (at most 100 %): a map that
+    grows where the equations do not fails the accuracy bound on it."""
+    lm = prover.followed()
+    if getattr(prover, "_held", None) is None:  # the turning angles at each turn, once
+        turns = prover.turns()[0] if prover.cdt.has_rotating_coefficients() else []
+        prover._held = [(lm.q0 + t)[lm.turning_parts.angles].copy() for t in turns] or [lm.q0[lm.turning_parts.angles]]
+    fe, ae, growth = np.zeros(len(f)), np.zeros(len(f)), 0.0
+    for angles in prover._held:
+        s, de, da, g = held_rule_errors(lm, h, angles, exponential, 1.05 * prover.band)
+        growth = max(growth, g)
+        fs = s.imag / (2 * np.pi)
+        for k, fk in enumerate(f):
+            j = int(np.argmin(np.abs(fs - fk))) if len(fs) else -1
+            near = j >= 0 and abs(fs[j] - fk) <= 0.05 * fk
+            fe[k] = max(fe[k], abs(de[j]) if near else float(np.abs(de).max(initial=0.0)))
+            ae[k] = max(ae[k], abs(da[j]) if near else float(np.abs(da).max(initial=0.0)))
+    r["held_growth_per_step"] = growth
+    with np.errstate(over="ignore"):  # over each mode's 100 periods, at most 100 % (a finite ratio for the search)
+        grown = np.minimum(np.expm1(100 / np.maximum(f * h, 1e-300) * np.log1p(max(growth, 0.0))), 1.0)
+    return HELD_SAFETY * fe, np.maximum(HELD_SAFETY * ae, grown)
+
+
 def _refused(prover: LinearProver, scheme) -> ProbeResult | None:
     """The scheme's refusal of the run's rolling-bearing laws (``bearing_forces.refusal``), or None (the eigen probes'
     first check); where the laws apply (roller bearings) the frozen map's failure says so, so that the followed map
@@ -248,10 +282,11 @@ def _refused(prover: LinearProver, scheme) -> ProbeResult | None:
     return ProbeResult.fail(Failure.NOT_LINEAR, f"not linear: {why}", {"bearing_laws_apply": refusal(prover.cdt) is None})
 
 
-def _map_run(lm: LinearEquations, h: float, w0: np.ndarray, loads, t: np.ndarray, stages: int | None) -> np.ndarray:
+def _map_run(lm: LinearEquations, h: float, w0: np.ndarray, loads, t: np.ndarray, stages: int | None,
+             exponential: float = 0.0) -> np.ndarray:
     """W at every step t of the map of ``lm`` from w0 under ``loads(t)``: the exact map, or with the angles followed the
     trapezoidal rule (``stages`` None) or the Gauss-Legendre rule of that many stages (its loads at the stage times)."""
-    return run_map(map_of(lm, h, stages), w0, loads(t), np.arange(len(t)), t, loads)[0]
+    return run_map(map_of(lm, h, stages, exponential), w0, loads(t), np.arange(len(t)), t, loads)[0]
 
 
 def _trapezoid_mode_errors(f: np.ndarray, z: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
