@@ -36,8 +36,8 @@ LAG = lagrange_coefficients(C_NODES)
 
 
 def _quad(f, a, b):
-    re = quad(lambda t: f(t).real, a, b, limit=400, epsabs=0, epsrel=1e-13)[0]
-    im = quad(lambda t: f(t).imag, a, b, limit=400, epsabs=0, epsrel=1e-13)[0]
+    re = quad(lambda t: f(t).real, a, b, limit=400, epsabs=1e-13, epsrel=1e-11)[0]
+    im = quad(lambda t: f(t).imag, a, b, limit=400, epsabs=1e-13, epsrel=1e-11)[0]
     return re + 1j * im
 
 
