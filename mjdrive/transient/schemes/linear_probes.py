@@ -29,8 +29,8 @@ ANGLE_NEGLIGIBLE_RAD = 1e-3  # a run whose parts turn less than this needs no an
 # they turn with the carrier: 200 % of their swing over a 600 s run, against MuJoCo's run)
 ANGLE_FLOOR = 1e-4
 # a rule whose errors are measured (``held_errors``) states the largest at the run's turns times this, for
-# the angles between them (the exponential collocation on NREL 5 MW at 1e-3 s, the low-speed carrier at 0.7, 2.0 and
-# 4.0 rad: the fatigue case's accumulated phase 0.031, 0.018, 0.032 rad, a spread of 1.8; benchmarks/exp_collocation.py)
+# the angles between them (the exponential collocation on NREL 5 MW at 1e-3 s, the low-speed carrier at 0.7 and 2.0 rad:
+# the fatigue case's accumulated phase 0.0306 and 0.0182 rad, a spread of 1.7; python -m benchmarks.exp_collocation)
 HELD_SAFETY = 2.0
 
 
