@@ -14,6 +14,7 @@ import mjdrive as md
 from mjdrive.description.case import load_case, signal_function
 from mjdrive.analysis.damping import add_stiffness_proportional_damping
 from mjdrive.transient import load_run, probe_step, run
+from mjdrive.transient.probes import element_error
 from conftest import MODELS, model_path
 
 CASES = MODELS / "cases"
@@ -69,7 +70,8 @@ def test_large_rotation_mesh_forces_stay_static(tmp_path, model, level, analytic
 def test_step_response_matches_modal_superposition(tmp_path):
     """A torque step on lin_parker_1999_n4 (on the sun, reacted at the carrier so that nothing spins up;
     ramped over 2 ms) with light damping: the sun-planet mesh force from MuJoCo equals the
-    modal-superposition solution of the linearised model (scipy) within 1 % RMS over 50 ms."""
+    modal-superposition solution of the linearised model (scipy) over 50 ms within 1e-3 by the element-scaled
+    in-band error (3 kHz band; measured 2.7e-4) and 1 % RMS (measured 3.4e-5)."""
     T0, ramp = 10.0, 2e-3
     c = md.build(md.load_model(model_path("lin_parker_1999_n4")))
     ratio = float(md.analysis.steady.rigid_rotation(c, "carrier")[c.components["sun"].dofs["spin"]])  # sun turns per carrier turn
@@ -107,7 +109,10 @@ def test_step_response_matches_modal_superposition(tmp_path):
     y_ref_s = np.interp(t, tt, y_ref)
     assert abs(y_ref_s[-1]) == pytest.approx(T0 / (4 * 0.0387), rel=1e-3)  # static: T / (N r_b,sun)
     err = np.sqrt(np.mean((y - y_ref_s) ** 2)) / np.sqrt(np.mean(y_ref_s**2))
-    assert err < 0.01, err
+    # and by the contract's metric: max |y - y_ref| in band over the mesh force's swing (no RMS, no floor)
+    element, _ = element_error(t, y[:, None], t, y_ref_s[:, None], ["mesh/s1_sun_planet1/force_N"], 3000.0)
+    print(f"RMS {err:.3g}, element-scaled in-band {element:.3g}")
+    assert err < 0.01 and element < 1e-3, (err, element)
 
 
 def test_undamped_free_vibration_energy_drift(tmp_path):
