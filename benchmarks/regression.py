@@ -7,21 +7,47 @@ baselines that are the physics, not a past output (the design's "regression benc
 
 A run item's baseline is the converged MuJoCo reference of its case (RK4 at a fifth of its stability limit on
 the stiffest mode, and half that step; ``regression_reference``); the check runs the case as a user would
-(the default scheme and step) and compares it with that reference. The tolerance is per channel, in the
-OpenFAST r-test manner, and stored next to the baseline: a sample x passes when
-``|x - x_ref| <= atol + rtol * |x_ref|`` with ``rtol = RTOL`` and ``atol`` = the response error the run states
-(run.json ``step_choice.bounds.response_error``) x the channel's own range, plus what the reference itself is
-uncertain by (its step-halving difference); a channel that does not move (range below ``ZERO`` of its level)
-has ``atol = ZERO`` x its level; a numerical zero (its level below ``ZERO`` of the largest level of its unit in
-the run) has the floor ``ZERO`` x that scale. Not compared (``not_compared``): a flexible body's modal
-coordinates (their basis is the eigensolver's choice) and the accelerations (a difference quotient of the
-recorded speeds over each scheme's own step, or the linear map's exact one: at the stiffest, out-of-band modes
-they differ by the quotient's own error, (omega h)^2 / 6 = 4 % at the reference's omega_max h = 0.5; the speeds
-and the forces they load are compared); every sample must be finite; the channel set, the sample times and the stated
-error must match. Mode tables compare natural frequencies with ``MODES_RTOL`` (an eigenvalue solve, not a
-time integration) and a floor ``ZERO`` x the largest frequency for the rigid-body zeros; families must match.
-Time series are stored decimated (at most ``SAMPLES`` samples per channel, 7 significant digits) in
-``benchmarks/baselines/<name>.json``, one channel per line. The default test suite runs the ``fast`` items
+(the default scheme and step) and judges it by the contract's one metric (issue 24, GUIDE section 4):
+
+- **the mesh and bearing forces: the element-scaled in-band error** (``probes.element_error``: each force channel
+  low-passed at the case's band edge, max |x - x_ref| over the run divided by its element's largest in-band force
+  swing -- a bearing: the largest of its three components --, max over the elements; no floor beyond the
+  metric's own numerical zeros) of the run against the reference, both at every output sample (the reference's
+  force channels are stored whole for it, ``<name>.inband.npz``: the decimated samples below miss the peaks and
+  the swings), must be <= the error the run states (run.json ``response_error.stated``, its shadow windows') plus
+  the reference's own uncertainty measured the same way (its step-halving difference, ``inband.uncertainty``), and
+  the stated error <= the case's bound (``response_error.bound``). Where the output rate does not resolve the band
+  (the shipped cases: 200-2000 Hz samples, a 1500 Hz band) the low-pass leaves the samples as they are, so every
+  sample counts, out-of-band content included: where that content differs between the run and the reference the
+  item runs at a rate that resolves the band (``Item.output_rate_hz``, 4 x the band as ``contract_audit`` runs;
+  the flexible pinion at 1500 rpm, whose start rings above the band).
+- **every other compared channel, per channel** (``tolerances``, stored next to the baseline, on its decimated
+  samples of the in-band signal: each channel low-passed at the band edge before it is decimated): a sample x
+  passes when ``|x - x_ref| <= atol + rtol * |x_ref|`` with ``rtol = RTOL`` and ``atol`` =
+  the case's bound x the channel's scale, plus the reference's step-halving difference. The scale of an element's
+  channel is that element's largest swing of the same quantity (``element_quantity``: a bearing's Fx/Fy/Fz, its
+  dx/dy/dz, rx/ry/rz, Mx/My/Mz; a mesh's force, its deflection), as the metric scales forces -- scaled by its own
+  range, a quiet component of a swinging element failed while its element was within the contract (the flexible
+  pinion's brg_B Fy at 10.3x: 32 N of range in the decimated samples). Of any other channel (a body's
+  speed, angle or position, a shaft's, the generator's or a held torque) its own range. Why they are kept: the
+  metric sees only the force channels and only relative to their swings; this check holds the steady levels (rtol:
+  a static load, a held speed, a numerical-zero element the metric skips, the steady carrier spin whose elements
+  are all numerical zeros), the deflections, tilts and moments of the same elements (the tilt stiffness acts
+  through them), the speeds and the shaft torques, at the bound (not the stated error: the contract states no
+  error for them). A channel that does not move (its scale below ``ZERO`` of its level) has ``atol = ZERO`` x its
+  level; a numerical zero (its level below ``ZERO`` of the largest level of its unit in the run) has the floor
+  ``ZERO`` x that scale. The force channels are checked this way too (at the bound they are looser than the
+  metric wherever an element swings; they carry the levels).
+
+Not compared (``not_compared``): a flexible body's modal coordinates (their basis is the eigensolver's choice) and
+the accelerations (a difference quotient of the recorded speeds over each scheme's own step, or the linear map's
+exact one: at the stiffest, out-of-band modes they differ by the quotient's own error, (omega h)^2 / 6 = 4 % at
+the reference's omega_max h = 0.5; the speeds and the forces they load are compared); every sample must be finite;
+the channel set, the sample times (decimated and whole), the status and the bound must match. Mode tables compare
+natural frequencies with ``MODES_RTOL`` (an eigenvalue solve, not a time integration) and a floor ``ZERO`` x the
+largest frequency for the rigid-body zeros; families must match. Time series are stored decimated (at most
+``SAMPLES`` samples per channel, 7 significant digits) in ``benchmarks/baselines/<name>.json``, one channel per
+line, the force channels whole in ``<name>.inband.npz`` (float64). The default test suite runs the ``fast`` items
 (tests/test_regression.py); CI runs the whole set.
 """
 
@@ -40,8 +66,10 @@ import numpy as np
 
 import mjdrive as md
 from mjdrive.description.case import load_case
+from mjdrive.io.files import atomic_write_text
 from mjdrive.io.yaml import read_yaml
 from mjdrive.transient import load_run
+from mjdrive.transient.probes import element_error, force_elements, lowpass
 from mjdrive.transient.run import run_case
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,9 +83,8 @@ REPORT_CHANNELS = 12  # failing channels printed per item (the worst first)
 
 
 # found by these references (issue 28): the linear map (h 2.7e-5 s) missed the flexible pinion's start transient at
-# 1500 rpm (bearing/brg_A/Fy_N at 8 ms 4019.6 N where RK4 reads 4070.3 N, while run.json stated 0.0083). Issue 24: the
-# accumulated-phase bound now chooses the followed map at 1.05e-6 s, and a mandatory shadow window at the start checks
-# it (1.46e-3; stated 8.8e-3 with the accumulated phase)
+# 1500 rpm (bearing/brg_A/Fy_N at 8 ms 4019.6 N where RK4 reads 4070.3 N, while run.json stated 0.0083). Issue 24: a
+# mandatory shadow window at the start checks it; judged in band by the one metric the start still fails (its Item)
 
 
 @dataclass(frozen=True)
@@ -67,6 +94,7 @@ class Item:
     case: str | None = None  # file name in models/cases/; None: the mode table
     fast: bool = False
     duration: float | None = None  # shorten a long case (the baseline says so)
+    output_rate_hz: float | None = None  # a case whose output does not resolve its band: run at this rate
     known: str | None = None  # a failure found and not yet mended (why, with numbers): reported, not counted;
     # strict: an item so marked that passes fails the set (take the mark away)
 
@@ -84,14 +112,19 @@ ITEMS = (
     Item("run_lin_parker_1999_n4_carrier_spin_short", "lin_parker_1999_n4", "carrier_spin_60rpm", fast=True, duration=0.5),
     Item("run_lin_parker_1999_n4_carrier_spin", "lin_parker_1999_n4", "carrier_spin_60rpm"),
     Item("modes_flexible_pinion_stage", "flexible_pinion_stage"),
+    # the case's 1 kHz output does not resolve its 1500 Hz band: at its samples the start transient's out-of-band ring
+    # (2.86 kHz) reads as error (module docstring); run at 4 x the band, as benchmarks.contract_audit runs its variants
     Item("run_flexible_pinion_stage_1500rpm", "flexible_pinion_stage", "flexible_pinion_1500rpm", duration=0.2,
-         known="since MuJoCo's converged stepping pays for its own windows (issue 24, b3fe66f) the default choice is "
-               "linear-followed at 9.35e-6 s (predicted 1.59e5 against 1.98e5 implicitfast steps), verified by its "
-               "start window at 5.39e-3 element-scaled (bound 1e-2); this item's per-channel tolerance, 1e-2 of each "
-               "channel's own range, fails bearing/brg_B/Fy_N at 0.01 s by 10.3x (4132.6 against 4140.1 N, +-0.73): "
-               "the start transient's error against the element's largest swing (its Fx) is within the contract, "
-               "against Fy's own range it is not. Mend: this item's tolerance on the element-scaled metric, or the "
-               "start transient's error below 1e-3"),
+         output_rate_hz=6000.0,
+         known="the contract fails in band (issue 24 item 3's metric): at 6 kHz the default choice is linear-gauss at "
+               "5.56e-5 s, its windows state 6.8e-3 (start [0, 0.02] s, mesh force), and against the RK4 reference "
+               "(uncertainty 3.0e-4) it reads 0.107 (mesh/mesh/force_N, 0.35 N at 2 ms on an in-band swing of 3.34 "
+               "N; after 0.02 s <= 3.4e-3): 15.1x its stated error, above the bound 1e-2; at the case's own 1 kHz "
+               "the default (linear-followed at 9.35e-6 s) states 5.39e-3 and reads 0.0233 in band at 10.7 kHz "
+               "(python -m benchmarks.output_band: its windows' swings from the unresolved 1 kHz samples, the mesh's "
+               "15.7 N against 3.32 N in band). The windows and the whole-run reference disagree at the start "
+               "(mjdrive/transient/verify.py, issue 24); before this metric the item was marked known for its "
+               "per-channel tolerance (brg_B Fy at 0.01 s 10.3x)"),
     # at rest under a torque ramp: the flexible pinion's elastic and helical (flank) response without the spin
     Item("run_flexible_pinion_stage_startup", "flexible_pinion_stage", "seed_startup", duration=0.2),
     Item("run_mw_three_stage_drivetrain_grid_fault", "mw_three_stage_drivetrain", "seed_grid_fault", duration=0.3),
@@ -114,11 +147,14 @@ def item_case(item: Item, case: dict | None = None):
         lc = type(lc).model_validate(case)
     if item.duration is not None:
         lc = lc.model_copy(update={"duration": item.duration})
+    if item.output_rate_hz is not None:
+        lc = lc.model_copy(update={"output_rate_hz": item.output_rate_hz})
     return lc, case_dir
 
 
 def simulate(item: Item, data: dict | None = None, case: dict | None = None, **options) -> tuple[dict, dict]:
-    """The item's run as stored in a baseline (``time_s``, ``channels`` decimated, ``status``) and its run.json;
+    """The item's run as stored in a baseline (``time_s``, ``channels`` decimated, ``status``; ``inband``: the mesh
+    and bearing force channels at every output sample, ``time_s``, ``channels``, ``bandwidth_hz``) and its run.json;
     ``data``/``case``: the model's/case's mapping (default: the shipped files); ``options``: run_case's."""
     dt = md.parse_model(copy.deepcopy(data if data is not None else model_data(item)), base_dir=ROOT / "models")
     lc, case_dir = item_case(item, case)
@@ -127,8 +163,14 @@ def simulate(item: Item, data: dict | None = None, case: dict | None = None, **o
         t, ch = load_run(tmp)
         record = json.loads((Path(tmp) / "run.json").read_text())
     keep = np.unique(np.linspace(0, len(t) - 1, min(SAMPLES, len(t))).round().astype(int))
+    forces = [n for cols in force_elements(list(ch)).values() for n in (list(ch)[c] for c in cols)]
+    inband = {"bandwidth_hz": float(lc.bandwidth_hz), "time_s": t, "channels": {k: ch[k] for k in forces}}
+    # the decimated samples of the in-band signal (``probes.lowpass`` at the band edge: nothing where the output does
+    # not resolve the band), so that the per-channel check judges what the contract judges, not out-of-band rings
+    names = list(ch)
+    Y = lowpass(np.column_stack([ch[k] for k in names]), lc.output_rate_hz, lc.bandwidth_hz) if names else None
     return ({"kind": "run", "status": res.status, "duration_s": lc.duration, "time_s": t[keep],
-             "channels": {k: v[keep] for k, v in ch.items()}}, record)
+             "channels": {k: Y[keep, i] for i, k in enumerate(names)}, "inband": inband}, record)
 
 
 def compute(item: Item, data: dict | None = None, case: dict | None = None) -> dict:
@@ -142,13 +184,20 @@ def compute(item: Item, data: dict | None = None, case: dict | None = None) -> d
         return {"kind": "modes", "tolerance": {"rtol": MODES_RTOL, "zero": ZERO},
                 "frequencies_hz": [float(f"{x:.9g}") for x in f], "families": fam}
     result, record = simulate(item, data, case)
-    result["stated_error"] = stated_error(record)
+    result["stated_error"], result["bound"] = stated_error(record), error_bound(record)
     return result
 
 
 def stated_error(record: dict) -> float:
-    """The in-band response error a run states in run.json (the bound its step was proved to, docs/transient.md)."""
-    return float(record["step_choice"]["bounds"]["response_error"])
+    """The element-scaled in-band error a run states in run.json (``response_error.stated``: its largest shadow
+    window's plus the accumulated phase; docs/transient.md); a run that states none: inf (it cannot pass)."""
+    e = record.get("response_error", {}).get("stated")
+    return float(e) if e is not None else float("inf")
+
+
+def error_bound(record: dict) -> float:
+    """The case's bound on that error (run.json ``response_error.bound``, the case's ``accuracy.response_error``)."""
+    return float(record["response_error"]["bound"])
 
 
 # ---- the tolerance
@@ -174,24 +223,53 @@ def unit_scales(channels: dict) -> dict[str, float]:
     return scale
 
 
-def tolerances(channels: dict, uncertainty: dict, *, response_error: float) -> dict:
-    """The stored tolerance of a run baseline: ``{"rtol", "response_error", "zero", "atol": {channel: atol}}``
-    (module docstring). ``channels``: the reference's (decimated) arrays; ``uncertainty``: per channel, what the
-    reference is uncertain by (max over the samples)."""
+def element_quantity(name: str) -> str:
+    """The group a channel is scaled with: an element's channels of one quantity, ``bearing/<b>/Fx_N`` ->
+    ``bearing/<b>/F`` (its Fx, Fy, Fz alike; d, r, M likewise), ``mesh/<m>/force_N`` -> itself; any other channel
+    (a body's, a shaft's, the generator's) is its own group."""
+    kind, _, rest = name.partition("/")
+    element, _, quantity = rest.rpartition("/")
+    if kind == "bearing" and quantity[:1] in "FdrM" and quantity[1:2] in "xyz":
+        return f"{kind}/{element}/{quantity[0]}"
+    return name
+
+
+def tolerances(channels: dict, uncertainty: dict, *, bound: float) -> dict:
+    """The stored per-channel tolerance of a run baseline: ``{"rtol", "bound", "zero", "atol": {channel: atol}}``
+    (module docstring: ``bound`` x the largest swing, peak to peak, of the channel's ``element_quantity`` group).
+    ``channels``: the reference's (decimated) arrays; ``uncertainty``: per channel, what the reference is uncertain
+    by (max over the samples)."""
     scale = unit_scales(channels)
+    group: dict[str, float] = {}
+    for name, x in channels.items():
+        g = element_quantity(name)
+        group[g] = max(group.get(g, 0.0), float(np.ptp(x)))
     atol = {}
     for name, x in channels.items():
         if not_compared(name):
             continue
-        level, swing = float(np.max(np.abs(x), initial=0.0)), float(np.ptp(x))
+        level, swing = float(np.max(np.abs(x), initial=0.0)), group[element_quantity(name)]
         if level <= ZERO * scale[unit(name)]:
             a = ZERO * scale[unit(name)]
         elif swing <= ZERO * level:
             a = ZERO * level
         else:
-            a = response_error * swing
+            a = bound * swing
         atol[name] = float(f"{max(a + uncertainty.get(name, 0.0), 1e-300) * (1 + 5e-4):.4g}")  # 4 digits, not less
-    return {"rtol": RTOL, "response_error": response_error, "zero": ZERO, "atol": atol}
+    return {"rtol": RTOL, "bound": bound, "zero": ZERO, "atol": atol}
+
+
+def inband_error(result: dict, reference: dict) -> tuple[float, str]:
+    """(the element-scaled in-band error of a run's ``inband`` force channels against a reference's, both at every
+    output sample; the worst channel) -- ``probes.element_error``, the contract's one metric, each element scaled by
+    the reference's largest in-band swing over the run."""
+    names = sorted(reference["channels"])
+    if not names:
+        return 0.0, ""
+    Y = np.column_stack([np.asarray(result["channels"][n], float) for n in names])
+    Y_ref = np.column_stack([np.asarray(reference["channels"][n], float) for n in names])
+    return element_error(np.asarray(result["time_s"], float), Y, np.asarray(reference["time_s"], float), Y_ref,
+                         names, float(reference["bandwidth_hz"]))
 
 
 # ---- the comparison
@@ -216,17 +294,18 @@ def _worst(name: str, x: np.ndarray, ref: np.ndarray, atol: float, rtol: float, 
 
 
 def compare(result: dict, base: dict) -> list[str]:
-    """The failures of ``result`` against the baseline ``base`` under its stored tolerance (empty: passes);
-    a failing channel is named with its worst sample's time, value and allowed band, the worst first."""
+    """The failures of ``result`` against the baseline ``base`` (empty: passes): the element-scaled in-band error of
+    the force channels against the stated error, then the per-channel tolerance (module docstring); a failing
+    channel is named with its worst sample's time, value and allowed band, the worst first."""
     if result["kind"] != base["kind"]:
         return [f"kind {result['kind']} vs baseline {base['kind']}"]
     if result["kind"] == "modes":
         return _compare_modes(result, base)
     out = [] if result["status"] == base["status"] else [f"status {result['status']} vs baseline {base['status']}"]
     tol = base["tolerance"]
-    if "stated_error" in result and result["stated_error"] != tol["response_error"]:
-        out.append(f"the run states a response error {result['stated_error']:g}, the baseline's tolerance is built "
-                   f"for {tol['response_error']:g} (refresh it)")
+    if "bound" in result and result["bound"] != tol["bound"]:
+        out.append(f"the case's bound is {result['bound']:g}, the baseline's tolerance is built for {tol['bound']:g} "
+                   "(refresh it)")
     if set(result["channels"]) != set(base["channels"]):
         out.append(f"channels: missing {sorted(set(base['channels']) - set(result['channels']))[:5]}, "
                    f"new {sorted(set(result['channels']) - set(base['channels']))[:5]}")
@@ -234,6 +313,7 @@ def compare(result: dict, base: dict) -> list[str]:
     bad_t = _worst("time_s", t, t_ref, 1e-12, 0.0, None)
     if bad_t:
         return out + [bad_t[1]]
+    out += _compare_inband(result, base)
     fails = []
     for name in sorted(set(result["channels"]) & set(tol["atol"])):
         w = _worst(name, _values(result["channels"][name]), _values(base["channels"][name]), tol["atol"][name],
@@ -242,6 +322,33 @@ def compare(result: dict, base: dict) -> list[str]:
             fails.append(w)
     fails.sort(key=lambda w: -w[0])
     return out + [m for _, m in fails]
+
+
+def _compare_inband(result: dict, base: dict) -> list[str]:
+    """The contract's check of a run: its element-scaled in-band error against the baseline's whole force channels
+    <= its stated error + the reference's uncertainty, and the stated error <= the bound (module docstring)."""
+    ref, run = base.get("inband"), result.get("inband")
+    if ref is None or "channels" not in ref:
+        return [f"the baseline has no in-band force channels ({INBAND_SUFFIX}; refresh it)"]
+    if run is None:
+        return ["the result has no in-band force channels (``simulate``)"]
+    if set(run["channels"]) != set(ref["channels"]):
+        return [f"in-band force channels: missing {sorted(set(ref['channels']) - set(run['channels']))[:5]}, "
+                f"new {sorted(set(run['channels']) - set(ref['channels']))[:5]}"]
+    bad_t = _worst("in-band time_s", _values(run["time_s"]), _values(ref["time_s"]), 1e-12, 0.0, None)
+    if bad_t:
+        return [bad_t[1]]
+    e, where = inband_error(run, ref)
+    stated = float(result.get("stated_error", base["tolerance"]["bound"]))
+    bound = float(result.get("bound", base["tolerance"]["bound"]))
+    unc = float(ref["uncertainty"])
+    out = []
+    if not e <= stated + unc:
+        out.append(f"element-scaled in-band error {e:.3g} ({where}) > the stated {stated:.3g} + the reference's "
+                   f"{unc:.3g} ({e / max(stated + unc, 1e-300):.3g} x)")
+    if not stated <= bound:
+        out.append(f"the run states {stated:.3g}, above the case's bound {bound:g}")
+    return out
 
 
 def _compare_modes(result: dict, base: dict) -> list[str]:
@@ -262,13 +369,43 @@ def _compare_modes(result: dict, base: dict) -> list[str]:
     return out
 
 
+INBAND_SUFFIX = ".inband.npz"  # a run baseline's force channels at every output sample (float64)
+
+
 def baseline_path(item: Item) -> Path:
     return BASELINES / f"{item.name}.json"
 
 
+def inband_path(item: Item) -> Path:
+    return BASELINES / f"{item.name}{INBAND_SUFFIX}"
+
+
 def load_baseline(item: Item) -> dict | None:
+    """The stored baseline, a run's whole force channels (``inband_path``) put into its ``inband``."""
     path = baseline_path(item)
-    return json.loads(path.read_text()) if path.exists() else None
+    if not path.exists():
+        return None
+    base = json.loads(path.read_text())
+    if "inband" in base and inband_path(item).exists():
+        with np.load(inband_path(item)) as z:
+            names = [str(n) for n in z["names"]]
+            base["inband"] = {**base["inband"], "time_s": z["time_s"], "channels": dict(zip(names, z["values"].T))}
+    return base
+
+
+def save_baseline(item: Item, base: dict) -> None:
+    """Write a baseline: the JSON (``dumps``; its ``inband`` without the arrays) and the whole force channels."""
+    BASELINES.mkdir(parents=True, exist_ok=True)
+    inband = base.get("inband")
+    record = dict(base)
+    if inband is not None:
+        record["inband"] = {k: v for k, v in inband.items() if k not in ("time_s", "channels")}
+        names = sorted(inband["channels"])
+        tmp = inband_path(item).with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, names=np.array(names), time_s=np.asarray(inband["time_s"], float),
+                            values=np.column_stack([np.asarray(inband["channels"][n], float) for n in names]))
+        tmp.replace(inband_path(item))
+    atomic_write_text(baseline_path(item), dumps(record))
 
 
 def check(item: Item, data: dict | None = None, case: dict | None = None) -> list[str]:
@@ -324,7 +461,8 @@ def run_checks(items) -> int:
         if len(problems) > REPORT_CHANNELS:
             print(f"    ... and {len(problems) - REPORT_CHANNELS} more")
     print(f"{len(items) - failed - known} passed, {failed} failed, {known} known (runs: against the RK4 reference, "
-          f"atol = the stated response error x each channel's range, rtol {RTOL:g}; modes: rtol {MODES_RTOL:g})")
+          f"the element-scaled in-band error <= the stated error + the reference's, and per channel atol = the bound "
+          f"x its element's swing, rtol {RTOL:g}; modes: rtol {MODES_RTOL:g})")
     return 1 if failed else 0
 
 

@@ -6,11 +6,14 @@ A run item's reference is MuJoCo's RK4 on the case's model, its coefficients ref
 ``h = output interval / n`` with omega_max h <= ``OMEGA_H`` (a fifth of RK4's stability limit 2.5 on the
 stiffest mode of the run's model, ``schemes.get("rk4").stiffest``) and at h/2. RK4 is fourth order there: the h/2
 run is stored and its uncertainty is taken as the h vs h/2 difference (per channel, max over the samples; it
-bounds the h/2 run's error for any order >= 1). Where the model's carrier-dependent coefficients are refreshed
+bounds the h/2 run's error for any order >= 1); the force channels are kept at every output sample too
+(``inband``), their uncertainty the element-scaled in-band error of the h run against the stored one (the metric
+the check applies, ``regression.inband_error``). Where the model's carrier-dependent coefficients are refreshed
 while it spins, they are frozen over each step: the scheme is first order in them (measured on the flexible
 pinion at 1500 rpm: the bearing forces' h vs h/2 difference halves with h), so a third run at h/4 is made, the
 stored reference is the Richardson extrapolation 2 x(h/4) - x(h/2), and its uncertainty the difference of that
-and the extrapolation from (h, h/2). ``convergence`` in the baseline says what was run and how far inside the
+and the extrapolation from (h, h/2) (in band: the extrapolation from (h, h/2) against the stored one).
+``convergence`` in the baseline says what was run and how far inside the
 tolerance the reference's own step-halving stays.
 
 The refresh compares each new baseline with the stored one under the stored tolerance: an item that moved is
@@ -31,7 +34,6 @@ import numpy as np
 
 import mjdrive as md
 from benchmarks import regression as reg
-from mjdrive.io.files import atomic_write_text
 from mjdrive.transient.run import prepare
 from mjdrive.transient.schemes import get as scheme
 from mjdrive.transient.stepping import rest_eigenvalues
@@ -60,20 +62,30 @@ def reference(item: reg.Item) -> dict:
     runs, cpu = [], []
     for h in steps:
         t0 = time.process_time()
-        runs.append(reg.simulate(item, integrator="rk4", time_step=h, unchecked=True, refresh_every=1)[0])
+        # its shadow windows off: the step halving is its check (the windows would be RK4 at half of each step again)
+        runs.append(reg.simulate(item, integrator="rk4", time_step=h, unchecked=True, refresh_every=1, verify=False)[0])
         cpu.append(time.process_time() - t0)
     names = [k for k in runs[0]["channels"] if not reg.not_compared(k)]
     ch = [r["channels"] for r in runs]
+    full = [r["inband"]["channels"] for r in runs]
     if first_order:
         extrap = [{k: 2 * b[k] - a[k] for k in names} for a, b in zip(ch, ch[1:])]
         best, unc = extrap[-1], {k: float(np.max(np.abs(extrap[1][k] - extrap[0][k]))) for k in names}
+        whole = [{k: 2 * b[k] - a[k] for k in a} for a, b in zip(full, full[1:])]
     else:
         best, unc = {k: ch[-1][k] for k in names}, {k: float(np.max(np.abs(ch[1][k] - ch[0][k]))) for k in names}
+        whole = full
+    inband = {**runs[-1]["inband"], "channels": whole[-1]}
+    u, where = reg.inband_error({**inband, "channels": whole[-2]}, inband)
+    inband.update(uncertainty=float(f"{u:.4g}"), uncertainty_channel=where,
+                  rate_hz=float(f"{1.0 / (inband['time_s'][1] - inband['time_s'][0]):.6g}"),
+                  samples=len(inband["time_s"]))
     observed = _observed_order(ch, names) if first_order else None
     statuses = {r["status"] for r in runs}
     out = {**runs[-1], "channels": {**ch[-1], **best}, "status": statuses.pop() if len(statuses) == 1 else
            f"differs between the steps: {sorted(statuses)}"}
     out["uncertainty"] = unc
+    out["inband"] = inband
     out["convergence"] = {
         "integrator": "rk4", "refresh_every": 1, "stiffest_mode_hz": float(f"{wmax / 2 / np.pi:.6g}"),
         "omega_max_h": float(f"{wmax * steps[0]:.4g}"), "time_steps_s": [float(f"{h:.6g}") for h in steps],
@@ -119,9 +131,10 @@ def build_baseline(item: reg.Item) -> tuple[dict, list[str]]:
     if item.case is None:
         return reg.compute(item), []
     ref = reference(item)
-    result, record = reg.simulate(item)  # the default scheme: its stated error makes the tolerance
-    e = reg.stated_error(record)
-    tol = reg.tolerances(ref["channels"], ref["uncertainty"], response_error=e)
+    result, record = reg.simulate(item)  # the default scheme: checked against the new reference
+    e, bound = reg.stated_error(record), reg.error_bound(record)
+    tol = reg.tolerances(ref["channels"], ref["uncertainty"], bound=bound)
+    measured = reg.inband_error(result["inband"], ref["inband"])[0]  # what the check reads of the default run
     conv = ref["convergence"]
     # how far inside the tolerance the reference's own step-halving stays (the largest ratio over the channels)
     ratios = {k: ref["uncertainty"][k] / (tol["atol"][k] + tol["rtol"] * float(np.min(np.abs(ref["channels"][k]))))
@@ -132,9 +145,9 @@ def build_baseline(item: reg.Item) -> tuple[dict, list[str]]:
             "status": ref["status"], "reference": {"mujoco_version": mujoco.__version__, "mjdrive_commit": _git_commit(),
                                                    "python": platform.python_version(), **conv},
             "checked_scheme": {"scheme": record["step_choice"]["scheme"], "time_step_s": record["step_choice"]["time_step_s"],
-                               "states_response_error": e},
-            "tolerance": tol, "time_s": ref["time_s"], "channels": ref["channels"]}
-    result["stated_error"] = e
+                               "states_response_error": e, "element_error": float(f"{measured:.4g}")},
+            "tolerance": tol, "inband": ref["inband"], "time_s": ref["time_s"], "channels": ref["channels"]}
+    result["stated_error"], result["bound"] = e, bound
     return base, reg.compare(result, base)
 
 
@@ -144,7 +157,11 @@ def moved(new: dict, old: dict) -> list[str]:
         return ["the stored baseline states no tolerance (the rule before issue 28): replaced as a whole"]
     if new["kind"] == "modes":
         return reg.compare(new, old) + _tolerance_changes(new["tolerance"], old["tolerance"])
-    probe = {**new, "stated_error": new["tolerance"]["response_error"]}
+    if "inband" not in old:
+        return ["the stored baseline has no in-band force channels (the per-channel rule before issue 24 item 3): "
+                "replaced as a whole"]
+    # the new reference as a run whose stated error is its own uncertainty: the two agree within both
+    probe = {**new, "stated_error": new["inband"]["uncertainty"], "bound": new["tolerance"]["bound"]}
     return reg.compare(probe, old) + _tolerance_changes(new["tolerance"], old["tolerance"])
 
 
@@ -180,8 +197,7 @@ def refresh(items, *, reason: str | None) -> int:
                      "reason": reason or "first baseline", "mujoco_version": mujoco.__version__,
                      "moved": len(what) if old is not None else 0, "worst": what[0] if old is not None else ""}
             base["history"] = (old or {}).get("history", []) + [entry]
-            reg.BASELINES.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(reg.baseline_path(item), reg.dumps(base))
+            reg.save_baseline(item, base)
             print(f"{item.name}: written ({took}){': ' + str(len(what)) + ' changes' if old else ''}")
         for w in what[: reg.REPORT_CHANNELS] if old is not None else ():
             print(f"    moved: {w}")
@@ -190,7 +206,10 @@ def refresh(items, *, reason: str | None) -> int:
             print(f"    reference: rk4 at {c['time_steps_s']} s (omega_max h {c['omega_max_h']}, stiffest mode "
                   f"{c['stiffest_mode_hz']} Hz), order {c['order']}; its step-halving uncertainty <= "
                   f"{c['uncertainty_over_band_max']} of the band ({c['uncertainty_over_band_channel']}); "
-                  f"cpu {c['cpu_s']} s"
+                  f"cpu {c['cpu_s']} s; in band: {base['inband']['samples']} samples at {base['inband']['rate_hz']:g} Hz, "
+                  f"uncertainty {base['inband']['uncertainty']:.3g} ({base['inband']['uncertainty_channel']}); the default "
+                  f"{base['checked_scheme']['scheme']} states {base['checked_scheme']['states_response_error']:.3g}, "
+                  f"measures {base['checked_scheme']['element_error']:.3g}"
                   + (f"; observed order {c['observed_order']['order']} ({c['observed_order']['channel']})"
                      if "observed_order" in c else ""))
         for f in default_fails[: reg.REPORT_CHANNELS]:

@@ -1,5 +1,5 @@
 """The regression benchmarks (benchmarks/regression.py): the fast items against their RK4 baselines, the
-per-channel tolerance rule, a stored baseline against MuJoCo's RK4 within the tolerance it is checked with, the
+contract's element-scaled in-band error against the stated error, the per-channel tolerance rule, a stored baseline against MuJoCo's RK4 within the tolerance it is checked with, the
 refresh that does not overwrite a moved baseline without a reason, and mutations that the items catch."""
 
 from __future__ import annotations
@@ -33,6 +33,14 @@ def test_every_item_has_a_baseline_stating_its_tolerance():
             assert conv["uncertainty_over_band_max"] < 1.0, item.name
             assert set(base["tolerance"]["atol"]) == {n for n in base["channels"] if not reg.not_compared(n)}
             assert base["history"][-1]["reason"]
+            # the force channels whole: every output sample, the reference's in-band uncertainty measured
+            inband = base["inband"]
+            forces = {n for n in base["channels"] if n.startswith(("mesh/", "bearing/"))
+                      and n.rsplit("/", 1)[1] in ("force_N", "Fx_N", "Fy_N", "Fz_N")}
+            assert set(inband["channels"]) == forces, item.name
+            rate = 1.0 / np.diff(inband["time_s"]).mean()
+            assert len(inband["time_s"]) == inband["samples"] == round(base["duration_s"] * rate) + 1
+            assert np.isfinite(inband["uncertainty"]) and inband["uncertainty"] >= 0.0
 
 
 def test_the_stored_baseline_agrees_with_rk4_at_a_fine_step_within_its_tolerance():
@@ -40,8 +48,9 @@ def test_the_stored_baseline_agrees_with_rk4_at_a_fine_step_within_its_tolerance
     the extrapolation from h/2 and h/4) agrees with the stored baseline within its stored tolerance."""
     base = reg.load_baseline(SHORT_SPIN)
     h = base["reference"]["time_steps_s"][0]
-    result, _ = reg.simulate(SHORT_SPIN, integrator="rk4", time_step=h, unchecked=True, refresh_every=1)
-    assert reg.compare(result, base) == []
+    result, _ = reg.simulate(SHORT_SPIN, integrator="rk4", time_step=h, unchecked=True, refresh_every=1, verify=False)
+    # stated as the reference's own in-band uncertainty: the h run is one of the runs it is measured from
+    assert reg.compare({**result, "stated_error": base["inband"]["uncertainty"]}, base) == []
 
 
 def test_a_changed_mesh_stiffness_fails_the_mode_table():
@@ -61,9 +70,40 @@ def test_a_changed_mesh_stiffness_fails_the_run_naming_channel_time_value_and_ba
     assert " t = " in mesh[0] and "baseline" in mesh[0] and "allowed [" in mesh[0]
 
 
-def _base(channels, atol, rtol=reg.RTOL):
+def _inband(channels, t=None, uncertainty=0.0):
+    t = np.linspace(0.0, 1.0, 201) if t is None else t
+    return {"bandwidth_hz": 1500.0, "time_s": t, "channels": channels, "uncertainty": uncertainty}
+
+
+def _base(channels, atol, rtol=reg.RTOL, inband=None):
     return {"kind": "run", "status": "completed", "time_s": [0.0, 0.5, 1.0], "channels": channels,
-            "tolerance": {"rtol": rtol, "response_error": 0.01, "zero": reg.ZERO, "atol": atol}}
+            "tolerance": {"rtol": rtol, "bound": 0.01, "zero": reg.ZERO, "atol": atol},
+            "inband": inband if inband is not None else _inband({})}
+
+
+def test_the_run_is_judged_by_the_element_scaled_error_against_its_stated_error():
+    """A quiet component of a swinging bearing (Fy, 10 N of range beside Fx's 2 kN) off by 2 N: 1e-3 of the
+    element's swing. It passes a run stating 1.01e-3 (the per-channel rule on Fy's own range read it 20x over 1e-2),
+    fails one stating 1e-3 naming the channel and the ratio, and passes again with the reference's uncertainty
+    added; a stated error above the bound fails; a non-finite force is an error of inf."""
+    t = np.linspace(0.0, 1.0, 201)
+    fx, fy = 1000.0 * np.sin(2 * np.pi * 3 * t), 4000.0 + 5.0 * np.sin(2 * np.pi * 5 * t)
+    ref = {"bearing/b/Fx_N": fx, "bearing/b/Fy_N": fy, "bearing/b/Fz_N": 0.0 * t, "mesh/m/force_N": 50.0 + fx}
+    run = dict(ref, **{"bearing/b/Fy_N": fy + 2.0 * np.sin(2 * np.pi * 5 * t) ** 2})
+    base = _base({}, {}, inband=_inband(ref))
+    result = {"kind": "run", "status": "completed", "time_s": [0.0, 0.5, 1.0], "channels": {}, "bound": 0.01,
+              "inband": {"bandwidth_hz": 1500.0, "time_s": t, "channels": run}}
+    e, where = reg.inband_error(result["inband"], base["inband"])
+    assert e == pytest.approx(2.0 / 2000.0, rel=1e-3) and where == "bearing/b/Fy_N"
+    assert reg.compare({**result, "stated_error": 1.01e-3}, base) == []
+    bad = reg.compare({**result, "stated_error": 0.5e-3}, base)
+    assert len(bad) == 1 and bad[0].startswith("element-scaled in-band error 0.001 (bearing/b/Fy_N) > the stated")
+    assert reg.compare({**result, "stated_error": 0.5e-3}, {**base, "inband": _inband(ref, uncertainty=6e-4)}) == []
+    over = reg.compare({**result, "stated_error": 0.02}, base)
+    assert over == ["the run states 0.02, above the case's bound 0.01"]
+    nan = dict(run, **{"mesh/m/force_N": np.where(t > 0.5, np.nan, 50.0 + fx)})
+    assert "element-scaled in-band error inf" in reg.compare(
+        {**result, "stated_error": 1e-2, "inband": {**result["inband"], "channels": nan}}, base)[0]
 
 
 def test_the_rule_is_rtol_on_the_value_plus_the_channel_own_atol():
@@ -73,28 +113,33 @@ def test_the_rule_is_rtol_on_the_value_plus_the_channel_own_atol():
     bad = reg.compare({**base, "channels": {"a": [100.0, 110.25, 100.0]}}, base)
     assert len(bad) == 1 and bad[0].startswith("a: t = 0.5 s (sample 1): 110.25, baseline 110")
     assert reg.compare({**base, "channels": {"a": [0.0, float("nan"), 0.0]}}, base) == ["a: 1 values not finite"]
-    stated = reg.compare({**base, "stated_error": 0.02}, base)
-    assert stated and "response error 0.02" in stated[0]
+    bound = reg.compare({**base, "bound": 0.02}, base)
+    assert bound and "bound is 0.02" in bound[0]
 
 
-def test_tolerances_come_from_each_channel_own_range_and_the_stated_error():
-    """A moving channel: the stated error x its own range (however small next to the others of its unit); one
-    that does not move: ZERO x its level; a numerical zero: the floor ZERO x its unit's scale; plus the
-    reference's uncertainty; accelerations and modal coordinates are not compared."""
+def test_tolerances_come_from_each_element_swing_and_the_bound():
+    """A moving channel: the bound x its element's largest swing of that quantity (a bearing's Fy by its Fx, its dy
+    by its dx; another element's not at all; a body's speed by its own range); one that does not move: ZERO x its
+    level; a numerical zero: the floor ZERO x its unit's scale; plus the reference's uncertainty; accelerations and
+    modal coordinates are not compared."""
     ch = {"bearing/a/Fx_N": np.array([0.0, 2.0e4, 1.0e4]), "bearing/b/Fx_N": np.array([5.0, 5.5, 5.2]),
           "mesh/m/force_N": np.array([155.52, 155.52, 155.52]), "bearing/c/Fz_N": np.array([0.0, 1e-9, -1e-9]),
           "body/s/speed_rad_s": np.array([1.0, 2.0, 3.0]), "body/s/alpha_rad_s2": np.array([0.0, 10.0, 0.0]),
-          "flex/b/mode1_sqrtkg_m": np.array([0.0, 1.0, 0.0])}
-    tol = reg.tolerances(ch, {"bearing/b/Fx_N": 0.001}, response_error=0.01)
+          "flex/b/mode1_sqrtkg_m": np.array([0.0, 1.0, 0.0]), "bearing/a/Fy_N": np.array([300.0, 301.0, 300.5]),
+          "bearing/a/dx_m": np.array([0.0, 2e-5, 1e-5]), "bearing/a/dy_m": np.array([1e-6, 1.01e-6, 1e-6])}
+    tol = reg.tolerances(ch, {"bearing/b/Fx_N": 0.001}, bound=0.01)
     a = tol["atol"]
     close = {"rel": 1e-3}  # stored with 4 digits
     assert a["bearing/a/Fx_N"] == pytest.approx(0.01 * 2e4, **close)
-    assert a["bearing/b/Fx_N"] == pytest.approx(0.01 * 0.5 + 0.001, **close)  # its own range, not 1e-3 x 2e4
+    assert a["bearing/b/Fx_N"] == pytest.approx(0.01 * 0.5 + 0.001, **close)  # its element's, not 1e-2 x 2e4
+    assert a["bearing/a/Fy_N"] == pytest.approx(0.01 * 2e4, **close)  # by its element's Fx, not its own 1 N
+    assert a["bearing/a/dy_m"] == pytest.approx(0.01 * 2e-5, **close)
     assert a["mesh/m/force_N"] == pytest.approx(reg.ZERO * 155.52, **close)
     assert a["bearing/c/Fz_N"] == pytest.approx(reg.ZERO * 2e4, **close)
     assert a["body/s/speed_rad_s"] == pytest.approx(0.01 * 2.0, **close)
     assert "body/s/alpha_rad_s2" not in a and "flex/b/mode1_sqrtkg_m" not in a
-    assert tol["rtol"] == reg.RTOL and tol["response_error"] == 0.01
+    assert tol["rtol"] == reg.RTOL and tol["bound"] == 0.01
+    assert reg.element_quantity("bearing/a/Mx_Nm") == "bearing/a/M" and reg.element_quantity("mesh/m/force_N") == "mesh/m/force_N"
 
 
 def test_the_refresh_does_not_overwrite_a_moved_baseline_without_a_reason(tmp_path, monkeypatch, capsys):
