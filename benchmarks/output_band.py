@@ -2,6 +2,7 @@
 "The regression benchmarks judge the same contract").
 
     python -m benchmarks.output_band [ITEM]        (default: run_flexible_pinion_stage_1500rpm at its case's 1 kHz)
+    python -m benchmarks.output_band [ITEM] --at-item-rate
 
 The item's case (its shipped output rate, not ``Item.output_rate_hz``) runs with the default choice; that scheme and
 step run again at an output rate 1 / (m h) near 4 x the band (m whole, dividing the run), beside MuJoCo's RK4 at h / 6 and h / 12
@@ -10,6 +11,11 @@ default's stated error and windows; the element-scaled error (``probes.element_e
 (where the band's low-pass is no filter) and in band at the fine rate; the swings each element is scaled by (in
 band, the reference's; at the own samples, the run's, as ``verify`` takes them); the in-band error inside and after
 the start window.
+
+``--at-item-rate``: at the item's own rate (``Item.output_rate_hz``, where the band is resolved) the default run and
+MuJoCo's RK4 at the step its shadow windows took (through ``run_case``: the coefficients refreshed at every step's
+start pose, no windows), each against the stored baseline's force channels, and against each other: where the plain
+RK4 at the windows' step agrees with the baseline and the run does not, the windows' own set-up differs.
 """
 
 from __future__ import annotations
@@ -28,11 +34,14 @@ from mjdrive.transient.probes import element_error, element_swings, lowpass
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("item", nargs="?", default="run_flexible_pinion_stage_1500rpm")
+    ap.add_argument("--at-item-rate", action="store_true", help="the run and RK4 at its windows' step, at the item's rate")
     args = ap.parse_args(argv)
     item = next((i for i in reg.ITEMS if i.name == args.item), None)
     if item is None or item.case is None:
         print(f"item: no run item {args.item!r}", file=sys.stderr)
         return 2
+    if args.at_item_rate:
+        return at_item_rate(item)
     item = dataclasses.replace(item, output_rate_hz=None)  # the case's own rate
     own, rec = reg.simulate(item)
     sc = rec["step_choice"]
@@ -80,6 +89,32 @@ def main(argv=None) -> int:
         for lab, sel in (("inside the start window", t <= end), ("after it", t >= end)):
             e = element_error(t[sel], Y[sel], t[sel], R[sel], names, band, swings=sw_in)
             print(f"in band {lab}: {e[0]:.3g} ({e[1]})")
+    return 0
+
+
+def at_item_rate(item) -> int:
+    """The ``--at-item-rate`` comparison (module docstring)."""
+    base = reg.load_baseline(item)
+    if base is None or "inband" not in base:
+        print(f"{item.name}: no baseline with in-band channels", file=sys.stderr)
+        return 2
+    run, rec = reg.simulate(item)
+    ref_text = rec["verification"].get("reference", "")
+    if not ref_text.startswith("rk4 at "):
+        print(f"{item.name}: no shadow windows ({rec['verification'].get('note', '')})", file=sys.stderr)
+        return 2
+    h = float(ref_text.split()[2])
+    rk4, _ = reg.simulate(item, integrator="rk4", time_step=h, unchecked=True, refresh_every=1, verify=False)
+    ref = base["inband"]
+    print(f"{item.name} at {ref['rate_hz']:g} Hz: default {rec['step_choice']['scheme']} at "
+          f"{rec['step_choice']['time_step_s']:.4g} s states {rec['response_error']['stated']:.3g}; windows "
+          + ", ".join(f"[{w['start_s']:.3g}, {w['start_s'] + w['length_s']:.3g}] s {w['error']:.3g}"
+                      for w in rec["verification"]["windows"]) + f"; their reference rk4 at {h:.4g} s")
+    for lab, a, b in (("the run against the baseline", run["inband"], ref),
+                      (f"rk4 at {h:.4g} s against the baseline", rk4["inband"], ref),
+                      (f"the run against rk4 at {h:.4g} s", run["inband"], {**rk4["inband"]})):
+        e, where = reg.inband_error(a, b)
+        print(f"    {lab}: {e:.3g} ({where})")
     return 0
 
 

@@ -122,8 +122,9 @@ ITEMS = (
                "N; after 0.02 s <= 3.4e-3): 15.1x its stated error, above the bound 1e-2; at the case's own 1 kHz "
                "the default (linear-followed at 9.35e-6 s) states 5.39e-3 and reads 0.0233 in band at 10.7 kHz "
                "(python -m benchmarks.output_band: its windows' swings from the unresolved 1 kHz samples, the mesh's "
-               "15.7 N against 3.32 N in band). The windows and the whole-run reference disagree at the start "
-               "(mjdrive/transient/verify.py, issue 24); before this metric the item was marked known for its "
+               "15.7 N against 3.32 N in band). The windows and the whole-run reference disagree at the start: RK4 "
+               "at the windows' own step through run_case reads 9.2e-4 against the baseline, 0.106 against the run "
+               "(benchmarks.output_band --at-item-rate; mjdrive/transient/verify.py, issue 24); before this metric the item was marked known for its "
                "per-channel tolerance (brg_B Fy at 0.01 s 10.3x)"),
     # at rest under a torque ramp: the flexible pinion's elastic and helical (flank) response without the spin
     Item("run_flexible_pinion_stage_startup", "flexible_pinion_stage", "seed_startup", duration=0.2),
