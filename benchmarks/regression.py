@@ -16,11 +16,13 @@ the stiffest mode, and half that step; ``regression_reference``); the check runs
   force channels are stored whole for it, ``<name>.inband.npz``: the decimated samples below miss the peaks and
   the swings), must be <= the error the run states (run.json ``response_error.stated``, its shadow windows') plus
   the reference's own uncertainty measured the same way (its step-halving difference, ``inband.uncertainty``), and
-  the stated error <= the case's bound (``response_error.bound``). Where the output rate does not resolve the band
-  (the shipped cases: 200-2000 Hz samples, a 1500 Hz band) the low-pass leaves the samples as they are, so every
-  sample counts, out-of-band content included: where that content differs between the run and the reference the
-  item runs at a rate that resolves the band (``Item.output_rate_hz``, 4 x the band as ``contract_audit`` runs;
-  the flexible pinion at 1500 rpm, whose start rings above the band).
+  the stated error <= the case's bound (``response_error.bound``). The output samples are point samples, not
+  anti-aliased: where the run and the reference differ above the output's Nyquist frequency (out of band: a scheme
+  may step the stiff modes loosely) that difference folds into the band and reads as in-band error, at any output
+  rate below the model's stiffest modes (the shadow windows compare at rates that resolve them). Where the output
+  does not resolve the band (the shipped cases: 200-2000 Hz samples, a 1500 Hz band) the low-pass leaves the samples
+  as they are. The flexible pinion at 1500 rpm is the case (``benchmarks.output_band``): its item is known, and the
+  metric reads its own figure only where the samples resolve what differs.
 - **every other compared channel, per channel** (``tolerances``, stored next to the baseline, on its decimated
   samples of the in-band signal: each channel low-passed at the band edge before it is decimated): a sample x
   passes when ``|x - x_ref| <= atol + rtol * |x_ref|`` with ``rtol = RTOL`` and ``atol`` =
@@ -94,7 +96,6 @@ class Item:
     case: str | None = None  # file name in models/cases/; None: the mode table
     fast: bool = False
     duration: float | None = None  # shorten a long case (the baseline says so)
-    output_rate_hz: float | None = None  # a case whose output does not resolve its band: run at this rate
     known: str | None = None  # a failure found and not yet mended (why, with numbers): reported, not counted;
     # strict: an item so marked that passes fails the set (take the mark away)
 
@@ -112,20 +113,15 @@ ITEMS = (
     Item("run_lin_parker_1999_n4_carrier_spin_short", "lin_parker_1999_n4", "carrier_spin_60rpm", fast=True, duration=0.5),
     Item("run_lin_parker_1999_n4_carrier_spin", "lin_parker_1999_n4", "carrier_spin_60rpm"),
     Item("modes_flexible_pinion_stage", "flexible_pinion_stage"),
-    # the case's 1 kHz output does not resolve its 1500 Hz band: at its samples the start transient's out-of-band ring
-    # (2.86 kHz) reads as error (module docstring); run at 4 x the band, as benchmarks.contract_audit runs its variants
     Item("run_flexible_pinion_stage_1500rpm", "flexible_pinion_stage", "flexible_pinion_1500rpm", duration=0.2,
-         output_rate_hz=6000.0,
-         known="the contract fails in band (issue 24 item 3's metric): at 6 kHz the default choice is linear-gauss at "
-               "5.56e-5 s, its windows state 6.8e-3 (start [0, 0.02] s, mesh force), and against the RK4 reference "
-               "(uncertainty 3.0e-4) it reads 0.107 (mesh/mesh/force_N, 0.35 N at 2 ms on an in-band swing of 3.34 "
-               "N; after 0.02 s <= 3.4e-3): 15.1x its stated error, above the bound 1e-2; at the case's own 1 kHz "
-               "the default (linear-followed at 9.35e-6 s) states 5.39e-3 and reads 0.0233 in band at 10.7 kHz "
-               "(python -m benchmarks.output_band: its windows' swings from the unresolved 1 kHz samples, the mesh's "
-               "15.7 N against 3.32 N in band). The windows and the whole-run reference disagree at the start: RK4 "
-               "at the windows' own step through run_case reads 9.2e-4 against the baseline, 0.106 against the run "
-               "(benchmarks.output_band --at-item-rate; mjdrive/transient/verify.py, issue 24); before this metric the item was marked known for its "
-               "per-channel tolerance (brg_B Fy at 0.01 s 10.3x)"),
+         known="the run breaks the contract and this check cannot say by how much. Its 1 kHz samples are point "
+               "samples: the run's out-of-band start ring (mesh force 0.306 N at 2.92 kHz against the shadow) folds "
+               "into the band, 0.113 against the baseline, as the start window's own two sides read point-sampled "
+               "there (compared at the steps' rates: 5.39e-3, the stated error). The windows scale by swings from those "
+               "samples (mesh 15.7 N against 3.32 N in band, bearings 191 against 61 N); by the in-band swings the "
+               "start window reads 0.0191, above the bound 1e-2 (python -m benchmarks.output_band). Mend: in-band "
+               "swings in verify.py, and the run's forces anti-aliased in its outputs for this check; before this "
+               "metric the item was marked known for its per-channel tolerance (brg_B Fy at 0.01 s 10.3x)"),
     # at rest under a torque ramp: the flexible pinion's elastic and helical (flank) response without the spin
     Item("run_flexible_pinion_stage_startup", "flexible_pinion_stage", "seed_startup", duration=0.2),
     Item("run_mw_three_stage_drivetrain_grid_fault", "mw_three_stage_drivetrain", "seed_grid_fault", duration=0.3),
@@ -148,8 +144,6 @@ def item_case(item: Item, case: dict | None = None):
         lc = type(lc).model_validate(case)
     if item.duration is not None:
         lc = lc.model_copy(update={"duration": item.duration})
-    if item.output_rate_hz is not None:
-        lc = lc.model_copy(update={"output_rate_hz": item.output_rate_hz})
     return lc, case_dir
 
 
