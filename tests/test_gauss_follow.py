@@ -216,3 +216,33 @@ def test_after_a_speed_change_it_runs_as_mujoco_with_the_spin_speed_terms(side_l
                                        1500.0)[0]
     assert errors[True] < 4e-5, errors
     assert errors[False] > 5 * errors[True], errors
+
+
+def test_a_kept_states_force_takes_the_spin_speed_terms_as_its_start_does(side_load):
+    """At a kept state the turning inertia's force g depends on that state's accelerations, which the spin speed terms'
+    force moves (as it moves them inside the steps, and as ``LinearStepper.start`` hands it to ``first`` with the
+    loads). Lin & Parker turned to 90 degrees, spins 30 % fast, 200 steps of 1e-5 s: the run's kept g is ``first`` of
+    the same state under the loads plus that force (before the fix it was ``first`` under the loads alone: 2.2e-5 at
+    the start, 0.065 at the end, of |g| 1.4e4), and at the end it differs from ``first`` without the force by more than
+    1e-6 of |g| (the test sees the term)."""
+    cdt, q0, v0, f, lm = side_load
+    lf = lm.following()
+    spins = [i for i, lb in enumerate(cdt.dof_labels) if lb.endswith(":spin")]
+    t0 = np.deg2rad(90.0) / v0[cdt.turning_angles()[0]]
+    q, v = q0 + v0 * t0, v0.copy()
+    v[spins] *= 1.3
+    h, n = 1e-5, 200
+    t = t0 + h * np.arange(n + 1)
+    keep = np.array([0, n])
+    F = np.ascontiguousarray(np.broadcast_to(f, (n + 1, cdt.nv)))
+    gm = GaussFollowingMap(lf, h)
+    assert gm.spin_terms is not None
+    W, G = gm.run(lf.to_w(q, v, t0), F, keep, t, np.broadcast_to(f, (n, gm.stages, cdt.nv)))
+    d = gm.tt.dofs
+    for j in range(len(keep)):
+        fs = gm.spin_force(W[j], t[keep[j]])
+        g_kept = G[j, d] - fs[d]  # the kept G holds the spin force on its own rows beside g
+        g_with, g_without = gm.first(W[j], t[keep[j]], f + fs), gm.first(W[j], t[keep[j]], f)
+        scale = np.abs(g_with).max()
+        assert np.abs(g_kept - g_with).max() <= 1e-9 * scale
+    assert np.abs(g_with - g_without).max() > 1e-6 * scale

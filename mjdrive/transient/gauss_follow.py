@@ -471,7 +471,8 @@ class GaussFollowingMap:
         c = np.ascontiguousarray
         drive = _GaussDrive(c(XD), c(De.real), c(De.imag), c(ADk), np.asarray(t, float))
         _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep, _Kept(out_re, out_im, G, Gs),
-                     self.stats, self.laws, self.spin, self.spin_drive)
+                     self.stats, self.laws, self.spin,
+                     self.spin_drive if spin else self.spin_drive._replace(Ma=np.zeros_like(self.spin_drive.Ma)))
         Gf = np.zeros((len(keep), F.shape[1]))
         Gf[:, tt.dofs] = G
         if spin and self.spin_terms is not None:  # the speed terms' force at the kept states (their accelerations)
@@ -490,7 +491,8 @@ def _spin_arrays(gm):
     nx = gm.Ox.shape[0]
     if sp is None or not len(sp):
         z = np.zeros
-        return None, no_spin(nw, gm.na), _SpinDrive(z((ns, nx, 0)), z((ns, nx, 0)), z((2 * nw, 0)), z((2 * nw, 0)))
+        return None, no_spin(nw, gm.na), _SpinDrive(z((ns, nx, 0)), z((ns, nx, 0)), z((2 * nw, 0)), z((2 * nw, 0)),
+                                                      z((len(gm.ac), 0)))
     if not np.array_equal(sp.angles, gm.tt.angles):
         raise ValueError("the spin speed terms turn with other angles than the turning tendons")
     rows = sp.rows
@@ -502,7 +504,8 @@ def _spin_arrays(gm):
     prev = [-gm.c[j] for j in range(ns)]
     drive = _SpinDrive(c(np.array([sum(now[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
                        c(np.array([sum(prev[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
-                       c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))))
+                       c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))),
+                       c(gm.MinvAc[:, rows]))
     MV, e = lm.MV[sp.dofs], np.zeros((0, 0))
     spin = _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag), e, e,
                  np.zeros((nw, len(rows))), np.zeros((nw, len(rows))))
@@ -640,12 +643,14 @@ def _law_refine(step, inv, gs, sy, laws, XE, g0):
 class _SpinDrive(NamedTuple):
     """The spin speed terms' drive for ``_gauss_steps`` (``GaussFollowingMap._spin_arrays``): of the stage rows per
     stage by their force at the step's start (Xnow) and at the last step's (Xprev), of the end state [Re; Im] (Enow,
-    Eprev)."""
+    Eprev); of the accelerations the turning inertia takes at a kept state by their force there (Ma: Minv's rows;
+    zero in ``first``, whose loads already hold it)."""
 
     Xnow: np.ndarray
     Xprev: np.ndarray
     Enow: np.ndarray
     Eprev: np.ndarray
+    Ma: np.ndarray
 
 
 class _GaussDrive(NamedTuple):
@@ -758,10 +763,10 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     j = 0
     if len(keep) and keep[0] == 0:
         x = Oe @ wv
-        G[0] = _state_force(x, wv, ADk[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons, inertia,
-                            step, nr, laws)
-        if nsp:
+        if nsp:  # the spin force first: the accelerations the turning inertia takes there feel it as the step's did
             _spin_at(Gsp[0], spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+        G[0] = _state_force(x, wv, ADk[0] + sdrive.Ma @ Gsp[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1,
+                            tendons, inertia, step, nr, laws)
         out_re[0], out_im[0] = wr, wi
         j = 1
     for s in range(len(t) - 1):
@@ -810,10 +815,10 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         xa = Oang @ wv
         if j < len(keep) and keep[j] == s + 1:
             x = Oe @ wv
-            G[j] = _state_force(x, wv, ADk[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk, H1, dc1, tendons,
-                                inertia, step, nr, laws)
             if nsp:
                 _spin_at(Gsp[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+            G[j] = _state_force(x, wv, ADk[j] + sdrive.Ma @ Gsp[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk,
+                                H1, dc1, tendons, inertia, step, nr, laws)
             out_re[j], out_im[j] = wr, wi
             j += 1
 
