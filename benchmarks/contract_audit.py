@@ -135,14 +135,15 @@ def audit(name: str, keep: Path | None, integrator: str | None = None) -> dict:
     kw = dict(case_dir=CASE.parent)
     c0 = time.process_time()
     row = {"variant": name, "what": VARIANTS[name][4], "band": case.bandwidth_hz, "duration": case.duration}
-    reuse = keep is not None and (tmp / "default" / "run.json").exists()  # --keep: a finished variant is re-read
+    run_dir = tmp / (integrator or "default")  # a forced scheme's run beside the default's, never re-read as it
+    reuse = keep is not None and (run_dir / "run.json").exists()  # --keep: a finished variant is re-read
     try:
         if not reuse:
-            run_case(dm, case, out_dir=tmp / "default", **kw, **({"integrator": integrator} if integrator else {}))
+            run_case(dm, case, out_dir=run_dir, **kw, **({"integrator": integrator} if integrator else {}))
         row["status"] = "ok"
     except VerificationError as e:  # the run refused its own claim: a named error, the contract kept
         row["status"] = f"refused: {e}"
-    rec = json.loads((tmp / "default" / "run.json").read_text())
+    rec = json.loads((run_dir / "run.json").read_text())
     # the whole process (preparation, loop, windows, summary, files); re-read: its parts from run.json
     row["default_cpu_s"] = (time.process_time() - c0) if not reuse else (
         rec["preparation_cpu_s"] + rec["cpu_s"] + rec["verification"].get("cpu_s", 0.0))
@@ -165,7 +166,7 @@ def audit(name: str, keep: Path | None, integrator: str | None = None) -> dict:
                      refresh_every=1, **kw)
         refs[tag] = _forces(tmp / tag)
         row[f"{tag}_cpu_s"] = json.loads((tmp / tag / "run.json").read_text())["cpu_s"]  # its loop
-    t, names, Y = _forces(tmp / "default")
+    t, names, Y = _forces(run_dir)
     tr, _, Yr = refs["rk4"]
     th, _, Yh = refs["rk4_half"]
     band = case.bandwidth_hz

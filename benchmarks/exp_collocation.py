@@ -5,8 +5,8 @@ with |s h| <= ``gauss_follow.EXP_STIFF`` (the stiffer ones by the Gauss rule).
     python -m benchmarks.exp_collocation [--model lin_parker|nrel|both] [--modes] [--thresholds]
 
 The measurement (no formula): the one-step map of the homogeneous followed equations with the carriers turned rigidly
-(``analysis.linear.operating_point``) and held there (H frozen at the turned angles), built column by column from the
-map itself; its eigenvalue nearest each in-band continuous root s of that pose's own linearisation
+(``analysis.linear.operating_point``) and held there (H frozen at the turned angles), assembled from the map's own
+closed forms (``gauss_follow.held_map``, checked against the map's steps in tests/test_exp_collocation.py); its eigenvalue nearest each in-band continuous root s of that pose's own linearisation
 (``LinearEquations`` at the turned pose, independent of the map) against exp(s h): the frequency error arg(mu) / (Im s
 h) - 1. Printed per rule: the largest in-band |frequency error|, the Gauss formula's (-(omega h)^4 / 720 ...,
 ``gauss_errors``) and, on NREL, the 600 s fatigue case's accumulated phase (``stepping.accumulated_phase``'s

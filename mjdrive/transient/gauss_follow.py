@@ -214,7 +214,10 @@ def held_map(lm, h: float, angles: np.ndarray, exponential: float = 0.0, stages:
     (no displacement of them; the stage angles advanced by the start spin only, as the steps do), the equations
     homogeneous (no loads, no preload): the steps' own closed forms (``_gauss_steps``: the stage rows, the turning
     differences g at each stage's coefficients, the stage solve's exact inverse ``_factor``, the end) assembled as a
-    matrix instead of stepped (tests/test_exp_collocation.py checks it against the map's steps)."""
+    matrix instead of stepped (tests/test_exp_collocation.py checks it against the map's steps). Without the spin speed
+    terms (``angle_follow.SpinSpeedTerms``): they are quadratic in the state, so the map linearised about the start
+    speed has none (their effect on the stepped one-step matrix: 3.4e-13 of it on Lin & Parker); after a speed change
+    the probe measures the rule at the start speed's equations."""
     fm = GaussFollowingMap(lm, h, stages, exponential)
     if len(fm.laws.d0):
         raise ValueError("held_map: the rolling bearings' laws are not linear")
@@ -264,7 +267,8 @@ def held_root_errors(X: np.ndarray, s: np.ndarray, h: float) -> tuple[np.ndarray
 def pade_roots(mu: np.ndarray, h: float) -> np.ndarray:
     """The continuous roots s with R(s h) = mu of the 2-stage rule's root (``gauss_root``): the small root of
     (mu - 1) z^2 / 12 - (mu + 1) z / 2 + (mu - 1) = 0, in the form that stays accurate as mu -> 1. The Gauss map of
-    equations held at a pose is R(h A) exactly (a Runge-Kutta method on a linear system), so these are A's roots."""
+    equations held at a pose is R(h A) (a Runge-Kutta method on a linear system), so these are A's roots, up to the
+    stage angles' advance by the start spin within a step (``held_map``: O(spin h) in the coefficients)."""
     mu = np.asarray(mu, complex)
     b = (mu + 1) / 2
     return 2 * (mu - 1) / (b + np.sqrt(b * b - (mu - 1) ** 2 / 3)) / h

@@ -365,8 +365,8 @@ class ShadowVerifier:
                 continue
             v.windows.append(self.window(k, why, n))
             taken.append((k, n))
-        # an interval window costs a short one's, not the memory window's (the 600 s case: 14.9 CPU-s, 1.14 s)
-        per = max((w.cpu_s for w in v.windows if w.why in ("start", "end")), default=max(w.cpu_s for w in v.windows))
+        # an interval window at the windows' largest cost per second (not the 600 s case's memory window's 14.9 CPU-s)
+        per = self.length * max(w.cpu_s / max(w.length_s, 1e-12) for w in v.windows)
         spare = CPU_SHARE * run_cpu_s - sum(w.cpu_s for w in v.windows)
         n_more = int(min(MAX_INTERVAL_WINDOWS, max(0.0, spare) // per)) if per > 0 else 0
         span = max(self.k_done - self.n, 0)
