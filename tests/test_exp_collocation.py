@@ -18,18 +18,15 @@ import numpy as np
 import pytest
 from conftest import model_path
 from scipy.integrate import quad
-from test_gauss_follow import side_load  # noqa: F401  (the fixture)
+from test_gauss_follow import rk4_forces, side_load  # noqa: F401  (the fixture)
 
 import mjdrive as md
-from mjdrive.analysis.turning import mujoco_rk4
 from mjdrive.analysis.linear import operating_point
 from mjdrive.transient.gauss_follow import (EXP_STIFF, exp_collocation, gauss_errors, gauss_tableau, held_map,
                                             held_root_errors, held_rule_errors, lagrange_coefficients)
-from mjdrive.transient.block import BlockRecorder
 from mjdrive.transient.gauss_follow import GaussFollowingMap
 from mjdrive.transient.linear_map import LinearEquations
 from mjdrive.transient.probes import element_error
-from mjdrive.transient.recorder import make_recorder
 
 _, _, C_NODES = gauss_tableau(2)
 LAG = lagrange_coefficients(C_NODES)
@@ -143,12 +140,7 @@ def test_its_error_against_mujocos_rk4_on_a_turning_carrier(side_load):
     and 4.2 times below the Gauss rule's where the in-band roots have |s h| <= 1 (at 1.6e-4 s most do not: equal)."""
     cdt, q0, v0, f, lm = side_load
     T, out, h_ref = 0.1, 1.6e-4, 2.5e-6
-    _, Qr, Vr = mujoco_rk4(cdt, q0, v0, f, h_ref, T, int(round(out / h_ref)))
-    rec = make_recorder(cdt, None)
-    brec = BlockRecorder(cdt, rec)
-    forces = [i for i, n in enumerate(rec.names) if n.startswith(("mesh/", "bearing/")) and n.endswith("_N")]
-    names = [rec.names[i] for i in forces]
-    Yr = brec.values(Qr, Vr, np.zeros_like(Vr))[:, forces]
+    brec, forces, names, Yr = rk4_forces(cdt, q0, v0, f, h_ref, T, out)
     lf = lm.following()
     errors = {0.0: [], EXP_STIFF: []}
     for h in (1.6e-4, 8e-5, 4e-5):

@@ -117,15 +117,19 @@ def side_load(tmp_path_factory):
     return p.cdt, q0, v0, loads(np.zeros(1))[0], LinearEquations(p.cdt, q0, v0)
 
 
+def rk4_forces(cdt, q0, v, f, h_ref, T, out):
+    """(recorder's force evaluation, the mesh and bearing force columns, their names, MuJoCo's RK4 at h_ref over T
+    from (q0, v) under f, those forces every ``out`` s): the reference the side-load tests compare with."""
+    _, Qr, Vr = mujoco_rk4(cdt, q0, v, f, h_ref, T, int(round(out / h_ref)))
+    brec = BlockRecorder(cdt, make_recorder(cdt, None))
+    forces = [i for i, n in enumerate(brec.names) if n.startswith(("mesh/", "bearing/")) and n.endswith("_N")]
+    return brec, forces, [brec.names[i] for i in forces], brec.values(Qr, Vr, np.zeros_like(Vr))[:, forces]
+
+
 def test_its_error_against_mujocos_rk4_falls_as_h4(side_load):
     cdt, q0, v0, f, lm = side_load
     T, out, h_ref = 0.2, 1.6e-4, 2.5e-6
-    _, Qr, Vr = mujoco_rk4(cdt, q0, v0, f, h_ref, T, int(round(out / h_ref)))
-    rec = make_recorder(cdt, None)
-    brec = BlockRecorder(cdt, rec)
-    forces = [i for i, n in enumerate(rec.names) if n.startswith(("mesh/", "bearing/")) and n.endswith("_N")]
-    names = [rec.names[i] for i in forces]
-    Yr = brec.values(Qr, Vr, np.zeros_like(Vr))[:, forces]
+    brec, forces, names, Yr = rk4_forces(cdt, q0, v0, f, h_ref, T, out)
     lf = lm.following()
     errors = {"gauss": [], "trapezoid": []}
     for h in (1.6e-4, 8e-5, 4e-5):
