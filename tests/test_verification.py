@@ -37,8 +37,9 @@ def test_a_passing_run_lists_every_window_and_states_the_largest(tmp_path):
 
 def test_a_too_large_unchecked_step_fails_naming_the_window(tmp_path):
     # the implicit midpoint rule at 2.5e-4 s: omega h = 2.4 at the 1500 Hz band edge, stable but far from accurate
-    # the fault's window spans it (20 Hz, 2 periods: 0.1 s) and the in-band modes' memory after it, here to the run's end
-    with pytest.raises(VerificationError, match=r"shadow window \[0\.497, 1\] s \(load change\).*> the bound 0\.01") as e:
+    # the fault's window spans it (20 Hz, 2 periods: 0.1 s) and a window after it; MuJoCo's own equations: no memory
+    # window (``verify.change_memory``)
+    with pytest.raises(VerificationError, match=r"shadow window \[0\.497, 0\.63\] s \(load change\).*> the bound 0\.01") as e:
         run(MODEL, CASE, tmp_path / "bad", integrator="midpoint", time_step=2.5e-4, unchecked=True)
     assert e.value.window.error > 0.01 and e.value.window.worst_channel.startswith("mesh/")
     rec = json.loads((tmp_path / "bad" / "run.json").read_text())  # the files are written, claiming nothing more
@@ -120,6 +121,20 @@ def test_the_largest_load_changes_window_lasts_the_modes_memory_after_it():
     assert abs((k + n) / fs - (0.3 + MEMORY_WINDOW_MAX_S)) < 2e-3
     k, _, n = mandatory_windows(two, 0.9, fs, length, memory_s=5.0)[1]  # ... and by the run's end
     assert k + n == round(0.9 * fs)
+
+
+def test_only_the_linearised_equations_take_the_memory_window():
+    """The memory window is for the linearised equations' residual against MuJoCo's (no smaller step refines it); a
+    scheme stepping MuJoCo's own equations has only its step error, bounded a priori over the memory (the accumulated
+    phase), so its largest change keeps a short window; a gear run keeps the memory (its windows all last it)."""
+    from mjdrive.transient import schemes
+    from mjdrive.transient.verify import change_memory
+
+    for name in ("linear", "linear-followed", "linear-gauss", "linear-local"):
+        assert change_memory(schemes.get(name, 1.0), False, 0.7) == 0.7, name
+    for name in ("rk4", "implicitfast", "midpoint"):
+        assert change_memory(schemes.get(name, 1.0), False, 0.7) == 0.0, name
+        assert change_memory(schemes.get(name, 1.0), True, 0.7) == 0.7, name
 
 
 def test_a_second_load_change_near_the_end_keeps_its_own_window():

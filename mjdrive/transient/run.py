@@ -54,7 +54,7 @@ from .recorder import make_recorder
 from .rotor_aero import AeroRotor
 from .stepping import (AccuracyBounds, ConvergedRefused, Excitation, RunError, StepChoice, choose_step, redo_cost,
                        rest_linearisation)
-from .verify import ShadowVerifier, Verification, VerificationError, check
+from .verify import ShadowVerifier, Verification, VerificationError, change_memory, check, long_window
 
 BLAS_THREADS = 1  # a run's dense matrices (tens to a few hundred DOF) are fastest on one BLAS thread
 SEED_MESH_DAMPING = 2721.0 / 5.0e8  # N s/m per N/m (Al-Shyyab & Kahraman, seed section 4.4)
@@ -495,6 +495,7 @@ def _verify(p: Prepared, loop: TimeLoop, status: str, k_done: int, cpu: float, v
         return Verification(False, bound, note=f"the run did not complete ({status})")
     drift = float(p.step.measured.get("phase_error_over_memory", 0.0))  # what the windows cannot see
     memory = float(p.step.measured.get("phase_memory_s", 0.0)) or p.case.duration  # a gear run's window length
+    memory = change_memory(p.step.scheme, long_window(loop.ex), memory)  # and the largest load change's, after it
     # MuJoCo's converged stepping itself (the windows' reference): its windows measure its own step error against RK4
     # at half its step (``verify.check_step``), the stated error's part beside its accumulated phase
     own = p.step.reference_run

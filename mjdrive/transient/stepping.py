@@ -57,7 +57,7 @@ from .probes import (ZERO_SWING, eigen_probe, element_error, force_elements, for
 from .schemes import RETRIED, Band, Candidate, Failure, ProbeResult, RunError, Scheme, bound_ratio
 from .schemes.alpha import SPIN_RHO_LADDER
 from .schemes.linear_probes import LinearProver
-from .verify import check_step, mandatory_windows, reference_step, window_length
+from .verify import change_memory, check_step, mandatory_windows, reference_step, window_length
 
 _DEFAULT = Accuracy()  # the case's defaults (description.case.Accuracy): one place for the numbers
 PHASE_SHARE = 0.8  # a step cut for the accumulated phase aims at this share of the response bound (``Prover._drift``)
@@ -503,12 +503,14 @@ class WholeProcess:
         """The time the mandatory windows of ``choice`` step: a gear run's last its in-band modes' memory (the
         probe's ``phase_memory_s``, at least a window, at most the run; ``ShadowVerifier.n_long``), not the short
         windows' length; another run's largest load change's window lasts that memory after it (at most
-        ``verify.MEMORY_WINDOW_MAX_S``, ``verify.mandatory_windows``)."""
+        ``verify.MEMORY_WINDOW_MAX_S``, ``verify.mandatory_windows``) when its scheme steps the linearised equations
+        (``verify.change_memory``)."""
         # as ``run._verify``: a probe without a memory (no in-band mode's phase error) gives windows over the run
         memory = float(choice.measured.get("phase_memory_s", 0.0) or self.duration)
         if not self.long:  # the largest load change's window over the memory after it (``verify.mandatory_windows``)
             return self._windows_s(self._n, mandatory_windows(self.prover.ex.loads, self.duration, 1.0 / self._dt,
-                                                              self._length, memory_s=memory))
+                                                              self._length,
+                                                              memory_s=change_memory(choice.scheme, False, memory)))
         n_long = int(min(max(self._n, round(memory / self._dt)), self._k_last))
         return self._windows_s(n_long) if n_long > self._n else self.window_s
 
@@ -535,8 +537,8 @@ class WholeProcess:
         before the search: over the run), each stepped by RK4 at half its step (``verify.check_step``) and the run
         replayed at its own (``verify.replay``)."""
         h = self.converged_step(choice)
-        if choice is not None:
-            window_s = self.window_time(choice)
+        if choice is not None:  # its own windows: MuJoCo's equations, no memory window after a change (``change_memory``)
+            window_s = self.window_time(choice) if self.long else self.window_s
         else:
             window_s = self._windows_s(self._k_last) if self.long else self.window_s
         return self.rk4.cost_per_step * window_s * (1.0 / check_step(h) + 1.0 / h)

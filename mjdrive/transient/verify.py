@@ -230,7 +230,8 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
     window lies just before it: a change at 0.02 s after a start window of 0.02 s was once skipped; a change whose window
     lies inside one already taken is not taken again); a sample already
     taken is not taken twice (the longer window kept: a change that outlasts a short run moves its window back to
-    the start's). The largest change's window lasts ``memory_s`` after the change's end (the in-band modes' memory,
+    the start's). The largest change's window lasts ``memory_s`` (a linearised scheme's, ``change_memory``) after
+    the change's end (the in-band modes' memory,
     ``stepping.accumulated_phase``'s ``phase_memory_s``), at most ``MEMORY_WINDOW_MAX_S``, ending by the run's end: a
     drift of the equations that outlasts a short window (the 1.5 kHz NREL grid fault of ``benchmarks.contract_audit
     b1500_long``: its load change's window of 0.147 s read 2.8e-4 while the run drifted to 1.3e-3 against RK4 by
@@ -263,6 +264,17 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
             continue
         taken.append((k, why, nk))
     return taken
+
+
+def change_memory(scheme, long: bool, memory_s: float) -> float:
+    """The memory the largest load change's window lasts after it (``mandatory_windows``) for a run of ``scheme``
+    (``long``: a run with gear excitation, ``long_window``; ``memory_s``: its probe's ``phase_memory_s``). The
+    linearised equations (a scheme with ``linear_bulk``) drift from MuJoCo's by their residual, which no smaller step
+    refines (``benchmarks.contract_audit b1500_long``: 1.3e-3 at any step, by 0.45 s): ``memory_s``. A scheme stepping
+    MuJoCo's own equations (the core, MuJoCo's integrators, the converged stepping) has only its step error, whose
+    drift over the memory the accumulated-phase bound covers a priori: 0 (the short windows; on a gear run every window
+    lasts the memory anyway, ``ShadowVerifier.n_long``: ``memory_s`` kept for it)."""
+    return memory_s if long or getattr(scheme, "linear_bulk", False) else 0.0
 
 
 def check_step(h_run: float) -> float:
