@@ -356,6 +356,27 @@ def no_spin(nw: int, na: int) -> _Spin:
                  np.zeros((nw, 0)))
 
 
+def spin_terms_of(lm, angles: np.ndarray):
+    """``lm.spin_terms`` (``SpinSpeedTerms``: the velocity terms' change with the spin speeds) when it has entries,
+    checked to turn with the turning tendons' ``angles``; None when left out. Both followed maps take them so."""
+    sp = getattr(lm, "spin_terms", None)
+    if sp is None or not len(sp):
+        return None
+    if not np.array_equal(sp.angles, angles):
+        raise ValueError("the spin speed terms turn with other angles than the turning tendons")
+    return sp
+
+
+def spin_entries(sp, lm, Da: np.ndarray, Gb: np.ndarray) -> _Spin:
+    """The kernels' ``_Spin`` of the terms ``sp`` (``spin_terms_of``) of the equations ``lm``: their entries and the
+    velocity deviations of their DOFs (Re(MV w)), with a map's drive of their force (the trapezoidal map's Da, Gb,
+    complex; the Gauss map's own ``_SpinDrive`` instead: empty)."""
+    c = np.ascontiguousarray
+    MV = lm.MV[sp.dofs]
+    return _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag),
+                 c(Da.real), c(Da.imag), c(Gb.real), c(Gb.imag))
+
+
 def spin_load(sp, spin, w: np.ndarray, phi: np.ndarray, nv: int) -> np.ndarray:
     """(nv,) the spin speed terms' force -c_spin of ``sp`` (``SpinSpeedTerms``; None: zeros) at the block state w
     whose turning angles are phi, ``spin`` its ``_Spin`` (the velocity deviations Re(MV w) of its DOFs: Or, Oi); one
@@ -408,22 +429,16 @@ class FollowingMap:
         self.inertia = ti.arrays(R_) if ti is not None and len(ti.dofs) else None
         lf = getattr(lm, "local_forces", None)  # the excited meshes and dead bands (``local_forces.LocalForces``)
         self.local = lf.arrays(tt) if lf is not None else no_local(nr)
-        sp = getattr(lm, "spin_terms", None)  # the velocity terms' change with the spin speeds (``SpinSpeedTerms``)
-        self.spin_terms = sp if sp is not None and len(sp) else None
-        nw = len(lm.B_w)
-        if self.spin_terms is None:
-            self.spin = no_spin(nw, len(tt.angles))
+        # the velocity terms' change with the spin speeds (``SpinSpeedTerms``)
+        self.spin_terms = sp = spin_terms_of(lm, tt.angles)
+        if sp is None:
+            self.spin = no_spin(len(lm.B_w), len(tt.angles))
         else:
-            c = np.ascontiguousarray
-            MV = lm.MV[sp.dofs]
             Ga_s, Gb_s = Ga[:, sp.rows], Gb[:, sp.rows]
-            if not np.array_equal(sp.angles, tt.angles):
-                raise ValueError("the spin speed terms turn with other angles than the turning tendons")
             Da = Ga_s - Gb_s
             nz = np.flatnonzero(np.any(Da != 0, axis=1))
             nd = int(nz[-1]) + 1 if len(nz) else 0  # the rigid block (the exact roots too, ``exact_below``)
-            self.spin = _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag),
-                              c(Da[:nd].real), c(Da[:nd].imag), c(Gb_s.real), c(Gb_s.imag))
+            self.spin = spin_entries(sp, lm, Da[:nd], Gb_s)
         bl = getattr(lm, "bearing_laws", None)  # the rolling bearings' laws (``bearing_forces.BearingForces``)
         self.laws = bl.arrays(tt) if bl is not None else no_laws()
 

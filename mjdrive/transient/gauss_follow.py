@@ -51,7 +51,8 @@ import numba
 import numpy as np
 
 from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _add_rows, _coefficients,
-                           _flush, _Inertia, _inertia_at, _Kept, _Spin, _spin_at, no_spin, root_errors, spin_load)
+                           _flush, _Inertia, _inertia_at, _Kept, _spin_at, no_spin, root_errors, spin_entries, spin_load,
+                           spin_terms_of)
 from .bearing_forces import law_force, law_tangent, no_laws
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
@@ -72,10 +73,9 @@ def gauss_tableau(stages: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     x, wts = np.polynomial.legendre.leggauss(stages)
     c, b = (x + 1) / 2, wts / 2
     A = np.empty((stages, stages))
+    C = lagrange_coefficients(c)
     for j in range(stages):
-        others = np.delete(c, j)
-        lj = np.polynomial.Polynomial.fromroots(others) / np.prod(c[j] - others)
-        Lj = lj.integ()
+        Lj = np.polynomial.Polynomial(C[j]).integ()
         A[:, j] = Lj(c) - Lj(0.0)
     return A, b, c
 
@@ -221,8 +221,6 @@ def held_map(lm, h: float, angles: np.ndarray, exponential: float = 0.0, stages:
     fm = GaussFollowingMap(lm, h, stages, exponential)
     if len(fm.laws.d0):
         raise ValueError("held_map: the rolling bearings' laws are not linear")
-    fm.O = fm.O.copy()
-    fm.O[2 * fm.nr:] = 0.0  # the angle rows: the pose held
     step, inertia = fm._arrays()
     tt, ns, nr, na, r = fm.tt, fm.stages, fm.nr, fm.na, fm.r
     nw = len(fm.R) + r
@@ -491,14 +489,12 @@ def _spin_arrays(gm):
     (terms or None, their entries ``angle_follow._Spin`` (its trapezoidal drive fields empty), ``_SpinDrive``: the
     stage rows' and the end's response to f_now and f_prev)."""
     lm, ns, nr, nw, c = gm.lm, gm.stages, gm.nr, len(gm.R) + gm.r, np.ascontiguousarray
-    sp = getattr(lm, "spin_terms", None)
+    sp = spin_terms_of(lm, gm.tt.angles)
     nx = gm.Ox.shape[0]
-    if sp is None or not len(sp):
+    if sp is None:
         z = np.zeros
         return None, no_spin(nw, gm.na), _SpinDrive(z((ns, nx, 0)), z((ns, nx, 0)), z((2 * nw, 0)), z((2 * nw, 0)),
                                                       z((len(gm.ac), 0)))
-    if not np.array_equal(sp.angles, gm.tt.angles):
-        raise ValueError("the spin speed terms turn with other angles than the turning tendons")
     rows = sp.rows
     X = [[gm.OxQB[i][j][:, rows] for j in range(ns)] for i in range(ns)]  # the stage rows of stage i to u_j
     for i in range(ns):
@@ -510,10 +506,7 @@ def _spin_arrays(gm):
                        c(np.array([sum(prev[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
                        c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))),
                        c(gm.MinvAc[:, rows]))
-    MV, e = lm.MV[sp.dofs], np.zeros((0, 0))
-    spin = _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag), e, e,
-                 np.zeros((nw, len(rows))), np.zeros((nw, len(rows))))
-    return sp, spin, drive
+    return sp, spin_entries(sp, lm, np.zeros((0, 0)), np.zeros((nw, len(rows)))), drive
 
 
 class _GaussStep(NamedTuple):
