@@ -183,13 +183,12 @@ def test_a_chosen_run_whose_window_fails_is_redone_at_a_smaller_step(tmp_path, m
     assert calls["n"] == 2 and r.status == rec["status"] == "completed"
     assert first["error"] == pytest.approx(8 * rec["verification"]["bound"])
     if first["scheme"] == "linear":  # the exact map has no step error: the redo follows the carrier angles
-        assert first["next"] == "linear-followed at its chosen step"
-        # a second-order scheme whose probes pass no step (the 1466 Hz mode's accumulated phase asks a step below
-        # 1 / omega_max): the next scheme, up to RK4
-        chain = ["linear-followed"] + [x["next"].split()[0] for x in escalated]
-        assert [x["scheme"] for x in escalated] == chain[:-1] and rec["integrator"] == chain[-1]
-        assert all(x["why"] == "no step passed the probes" and "accumulates a phase error" in x["failed"]
-                   for x in escalated)
+        followed = "the cheaper of linear-followed and linear-gauss"
+        assert first["next"] == f"{followed} at its chosen step"
+        # the Gauss rule (order 4) passes the accumulated phase of the 1466 Hz mode at a step the trapezoidal rule
+        # cannot take (below 1 / omega_max), so the redo takes it; were neither to pass, the next scheme, up to RK4
+        assert not escalated and rec["integrator"] == "linear-gauss", escalated
+        assert "carrier angles followed" in rec["time_step_choice"]
     else:  # a stepped scheme: the same scheme at a quarter of the step (sqrt(0.5 / 8))
         assert first["next"] == f"{first['scheme']} at 0.25 x the step" and rec["integrator"] == first["scheme"]
         assert rec["time_step_s"] <= 0.25 * first["time_step_s"] * (1 + 1e-9)

@@ -246,10 +246,12 @@ def _check_loads(cdt: CompiledDriveTrain, case: LoadCase, loads: Loads) -> None:
 
 def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_step: float | None = None,
             bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False,
-            rho_inf: float | None = None, converged: tuple[float, str] | None = None) -> Prepared:
+            rho_inf: float | None = None, converged: tuple[float, str] | None = None,
+            candidates: tuple[str, ...] | None = None) -> Prepared:
     """Build the model for the case (generator lock, flywheel, mesh damping) and choose the step.
     ``case_dir``: where the case's table signals are read; ``converged``: (step, why): MuJoCo's converged stepping
-    at that step (``stepping.choose_step``: a redo, ``run_case``)."""
+    at that step (``stepping.choose_step``: a redo, ``run_case``); ``candidates``: the schemes the step choice takes
+    the cheapest of (a redo's escalation to several, ``Scheme.escalation``; None: the defaults)."""
     check_signals(case, case_dir)  # files, channels, units and windows fail before the build
     gen, rot = case.generator, case.rotor
     gen_name = _resolve(gen.component, drive_train, "generator.component") if gen else None
@@ -289,7 +291,8 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
                        integrator=integrator or case.integrator, unchecked=unchecked,
                        rho_inf=case.rho_inf if rho_inf is None else rho_inf,
                        excitation=excitation, nonlinear=_nonlinear(cdt, drive_train, generator),
-                       bounds=AccuracyBounds(**case.accuracy.model_dump()), rest=rest, converged=converged)
+                       bounds=AccuracyBounds(**case.accuracy.model_dump()), rest=rest, converged=converged,
+                       candidates=candidates)
     f, z = modal_damping_ratios(rest.symmetric())  # the rest linearisation the probes used: no second one
     operating_point(cdt)  # the run starts from the carrier-dependent coefficients of the reference pose, refreshed
     damping_report = [{"frequency_hz": float(a), "damping_ratio": (None if np.isnan(b) else float(b))}
@@ -341,6 +344,7 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
     chosen = time_step is None and integrator is None and case.time_step is None and case.integrator is None
     redone: list[dict] = []
     converged = None  # a redo's MuJoCo converged stepping: (its step, why) (``_converged_redo``)
+    candidates = None  # a redo's escalation to several schemes, the cheapest that passes its probes taken
     user_rho_inf = rho_inf  # a spectral radius the user asked for stays with an escalated scheme
     # (not with rolling bearings: linear-local would run their tangent springs)
     gears = has_excitation(drive_train) and not drive_train.rolling_bearings()  # a failed run of another scheme moves to the gear scheme (below)
@@ -351,11 +355,13 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                 return _run_case(drive_train, case, case_dir=case_dir, out_dir=out_dir, csv=csv, time_step=time_step,
                                  bandwidth_hz=bandwidth_hz, integrator=integrator, progress=progress,
                                  stop_after_s=stop_after_s, refresh_every=refresh_every, unchecked=unchecked,
-                                 sources=sources, rho_inf=rho_inf, verify=verify, redone=redone, converged=converged)
+                                 sources=sources, rho_inf=rho_inf, verify=verify, redone=redone, converged=converged,
+                                 candidates=candidates)
             except VerificationError as e:
                 if not chosen or len(redone) >= REDOS:
                     raise
                 choice = json.loads((Path(out_dir) / "run.json").read_text())["step_choice"]
+                candidates = None
                 w = e.window
                 scheme = choice["scheme"]
                 # a step's error falls as h^order (2: trapezoidal rule, midpoint, generalized-alpha; 4: the Gauss
@@ -385,10 +391,10 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                 redone.append({"scheme": scheme, "rho_inf": choice["rho_inf"], "time_step_s": choice["time_step_s"],
                                "window_start_s": w.start_s, "why": w.why, "error": w.error,
                                "worst_channel": w.worst_channel,
-                               "next": f"{nxt} at its chosen step" if nxt else converged[1] if converged else
-                               f"{scheme} at {ratio:.3g} x the step"})
+                               "next": f"{_named(nxt)} at its chosen step" if nxt else converged[1] if converged
+                               else f"{scheme} at {ratio:.3g} x the step"})
                 if nxt:
-                    integrator, rho_inf, time_step = nxt, user_rho_inf, None
+                    (integrator, candidates), rho_inf, time_step = _escalated(nxt), user_rho_inf, None
                 elif converged:
                     integrator, rho_inf, time_step = None, user_rho_inf, None
                 else:
@@ -401,14 +407,26 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                     continue
                 # a redo's escalated scheme whose probes pass no step (the followed map's accumulated phase at a
                 # lightly damped mode): that scheme's ``escalation``, as when its window had failed
-                nxt = schemes.get(integrator).escalation if integrator in schemes.REGISTRY else None
+                tried = integrator or (candidates[0] if candidates else None)
+                nxt = schemes.get(tried).escalation if tried in schemes.REGISTRY else None
                 if isinstance(e, VerificationError) or not redone or time_step is not None or nxt is None \
                         or len(redone) >= REDOS:
                     raise
-                redone.append({"scheme": integrator, "rho_inf": rho_inf, "time_step_s": None, "window_start_s": None,
-                               "why": "no step passed the probes", "error": None, "worst_channel": "",
-                               "failed": str(e), "next": f"{nxt} at its chosen step"})
-                integrator, rho_inf = nxt, user_rho_inf
+                redone.append({"scheme": _named(candidates) if candidates else integrator, "rho_inf": rho_inf,
+                               "time_step_s": None, "window_start_s": None, "why": "no step passed the probes",
+                               "error": None, "worst_channel": "", "failed": str(e),
+                               "next": f"{_named(nxt)} at its chosen step"})
+                (integrator, candidates), rho_inf = _escalated(nxt), user_rho_inf
+
+
+def _escalated(nxt: str | tuple[str, ...]) -> tuple[str | None, tuple[str, ...] | None]:
+    """(integrator, candidates) of a redo's escalation (``Scheme.escalation``): one scheme by name, or several, of
+    which the step choice takes the cheapest that passes its probes."""
+    return (nxt, None) if isinstance(nxt, str) else (None, tuple(nxt))
+
+
+def _named(nxt: str | tuple[str, ...]) -> str:
+    return nxt if isinstance(nxt, str) else "the cheaper of " + " and ".join(nxt)
 
 
 REDOS = 3  # redos of a chosen run whose shadow window failed (``run_case``) before its VerificationError stands
@@ -429,12 +447,13 @@ def _converged_redo(choice: dict, ratio: float) -> tuple[float, str] | None:
 
 
 def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth_hz, integrator, progress,
-              stop_after_s, refresh_every, unchecked, sources, rho_inf, verify, redone=(), converged=None) -> RunResult:
+              stop_after_s, refresh_every, unchecked, sources, rho_inf, verify, redone=(), converged=None,
+              candidates=None) -> RunResult:
     out_dir = Path(out_dir)
     sources = sources if sources is not None else memory_sources(drive_train, case)
     case = case.with_options(time_step=time_step, bandwidth_hz=bandwidth_hz, integrator=integrator, rho_inf=rho_inf)
     prep0 = time.process_time()
-    p = prepare(drive_train, case, Path(case_dir), unchecked=unchecked, converged=converged)
+    p = prepare(drive_train, case, Path(case_dir), unchecked=unchecked, converged=converged, candidates=candidates)
     prep_cpu = time.process_time() - prep0
     cdt, m = p.cdt, p.cdt.model
     set_method(m, p.step.dt, p.step.scheme)

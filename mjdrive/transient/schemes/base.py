@@ -158,7 +158,7 @@ class Scheme(ABC):
     rho_inf: float | None = None
     step_error = True
     order = 2
-    escalation: str | None = None
+    escalation: str | tuple[str, ...] | None = None  # several: the step choice takes the cheapest that passes
     stalls = True
     excited_gears = False
     predicts_refresh = False  # its stepper predicts the pose it refreshes the turning coefficients at (the core)

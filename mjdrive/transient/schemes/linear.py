@@ -30,7 +30,10 @@ class LinearScheme(Scheme):
 
     name, cost_per_step, retries, load_fraction, linear = "linear", LINEAR_COST, 1, 0.0, True
     linear_bulk = True  # a rolling bearing's law only where ``bearing_forces.TAKES_LAWS`` names it (``refusal``)
-    step_error, escalation = False, "linear-followed"  # a redo: the map that follows the carrier angles
+    # a redo: the maps that follow the carrier angles, the cheaper that passes its probes (a long run at 1.5 kHz on
+    # NREL, whose end window found the frozen map's angle dependence: the trapezoidal rule needs 8x the Gauss rule's
+    # steps there)
+    step_error, escalation = False, ("linear-followed", "linear-gauss")
     gear_scheme = None  # the scheme a run whose only nonlinearity is its gear excitation moves to (linear_local.py sets it)
 
     def first_step(self, band: Band) -> tuple[float, str]:
