@@ -413,7 +413,7 @@ class ShadowVerifier:
                                        zero_level=self.level)
         # the replay is the run's own scheme from the run's state: at the run's samples it must be the run; what it
         # is not (round-off, a refresh's timing) is added to the window's error, unfiltered
-        gap = max((self._start_error(a, b) for a, b in zip(Y, replayed)), default=0.0) if replayed is not Y else 0.0
+        gap = self._start_error(Y, np.asarray(replayed)) if replayed is not Y else 0.0
         diff = float(err) if self.self_check else None  # the run's own step error: the bound on it (module docstring)
         err = SELF_CHECK_FACTOR * err if self.self_check else err
         return Window(float(lp.times[k0]), float(lp.times[k0 + n] - lp.times[k0]), why, float(err + gap), worst,
@@ -487,14 +487,23 @@ class ShadowVerifier:
         return replay(lp, k0, n, self.cols, self.band, decimate, self.recorder)
 
     def _start_error(self, y: np.ndarray, y_ref: np.ndarray) -> float:
-        """max over elements of |y - y_ref| / swing at one sample (what the run's channel maps add to its state)."""
-        top = self.level
-        out = 0.0
-        for e, cs in force_elements(self.names).items():
-            sw = self.swings.get(e, 0.0)
-            if sw > ZERO_SWING * top:
-                out = max(out, float(np.abs(y[cs] - y_ref[cs]).max() / sw))
-        return out if np.isfinite(out) else float("inf")
+        return start_error(y, y_ref, self.names, self.swings, self.level)
+
+
+def start_error(y: np.ndarray, y_ref: np.ndarray, names: list[str], swings: dict, level: float) -> float:
+    """max over elements of |y - y_ref| / swing (``swings``: each element's, an element below ``ZERO_SWING`` of
+    ``level`` not counted) at one sample (rows (channels,)) or over several (rows, channels): what the run's channel
+    maps add to its state; inf where a difference is not finite. (Per row in Python it was 9.9 of a 10 s NREL 1.5 kHz
+    run's 72 profiled window CPU-s.)"""
+    d = np.abs(np.atleast_2d(y) - np.atleast_2d(y_ref))
+    if d.size == 0:
+        return 0.0
+    out = 0.0
+    for e, cs in force_elements(names).items():
+        sw = swings.get(e, 0.0)
+        if sw > ZERO_SWING * level:
+            out = max(out, float(d[:, cs].max()) / sw)
+    return out if np.isfinite(out) else float("inf")
 
 
 def replay(lp, k0: int, n: int, cols, band: float, decimate: bool = False,
