@@ -15,14 +15,23 @@ against the constant-stiffness model (models/nrel_5mw_drivetrain.yaml), same cas
    run: the chosen run's element-scaled in-band error against it (``probes.element_error``, with the default swing
    and with the peak-to-peak swing) and its contact events against RK4's, event by event (target: the same changes,
    each within one output sample). ``--no-reference`` skips it.
+3. Each model's whole process (``whole_process``: the first, chosen run, its probes, redos and windows included),
+   split per attempt into preparation and probes, loop, shadow windows, summary and files; and their ratio.
+
+    python -m benchmarks.excitation_cost --converged 1.3888888889e-5,6.9444444444e-6 [--reference-step 1.645e-6]
+
+runs the excited model as MuJoCo's converged stepping at each step (RK4 checked by RK4 at half its step over the whole
+run) and says whether the stated error covers the run's against a finer RK4 (``converged_runs``).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -37,11 +46,63 @@ MODELS = {"constant": ROOT / "models" / "nrel_5mw_drivetrain.yaml",
 CASE = ROOT / "models" / "cases" / "nrel_grid_fault.yaml"
 
 
-def _run(name, case, out, opts):
+def _attempt_split(out: Path, whole: float, since: float) -> dict:
+    """One attempt's CPU split from its run.json (written before a failed window raises): the preparation and the
+    probes, the loop, the shadow windows, the rest (summary, files); an attempt whose probes failed wrote none (the
+    file is older than ``since``, a wall-clock time)."""
+    f = out / "run.json"
+    if not f.exists() or f.stat().st_mtime < since:
+        return {"scheme": "?", "dt": float("nan"), "preparation": whole, "loop": 0.0, "windows": 0.0, "rest": 0.0,
+                "whole": whole, "window_error": float("nan")}
+    rec = json.loads(f.read_text())
+    prep, loop, ver = rec["preparation_cpu_s"], rec["cpu_s"], rec["verification"].get("cpu_s", 0.0) or 0.0
+    return {"scheme": rec["step_choice"]["scheme"], "dt": rec["step_choice"]["time_step_s"], "preparation": prep,
+            "loop": loop, "windows": ver, "rest": whole - prep - loop - ver, "whole": whole,
+            "window_error": rec["verification"].get("max_error", float("nan"))}
+
+
+def whole_process(fn, *args, **kw):
+    """(fn's result or the exception it raised, the whole call's CPU-s, one split per attempt): ``run.run_case``'s
+    attempts (a failed shadow window redoes the run) timed one by one around ``run._run_case``."""
+    run_module = importlib.import_module("mjdrive.transient.run")  # the module (the package exports its ``run``)
+    attempts, inner = [], run_module._run_case
+
+    def timed(*a, **k):
+        c0, w0 = time.process_time(), time.time()
+        try:
+            return inner(*a, **k)
+        finally:
+            attempts.append(_attempt_split(Path(k["out_dir"]), time.process_time() - c0, w0))
+
+    run_module._run_case = timed
+    c0 = time.process_time()
     try:
-        r = run(MODELS[name], case, out, **opts)
+        result = fn(*args, **kw)
     except VerificationError as e:
-        print(f"{name}: {e}")
+        result = e
+    finally:
+        run_module._run_case = inner
+    return result, time.process_time() - c0, attempts
+
+
+def split_text(name: str, whole: float, attempts: list[dict]) -> str:
+    parts = {k: sum(a[k] for a in attempts) for k in ("preparation", "loop", "windows", "rest")}
+    rows = "".join(f"\n    attempt {i + 1}: {a['scheme']} at {a['dt']:.4g} s: preparation and probes "
+                   f"{a['preparation']:.3g} + loop {a['loop']:.3g} + windows {a['windows']:.3g} (largest "
+                   f"{a['window_error']:.3g}) + summary and files {a['rest']:.3g} = {a['whole']:.3g} CPU-s"
+                   for i, a in enumerate(attempts))
+    return (f"{name} whole process {whole:.3g} CPU-s = preparation and probes {parts['preparation']:.3g} + loop "
+            f"{parts['loop']:.3g} + windows {parts['windows']:.3g} + summary and files {parts['rest']:.3g} + between "
+            f"attempts {whole - sum(parts.values()):.3g}, {len(attempts)} attempt(s):{rows}")
+
+
+def _run(name, case, out, opts, wholes=None):
+    r, whole, attempts = whole_process(run, MODELS[name], case, out, **opts)
+    if wholes is not None:
+        wholes[name] = whole
+        print(split_text(name, whole, attempts), flush=True)
+    if isinstance(r, VerificationError):
+        print(f"{name}: {r}")
         return None
     rec = json.loads((out / "run.json").read_text())
     v = rec["verification"]
@@ -140,21 +201,68 @@ def compare_events(ev: list[dict], ev_ref: list[dict], fs: float, t_ref=None, ch
             f"unmatched: {len(extra)}" + "".join(f"\n  {x}" for x in extra))
 
 
+def converged_runs(a, tmp: Path) -> int:
+    """``--converged H1,H2``: the excited model run as MuJoCo's converged stepping at each step (what the choice or a
+    redo takes, ``run._run_case(converged=...)``: RK4, its windows over the run against RK4 at half its step, stating
+    ``SELF_CHECK_FACTOR`` x the difference), then each against one RK4 reference at ``--reference-step``: whether the
+    stated error covers the run's."""
+    from mjdrive.description.case import load_case
+    from mjdrive.description.loader import load_model
+
+    dm = load_model(MODELS["excited"])
+    case, case_dir = load_case(Path(a.case))
+    runs = []
+    for h in (float(x) for x in a.converged.split(",")):
+        out = tmp / f"converged_{h:.4g}"
+        kw = dict(case_dir=case_dir, out_dir=out, csv=False, time_step=None, bandwidth_hz=None, integrator=None,
+                  progress=None, stop_after_s=None, refresh_every=10, unchecked=False, sources=None, rho_inf=None,
+                  verify=True, converged=(h, "benchmarks.excitation_cost --converged"))
+        rm = importlib.import_module("mjdrive.transient.run")
+        r, whole, attempts = whole_process(lambda *x, **k: rm._run_case(*x, **k), dm, case, **kw)  # timed by attribute
+        rec = json.loads((out / "run.json").read_text())
+        print(split_text(f"converged stepping at {h:.4g} s:", whole, attempts[-1:]) +
+              f"\n    stated {rec['response_error']['stated']:.3g}, status {rec['status']}", flush=True)
+        runs.append((h, out, rec))
+    ref = tmp / "rk4"
+    run(MODELS["excited"], a.case, ref, integrator="rk4", time_step=a.reference_step, unchecked=True, verify=False)
+    tr, chr_ = load_run(ref)
+    _, Yr = _forces(chr_)
+    ev_ref = json.loads((ref / "summary.json").read_text()).get("contact_events", [])
+    bad = 0
+    for h, out, rec in runs:
+        t, ch = load_run(out)
+        names, Y = _forces(ch)
+        err, worst = element_error(t, Y, tr, Yr, names, rec["bandwidth_hz"])
+        stated = rec["response_error"]["stated"]
+        covered = err <= stated or rec["status"] != "completed"  # an unverified run claims nothing
+        bad += not covered
+        ev = json.loads((out / "summary.json").read_text()).get("contact_events", [])
+        print(f"converged stepping at {h:.4g} s ({rec['status']}): stated {stated:.3g}, against RK4 at "
+              f"{a.reference_step:.4g} s {err:.3g} ({worst}): {'covered' if covered else 'NOT COVERED'}\n  "
+              + compare_events(ev, ev_ref, rec["output_rate_hz"], tr, chr_))
+    return 1 if bad else 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--case", default=str(CASE))
     ap.add_argument("--integrator", default=None, help="force a scheme on the excited model (default: the choice)")
     ap.add_argument("--no-reference", action="store_true")
+    ap.add_argument("--converged", default=None, help="steps H1,H2: MuJoCo's converged stepping at each, its stated "
+                    "error against RK4 at --reference-step (no comparison with the constant model)")
+    ap.add_argument("--reference-step", type=float, default=0.0005 / 304)
     a = ap.parse_args(argv)
     tmp = Path(tempfile.mkdtemp(prefix="mjdrive_excost_"))
-    cpu, steps = {k: [] for k in MODELS}, {}
+    if a.converged:
+        return converged_runs(a, tmp)
+    cpu, steps, wholes = {k: [] for k in MODELS}, {}, {}
     for rep in range(a.repeats):
         for name in ("excited", "constant"):
             opts = {"integrator": a.integrator} if a.integrator and name == "excited" else {}
             if rep:
                 opts = {"time_step": steps[name][1], "integrator": steps[name][0], "unchecked": True, "verify": False}
-            r = _run(name, a.case, tmp / f"{name}{rep}", opts)
+            r = _run(name, a.case, tmp / f"{name}{rep}", opts, None if rep else wholes)
             if r is None or r.status != "completed":
                 return 1
             steps.setdefault(name, (r.step.integrator, r.step.dt))
@@ -163,6 +271,9 @@ def main(argv=None) -> int:
     print(f"CPU (least of {a.repeats}, each model its own chosen, verified scheme and step): constant stiffness {c:.3f} s "
           f"({steps['constant'][0]} at {steps['constant'][1]:.4g} s), excited {e:.3f} s ({steps['excited'][0]} at "
           f"{steps['excited'][1]:.4g} s), ratio {e / c:.3g} (target <= 2)")
+    print(f"whole process (the first, chosen run of each, probes, redos and windows included): constant stiffness "
+          f"{wholes['constant']:.3g} CPU-s, excited {wholes['excited']:.3g} CPU-s, ratio "
+          f"{wholes['excited'] / wholes['constant']:.3g}")
     summary = json.loads((tmp / "excited0" / "summary.json").read_text())
     counts = {k: v for k, v in summary.get("contact_event_counts", {}).items() if v["changes"]}
     print(f"contact events of the excited run: {counts}")

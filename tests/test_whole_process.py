@@ -271,3 +271,31 @@ def test_a_failed_window_is_redone_by_the_converged_stepping_where_a_smaller_ste
     assert step == h_s and "converged stepping" in why
     assert _converged_redo({"scheme": "linear-local", "whole_process": wp, "reference_run": False}, 0.9) is None
     assert _converged_redo({"scheme": "rk4", "whole_process": {}, "reference_run": False}, 0.199) is None
+
+
+def test_a_gear_runs_converged_stepping_stays_where_its_half_step_check_holds():
+    """MuJoCo's converged stepping on a run with gear excitation is at most omega h = ``GEAR_CONVERGED_WH`` at the
+    stiffest mode, before the search and for a probed scheme whose windows' step would be 2 / omega_max: on the excited
+    NREL grid fault RK4 at omega h = 1.97 stated 3.99e-3 by its half-step check while its error over the run was
+    6.8e-3 (``stepping.GEAR_CONVERGED_WH``). A finer windows' step of the choice stands; a run without gear excitation
+    keeps 2 / omega_max."""
+    from types import SimpleNamespace
+
+    from mjdrive.transient.stepping import GEAR_CONVERGED_WH, WholeProcess
+    from mjdrive.transient.verify import reference_step
+
+    interval, stiffest = 0.0005, 22629.6  # the excited NREL grid fault's output interval and stiffest mode
+    wmax = 2 * np.pi * stiffest
+    wp = object.__new__(WholeProcess)
+    wp.band, wp.stiffest_hz, wp.long = SimpleNamespace(output_interval=interval, wmax=wmax), stiffest, True
+    wp.h_ref = reference_step(interval, interval, stiffest)
+    assert wmax * wp.h_ref == pytest.approx(1.97, abs=0.01)
+    coarse = SimpleNamespace(dt=interval / 5)  # its windows' step: 2 / omega_max
+    for choice in (None, coarse):
+        h = wp.converged_step(choice)
+        n = interval / h
+        assert wmax * h <= GEAR_CONVERGED_WH and wmax * h > 0.95 * GEAR_CONVERGED_WH and n == pytest.approx(round(n))
+    fine = SimpleNamespace(dt=interval / 19)  # linear-local at 2.63e-5 s: its windows at 6.58e-6 s
+    assert wp.converged_step(fine) == pytest.approx(interval / 76)
+    wp.long = False
+    assert wp.converged_step(coarse) == wp.converged_step(None) == wp.h_ref

@@ -450,6 +450,16 @@ class ConvergedRefused(RunError):
     is a failure of its own, said as such."""
 
 
+# MuJoCo's converged stepping on a run with gear excitation (dead bands, a stepped stiffness): omega h at the stiffest
+# mode at most this (``WholeProcess.converged_step``). On the excited NREL grid fault (``python -m
+# benchmarks.excitation_cost --converged ...``, against RK4 at 1.645e-6 s) RK4 at omega h = 1.97 (1.389e-5 s) states
+# 3.99e-3 by twice its whole-run difference to RK4 at half its step while its error over the run is 6.8e-3 (a grazing
+# separation of the hs mesh at 0.2515 s that the finer steps do not have): the half-step check is fooled outside RK4's
+# asymptotic range; at 0.99 (6.94e-6 s) it states 0.0126 (its window fails: the redo path) against 4.83e-3, at 0.935
+# (6.58e-6 s) 2.14e-3 against 9.2e-4. Two steps below the cap measured: not a proof for every gear run
+GEAR_CONVERGED_WH = 1.0
+
+
 class WholeProcess:
     """The choice counts the whole process: a probed scheme costs its loop plus its mandatory shadow windows
     (``verify.mandatory_windows``: the start, the large load changes, the end, each stepped by MuJoCo's RK4 at the
@@ -521,10 +531,15 @@ class WholeProcess:
         (``verify.reference_step`` of its step: min(h/4, 2/omega_max)), so that the run *is* their reference. The
         excited NREL grid fault's linear-local at 2.63e-5 s has windows at 6.58e-6 s, and RK4 at 2/omega_max (1.389e-5
         s) read 0.0082 over the run against RK4 at a quarter of its step (``benchmarks.excitation_cost``) with
-        3.4e-6 stated."""
-        if choice is None or not self.long:
+        3.4e-6 stated. On a gear run it is at most ``GEAR_CONVERGED_WH`` / omega_max: RK4 through contact events is
+        not in its asymptotic range at 2 / omega_max and its own windows' half-step difference understates its error
+        there (module constant)."""
+        if not self.long:
             return self.h_ref
-        return min(self.h_ref, reference_step(choice.dt, self.band.output_interval, self.stiffest_hz))
+        interval = self.band.output_interval
+        cap = interval / int(np.ceil(interval * self.band.wmax / GEAR_CONVERGED_WH - 1e-9))
+        h = min(self.h_ref, cap)
+        return h if choice is None else min(h, reference_step(choice.dt, interval, self.stiffest_hz))
 
     def covers_run(self) -> bool:
         h = self.converged_step(None)
