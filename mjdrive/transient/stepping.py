@@ -453,7 +453,7 @@ class ConvergedRefused(RunError):
 # MuJoCo's converged stepping on a run with gear excitation (dead bands, a stepped stiffness): omega h at the stiffest
 # mode at most this (``WholeProcess.converged_step``). On the excited NREL grid fault (``python -m
 # benchmarks.excitation_cost --converged ...``, against RK4 at 1.645e-6 s) RK4 at omega h = 1.97 (1.389e-5 s) states
-# 3.99e-3 by twice its whole-run difference to RK4 at half its step while its error over the run is 6.8e-3 (a grazing
+# 3.99e-3 by twice its whole-run difference to RK4 at half its step while its error over the run is 6.8e-3 (a
 # separation of the hs mesh at 0.2515 s that the finer steps do not have): the half-step check is fooled outside RK4's
 # asymptotic range; at 0.99 (6.94e-6 s) it states 0.0126 (its window fails: the redo path) against 4.83e-3, at 0.935
 # (6.58e-6 s) 2.14e-3 against 9.2e-4. Two steps below the cap measured: not a proof for every gear run
