@@ -31,7 +31,7 @@ def _start_window(item):
 
     def keep_shadow(self, k0, n, decimate=False):
         out = shadow(self, k0, n, decimate)
-        kept.setdefault("shadow", (out, list(self.names), dict(self.swings)))
+        kept.setdefault("shadow", (out, self))
         return out
 
     def keep_run(self, k0, n, decimate=False):
@@ -46,8 +46,8 @@ def _start_window(item):
         verify.ShadowVerifier._shadow, verify.ShadowVerifier._run_side = shadow, run_side
     if "shadow" not in kept:
         return result, record, None, None, [], {}
-    (sh, names, swings), rs = kept["shadow"], kept["run"]
-    return result, record, sh, rs[:2], names, swings
+    (sh, first), rs = kept["shadow"], kept["run"]  # the first attempt's verifier (its swings: once it verified)
+    return result, record, sh, rs[:2], list(first.names), first
 
 
 def main(argv=None) -> int:
@@ -59,26 +59,35 @@ def main(argv=None) -> int:
     if base is None or "inband" not in base:
         print(f"item: no run item {args.item!r} with a baseline's in-band channels", file=sys.stderr)
         return 2
-    result, rec, sh, rs, names, swings = _start_window(item)
+    result, rec, sh, rs, names, first = _start_window(item)
     if sh is None:
         print(f"{item.name}: no shadow window ({rec['verification'].get('note', '')})", file=sys.stderr)
         return 2
     sc, ref, band = rec["step_choice"], base["inband"], float(base["inband"]["bandwidth_hz"])
     w0 = rec["verification"]["windows"][0]
+    redone = rec["verification"].get("redone", [])
     print(f"{item.name}: default {sc['scheme']} at {sc['time_step_s']:.4g} s, {ref['rate_hz']:g} Hz output, band "
           f"{band:g} Hz; states {rec['response_error']['stated']:.3g}; start window [{w0['start_s']:.3g}, "
           f"{w0['start_s'] + w0['length_s']:.3g}] s {w0['error']:.3g} ({w0['worst_channel']}), "
-          f"{rec['verification']['reference']}")
+          f"{rec['verification']['reference']}; attempts before it: "
+          + ("; ".join(f"{x['scheme']} at {x['time_step_s']:.4g} s failed its window at {x['window_start_s']} s "
+                       f"({x['error']:.3g})" for x in redone) if redone else "none"))
     (ts, Ys), (tr, Yr) = sh, rs
+    swings = first.swings  # the first attempt's in-band swings (``verify.run_swings``)
+    out = element_swings(first.out_lp, names)  # its output samples', low-passed at the band edge where they can be
     e = element_error(tr, Yr, ts, Ys, names, band, swings=swings)
-    print(f"the window's sides ({1 / (tr[1] - tr[0]):.6g} and {1 / (ts[1] - ts[0]):.6g} Hz), as it compares them: "
+    print(f"the first attempt's start window ({1 / (tr[1] - tr[0]):.6g} and {1 / (ts[1] - ts[0]):.6g} Hz sides), as "
+          f"the windows scale it (verify.run_swings): {e[0]:.3g} ({e[1]}); swings "
+          + ", ".join(f"{k} {swings[k]:.3g} (output samples {out[k]:.3g})" for k in sorted(swings)))
+    e = element_error(tr, Yr, ts, Ys, names, band, swings=out)
+    print(f"the same scaled by the output samples' swings (before the mend of issue 24's aliased swings): "
           f"{e[0]:.3g} ({e[1]})")
     fs_sh = 1.0 / (ts[1] - ts[0])
     own = element_swings(lowpass(Ys, fs_sh, band), names)  # in band, resolved: the shadow's over the window
     e = element_error(tr, Yr, ts, Ys, names, band, swings=own)
     print(f"the same, each element scaled by its in-band swing over the window (the shadow's, low-passed at "
-          f"{fs_sh:.6g} Hz) instead of the run's from its output samples: {e[0]:.3g} ({e[1]}); swings "
-          + ", ".join(f"{k} {own[k]:.3g} (output samples {swings.get(k, 0.0):.3g})" for k in sorted(own)))
+          f"{fs_sh:.6g} Hz): {e[0]:.3g} ({e[1]}); swings " + ", ".join(f"{k} {own[k]:.3g}" for k in sorted(own)))
+    swings = out
     t = np.asarray(ref["time_s"], float)
     t = t[t <= ts[-1] + 1e-12]
     at = [np.abs(x[:, None] - t[None, :]).argmin(axis=0) for x in (tr, ts)]

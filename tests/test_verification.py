@@ -276,17 +276,21 @@ def test_a_shadow_at_the_runs_own_step_reproduces_the_run(tmp_path, monkeypatch,
     assert r.verification.windows and max(w.error for w in r.verification.windows) < 1e-9
 
 
-def _above_band_case(tmp_path):
+def _above_band_case(tmp_path, in_band_nm: float = 5.0, output_rate_hz: float = 500.0, name: str = "above_band"):
     """Lin & Parker (rigid), the carrier at 60 rpm, 200 Hz band, output at 500 Hz, the output torque with a 650 Hz
-    ripple (a mesh-frequency stand-in): 650 Hz sampled at 500 Hz folds to 150 Hz, inside the band."""
+    ripple (a mesh-frequency stand-in): 650 Hz sampled at 500 Hz folds to 150 Hz, inside the band; and an in-band
+    40 Hz torque of ``in_band_nm`` (without it the meshes swing 0.0066 N in band over the run against 75 N of the
+    folded ripple on the samples)."""
     import yaml
 
     case = yaml.safe_load((MODEL.parent / "cases" / "carrier_spin_60rpm.yaml").read_text())
-    case.update(duration=0.2, output_rate_hz=500, bandwidth_hz=200, level="rigid",
+    case.update(duration=0.2, output_rate_hz=output_rate_hz, bandwidth_hz=200, level="rigid",
                 damping={"modal_ratio": 0.02, "at_hz": 1500})
-    case["generator"]["torque_signal"] = {"sum": [{"constant": -24.07},
-                                                  {"sine": {"amplitude": 5.0, "frequency_hz": 650.0}}]}
-    p = tmp_path / "above_band.yaml"
+    torque = [{"constant": -24.07}, {"sine": {"amplitude": 5.0, "frequency_hz": 650.0}}]
+    if in_band_nm:
+        torque.append({"sine": {"amplitude": in_band_nm, "frequency_hz": 40.0}})
+    case["generator"]["torque_signal"] = {"sum": torque}
+    p = tmp_path / f"{name}.yaml"
     p.write_text(yaml.safe_dump(case))
     return p
 
@@ -297,7 +301,10 @@ def test_a_window_judges_the_band_not_what_the_output_sampling_folds_into_it(tmp
     there the response above the band, which a step that resolves the band gets wrong in phase, folds into the band.
     The start window of the 600 s fatigue case read 0.0373 (8e-4 s) and 0.0200 (4e-4 s), first order in h, where the
     Gauss rule is h^4; here, before the fix, the start window read 0.083 at 4e-4 s and 0.035 at 2e-4 s (2.4x per
-    halving); now it falls at the rule's order (measured 1.7e-3 and 5.5e-5)."""
+    halving); then it fell at the rule's order (1.7e-3 and 5.5e-5, scaled by the output samples' swings, which the
+    folded ripple inflated 1e4-fold: ``test_aliased_output_samples_do_not_inflate_the_swings``). With the in-band
+    swings (``verify.run_swings``) and a 40 Hz torque that makes the elements swing in band: 2.56e-3 and 3.98e-4, 6.4x
+    per halving (the in-band forced response, which the loads' treatment within a step takes at a lower order)."""
     case = _above_band_case(tmp_path)
     model = model_path("lin_parker_1999_n4")
     start = {}
@@ -309,8 +316,43 @@ def test_a_window_judges_the_band_not_what_the_output_sampling_folds_into_it(tmp
         assert first.replay_error == 0.0  # the replay from the run's first sample is the run
         assert all(w.replay_error < 1e-6 for w in ws)  # and from a later one, to round-off (refresh timing)
         start[h] = first.error
-    assert start[4e-4] < 5e-3 and start[2e-4] < 2e-4
-    assert start[4e-4] / start[2e-4] > 2.0 ** 4  # the rule's order (before: 2.4)
+    assert start[4e-4] < 5e-3 and start[2e-4] < 1e-3
+    assert start[4e-4] / start[2e-4] > 4.0  # faster than the folded samples' 2.4x per halving
+
+
+def test_aliased_output_samples_do_not_inflate_the_swings(tmp_path):
+    """Issue 24's aliased swings: each element's error is scaled by its in-band swing over the whole run. Taken from
+    the run's output samples (500 Hz, low-passed at the 200 Hz band edge), a 650 Hz torque ripple folds to 150 Hz and
+    the meshes seemed to swing 74 N where in band they swing 1.3 N (a 0.1 N m torque at 40 Hz; MuJoCo's RK4 at 40 kHz
+    output, low-passed): the windows stated 1.76e-3 for a start window whose in-band error is 0.100 of the true swing. Now the windows' swings
+    (``verify.run_swings``: the shadow's in-band range over the windows, or the samples' swing less twice what they
+    fold in) are within the true one, and the run fails naming its start window, stating at least its true error."""
+    from mjdrive.transient import load_run
+    from mjdrive.transient.probes import element_scaled, element_swings, force_elements, lowpass
+
+    model = model_path("lin_parker_1999_n4")
+    with pytest.raises(VerificationError, match=r"shadow window \[0, 0\.2\] s \(start") as e:
+        run(model, _above_band_case(tmp_path, 0.1), tmp_path / "run", integrator="linear-gauss", time_step=4e-4,
+            unchecked=True)
+    v, w = e.value.verification, e.value.window
+    resolved = _above_band_case(tmp_path, 0.1, 40000.0, "resolved")
+    rk4 = run(model, resolved, tmp_path / "rk4", integrator="rk4", time_step=2.5e-5, unchecked=True, verify=False)
+    assert rk4.status == "completed"
+    _, ch = load_run(tmp_path / "rk4")
+    _, ch_run = load_run(tmp_path / "run")
+    names = [n for c in force_elements(list(ch)).values() for n in (list(ch)[k] for k in c)]
+    names = [n for n in ch if n in set(names)]  # the recorder's order, the windows' columns
+    assert len(names) == len(w.sides.dev)
+    inner = slice(int(2 / 200 * 40000), -int(2 / 200 * 40000))  # the metric's span: the low-pass's ends left out
+    true = element_swings(lowpass(np.column_stack([ch[n] for n in names]), 40000.0, 200.0)[inner], names)
+    sampled = element_swings(lowpass(np.column_stack([ch_run[n] for n in names]), 500.0, 200.0)[5:-5], names)
+    assert max(sampled[el] / true[el] for el in true if true[el] > 1e-3) > 30  # the folded ripple on the samples
+    for el, d in v.swings.items():  # every swing the windows took is within the true in-band one (their RK4's own)
+        assert d["in_band"] <= 1.05 * true[el] + 1e-6 * d["output_samples"], el
+    level = max(float(np.abs(ch_run[n]).max()) for n in names)
+    truly, before = (element_scaled(w.sides.dev, names, sw, level)[0] for sw in (true, sampled))
+    # the old scale passed it (1.76e-3); now the run fails, stating the true error (0.1003; RK4's own step: 1e-3)
+    assert before < 1e-2 < truly <= (w.error + v.accumulated) * (1 + 1e-3)
 
 
 def test_a_decimated_side_reads_the_full_rate_error_and_holds_a_fraction_of_the_samples():

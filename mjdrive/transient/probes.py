@@ -321,6 +321,11 @@ class Decimated:
 def _inband(t, Y, t_ref, Y_ref, bandwidth_hz: float) -> tuple[np.ndarray, np.ndarray]:
     """Both signals low-passed at ``bandwidth_hz`` on their own uniform grids, the reference interpolated (cubic) to
     ``t``, the first and last 2 / bandwidth (where the filter's ends differ with the sampling rate) left out."""
+    return inband_pair(t, Y, t_ref, Y_ref, bandwidth_hz)[1:]
+
+
+def inband_pair(t, Y, t_ref, Y_ref, bandwidth_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(the times kept, Y, Y_ref there): ``_inband`` with its times (the shadow windows' in-band sides)."""
     a = lowpass(Y, 1.0 / (t[1] - t[0]), bandwidth_hz)
     b = lowpass(Y_ref, 1.0 / (t_ref[1] - t_ref[0]), bandwidth_hz)
     if len(t_ref) != len(t) or not np.allclose(t_ref, t, rtol=0, atol=1e-9 * max(abs(t[-1]), 1.0)):
@@ -329,7 +334,7 @@ def _inband(t, Y, t_ref, Y_ref, bandwidth_hz: float) -> tuple[np.ndarray, np.nda
     inner = (t >= t[0] + edge) & (t <= t[-1] - edge)
     if inner.sum() < 2:
         inner[:] = True
-    return a[inner], b[inner]
+    return np.asarray(t)[inner], a[inner], b[inner]
 
 
 def inband_error(t: np.ndarray, Y: np.ndarray, t_ref: np.ndarray, Y_ref: np.ndarray, bandwidth_hz: float,
@@ -422,6 +427,18 @@ def element_error(t: np.ndarray, Y: np.ndarray, t_ref: np.ndarray, Y_ref: np.nda
     if swings is None:
         swings = {e: float(swing(b[:, cs]).max()) for e, cs in groups.items()}
     top = float(np.abs(b[:, cols]).max()) if zero_level is None else zero_level
+    dev = np.zeros(len(names))
+    dev[cols] = np.abs(a[:, cols] - b[:, cols]).max(axis=0)
+    return element_scaled(dev, names, swings, top, zero)
+
+
+def element_scaled(dev: np.ndarray, names, swings: dict[str, float], top: float,
+                   zero: float = ZERO_SWING) -> tuple[float, str]:
+    """(max over elements of the largest deviation ``dev`` (channels,) of its force channels divided by its swing,
+    the worst channel; "" when nothing was judged): ``element_error``'s scaling of deviations found elsewhere (a shadow
+    window's, whose swings are known only once every window is stepped). Elements whose swing is at most ``zero`` x
+    ``top`` (the largest force) are numerical zeros, skipped."""
+    groups = force_elements(names)
     if not top > 0 or not max((swings.get(e, 0.0) for e in groups), default=0.0) > zero * top:
         return 0.0, ""  # every element unloaded or still: nothing to compare
     worst, where = 0.0, ""
@@ -429,7 +446,7 @@ def element_error(t: np.ndarray, Y: np.ndarray, t_ref: np.ndarray, Y_ref: np.nda
         sw = swings.get(e, 0.0)
         if not sw > zero * top:
             continue
-        d = np.abs(a[:, cs] - b[:, cs]).max(axis=0) / sw
+        d = np.asarray(dev)[cs] / sw
         j = int(np.argmax(d))
         if d[j] > worst or not where:
             worst, where = float(d[j]), names[cs[j]]

@@ -10,7 +10,11 @@ at every step, at the step's midpoint pose, ``probes.midpoint_refresh``) under t
 same loads, for ``window_length`` (10 periods of the band edge, at least 20 ms and 60 output samples: what the
 low-pass's ends leave judged). The run's mesh and bearing force channels over the window are compared with the
 shadow's by the element-scaled in-band error (``probes.element_error``), each element scaled by its largest in-band
-force swing (peak to peak, ``probes.swing``, of the run's forces low-passed at the band edge) over the whole run.
+force swing (peak to peak, ``probes.swing``) over the whole run, known once every window is stepped (``run_swings``):
+the run's output samples are point samples, and where they alias (an out-of-band ring folded into the band: the
+flexible pinion at 1500 rpm, 1 kHz output, mesh 15.7 N on the samples against 3.32 N in band) their swing is not the
+in-band one; the windows take the larger of two lower bounds of it, the shadow's in-band range over the windows and
+the samples' swing less twice what the windows see them fold in (run.json ``verification.element_swings_N``).
 
 Both sides are low-passed at a rate that resolves the model, then compared: the shadow's channels at every RK4 step
 (above twice the stiffest mode's frequency), the run's at every one of its own steps, the run's scheme and equations
@@ -51,7 +55,7 @@ NREL grid fault: 8.2e-3 at 1.389e-5 s and 9.2e-4 at 6.579e-6 s against RK4 at a 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -60,8 +64,8 @@ from .block import BlockRecorder
 from .loop import BLOCK_STEPS, block_accelerations, block_buffer
 from ..mjcf.nonlinear_bearings import bearing_laws
 from .core import MujocoStepper
-from .probes import (ZERO_SWING, Decimated, element_error, element_swings, force_elements, held_decimated, lowpass,
-                     midpoint_refresh, model_state, set_method)
+from .probes import (Decimated, element_scaled, force_elements, held_decimated, inband_pair, lowpass,
+                     midpoint_refresh, model_state, set_method, swing)
 from .schemes import RunContext, RunError, reference
 
 CPU_SHARE = 0.2  # the verification's CPU target as a share of the run's (its loop)
@@ -92,6 +96,8 @@ class Window:
     # a run that is MuJoCo's converged stepping (``ShadowVerifier.self_check``): the in-band difference to RK4 at half
     # its step, of which ``error`` is ``SELF_CHECK_FACTOR`` times (plus ``replay_error``); None: a reference window
     difference: float | None = None
+    # the window's deviations per force channel before the run's swings scale them (``ShadowVerifier.verify``)
+    sides: "Sides | None" = field(default=None, repr=False, compare=False)
 
     def record(self) -> dict:
         out = {"start_s": self.start_s, "length_s": self.length_s, "why": self.why, "error": self.error,
@@ -120,6 +126,8 @@ class Verification:
     # measure its own step error against RK4 at half its step (``ShadowVerifier.self_check``); why the choice took it
     by_construction: str = ""
     choice: str = ""  # why the step choice took this scheme over MuJoCo's converged stepping (the whole process)
+    # {element: {"in_band", "output_samples", "windows", "aliased"}} the swings that scale the windows (``run_swings``)
+    swings: dict = field(default_factory=dict)
 
     @property
     def error(self) -> float | None:
@@ -153,7 +161,7 @@ class Verification:
         out.update(reference=self.reference, max_error=e, max_window_error=None if e is None else e - self.accumulated,
                    accumulated_phase_error=self.accumulated, error_per_s=rate, cpu_s=self.cpu_s,
                    run_cpu_s=self.run_cpu_s, cpu_share=self.share, cpu_share_target=CPU_SHARE,
-                   windows=[w.record() for w in self.windows])
+                   windows=[w.record() for w in self.windows], element_swings_N=self.swings)
         return out
 
     def summary(self) -> str:
@@ -329,14 +337,14 @@ class ShadowVerifier:
         self.n_long = self.n
         if long_window(loop.ex):
             self.n_long = int(min(max(self.n, round(memory_s * self.fs)), k_done))
-        # each element's in-band swing over the whole run (the scale of its error in every window): low-passed at the
-        # band edge as the errors are, and as the response probe's and the benchmarks' swings (the reference's,
-        # low-passed); the unfiltered swing is larger by the out-of-band ripple (excited NREL grid fault: 0.0167 of it
-        # against 0.0186 of the in-band swing over the whole run) and stated less error than the run had
+        # the run's force channels low-passed at the band edge on its output samples: where those alias (an
+        # out-of-band ring folded into the band) their swing is not the in-band one, so the windows' swings take it
+        # only as far as the windows show it honest (``run_swings``); the largest force of the run (an element swinging
+        # below ZERO_SWING of it is a numerical zero)
         run_forces = np.asarray(loop.Y[:k_done + 1][:, self.cols])
-        self.swings = element_swings(lowpass(run_forces, self.fs, self.band), self.names)
-        # the largest force of the run (an element swinging below ZERO_SWING of it is a numerical zero)
         self.level = float(np.nanmax(np.abs(run_forces), initial=0.0)) if run_forces.size else 0.0
+        self.out_lp = lowpass(run_forces, self.fs, self.band)
+        self.swings: dict[str, float] = {}  # the elements' in-band swings, once ``verify`` has stepped every window
 
     def samples(self) -> list[tuple[int, str, int]]:
         """The mandatory windows, (first sample, why, samples) (``mandatory_windows``: the start, the load changes over
@@ -390,6 +398,10 @@ class ShadowVerifier:
             taken.append((k, self.n))
         v.windows.sort(key=lambda w: w.start_s)
         v.cpu_s = sum(w.cpu_s for w in v.windows)
+        S, v.swings = run_swings(output_swings(self.out_lp, self.loop.times[:self.k_done + 1], self.band),
+                                 [w.sides for w in v.windows], self.names)
+        self.swings = {e: d["in_band"] for e, d in v.swings.items()}
+        v.windows = [scaled_window(w, self.names, S, self.level, self.self_check) for w in v.windows]
         return v
 
     def window(self, k0: int, why: str, n: int | None = None) -> Window:
@@ -406,18 +418,14 @@ class ShadowVerifier:
         t_ref, Y_ref = self._shadow(k0, n, decimate)
         t_run, Y_run, replayed = self._run_side(k0, n, decimate)
         Y = np.asarray(lp.Y[k0:k0 + n + 1])[:, self.cols]
-        if not np.all(np.isfinite(Y_ref)):
-            err, worst = float("inf"), "(the shadow blew up)"
-        else:
-            err, worst = element_error(t_run, Y_run, t_ref, Y_ref, self.names, self.band, swings=self.swings,
-                                       zero_level=self.level)
+        sides = window_sides(t_run, Y_run, t_ref, Y_ref, self.band, lp.times[k0:k0 + n + 1], self.out_lp[k0:k0 + n + 1])
         # the replay is the run's own scheme from the run's state: at the run's samples it must be the run; what it
         # is not (round-off, a refresh's timing) is added to the window's error, unfiltered
-        gap = max((self._start_error(a, b) for a, b in zip(Y, replayed)), default=0.0) if replayed is not Y else 0.0
-        diff = float(err) if self.self_check else None  # the run's own step error: the bound on it (module docstring)
-        err = SELF_CHECK_FACTOR * err if self.self_check else err
-        return Window(float(lp.times[k0]), float(lp.times[k0 + n] - lp.times[k0]), why, float(err + gap), worst,
-                      time.process_time() - cpu0, self._start_error(Y[0], Y_ref[0]), float(gap), diff)
+        gap = np.nanmax(np.abs(Y - replayed), axis=0, initial=0.0) if replayed is not Y else np.zeros(len(self.cols))
+        sides = replace(sides, start=np.abs(Y[0] - Y_ref[0]), gap=gap)
+        # its error once the swings are known (``verify``: ``scaled_window``)
+        return Window(float(lp.times[k0]), float(lp.times[k0 + n] - lp.times[k0]), why, float("nan"), "",
+                      time.process_time() - cpu0, sides=sides)
 
     def _shadow(self, k0: int, n: int, decimate: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """(t, force channels) of MuJoCo's RK4 from the run's state at sample ``k0`` over ``n`` samples, every RK4 step's
@@ -486,15 +494,95 @@ class ShadowVerifier:
             return (*dec.result(), Y)
         return replay(lp, k0, n, self.cols, self.band, decimate, self.recorder)
 
-    def _start_error(self, y: np.ndarray, y_ref: np.ndarray) -> float:
-        """max over elements of |y - y_ref| / swing at one sample (what the run's channel maps add to its state)."""
-        top = self.level
-        out = 0.0
-        for e, cs in force_elements(self.names).items():
-            sw = self.swings.get(e, 0.0)
-            if sw > ZERO_SWING * top:
-                out = max(out, float(np.abs(y[cs] - y_ref[cs]).max() / sw))
-        return out if np.isfinite(out) else float("inf")
+
+
+@dataclass(frozen=True)
+class Sides:
+    """A shadow window's deviations per force channel (columns ``ShadowVerifier.cols``), kept until every window is
+    stepped and the run's in-band swings that scale them are known (``run_swings``, ``scaled_window``)."""
+    dev: np.ndarray  # in band: max |run - shadow| (both low-passed at their resolving rates, ``probes.inband_pair``)
+    hi: np.ndarray  # the shadow's in-band extremes over the window
+    lo: np.ndarray
+    alias: np.ndarray  # max over the run's samples of |its output samples low-passed - the shadow in band there|
+    start: np.ndarray | None = None  # at the first sample (same state): |run - shadow|, unfiltered
+    gap: np.ndarray | None = None  # max over the samples of |run - its replay|, unfiltered
+
+
+def window_sides(t_run, Y_run, t_ref, Y_ref, band: float, t_out, Y_out) -> Sides:
+    """The in-band deviations of a window's two sides (``Sides``): ``Y_run`` at ``t_run`` against the shadow ``Y_ref``
+    at ``t_ref``, both uniform at rates that resolve the model; ``Y_out`` the run's output samples at ``t_out``
+    low-passed at the band edge over the whole run (``ShadowVerifier.out_lp``), against the shadow in band there."""
+    nc = Y_ref.shape[1]
+    if not np.all(np.isfinite(Y_ref)):  # the shadow blew up: an infinite error, nothing known of the swings
+        inf, nan = np.full(nc, np.inf), np.full(nc, np.nan)
+        return Sides(inf, nan, nan, np.zeros(nc))
+    blown = not np.all(np.isfinite(Y_run))  # the run's side blew up: an infinite error
+    t, a, b = inband_pair(t_run, np.nan_to_num(Y_run, nan=0.0, posinf=0.0, neginf=0.0), t_ref, Y_ref, band)
+    inside = (t_out >= t[0] - 1e-12) & (t_out <= t[-1] + 1e-12)
+    if inside.sum() and len(t) > 1:
+        at = np.column_stack([np.interp(t_out[inside], t, b[:, c]) for c in range(nc)])
+        alias = np.abs(Y_out[inside] - at).max(axis=0)
+    else:
+        alias = np.zeros(nc)
+    dev = np.full(nc, np.inf) if blown else np.abs(a - b).max(axis=0)
+    return Sides(dev, b.max(axis=0), b.min(axis=0), alias)
+
+
+def output_swings(Y_out: np.ndarray, t: np.ndarray, band: float) -> np.ndarray:
+    """(channels,) the swing of the run's output samples low-passed at the band edge (``ShadowVerifier.out_lp``) over
+    the run less its first and last 2 / band (the low-pass's ends, left out as ``probes.element_error`` leaves them,
+    and as the windows' ``Sides.alias`` is measured)."""
+    inner = (t >= t[0] + 2.0 / band) & (t <= t[-1] - 2.0 / band)
+    return swing(Y_out[inner] if inner.sum() >= 2 else Y_out)
+
+
+def run_swings(out_swings: np.ndarray, sides, names) -> tuple[np.ndarray, dict]:
+    """(per force channel, {element: its record}) the in-band swings over the whole run that scale every window.
+
+    The run's output samples are point samples: where they alias (the flexible pinion at 1500 rpm, 1 kHz output: its
+    2.92 kHz start ring folds into the band, the mesh swinging 15.7 N on the samples against 3.32 N in band) their
+    swing ``out_swings`` (peak to peak of the samples low-passed at the band edge) is not the in-band one, and scaled
+    by it the windows stated less error than the run had (0.00539 where 0.0191 was true). Two lower bounds of the
+    true in-band swing, the larger taken: the shadow's in-band range over the windows (``sides``: MuJoCo at a rate
+    that resolves the modes, low-passed; the windows are part of the run), and the output samples' swing
+    (``output_swings``) less twice the most they differ from the shadow in band at the run's samples inside the
+    windows (``Sides.alias``: the folded content and the run's own error; the swing of the true in-band signal at the
+    samples is at least that, where the samples outside the windows fold in no more than the windows saw: the rings
+    that fold are excited at the start and the load changes, where the windows are). Where the samples do not alias,
+    the second is the output swing to within the run's error (the NREL runs: docs/transient.md). An element's swing:
+    the largest of its channels'."""
+    nc = len(out_swings)
+    known = [s for s in sides if s is not None and np.all(np.isfinite(s.hi))]
+    if known:
+        hi, lo = np.max([s.hi for s in known], axis=0), np.min([s.lo for s in known], axis=0)
+        alias = np.max([s.alias for s in known], axis=0)
+        union = hi - lo
+    else:
+        union, alias = np.zeros(nc), np.zeros(nc)
+    S = np.maximum(union, np.asarray(out_swings) - 2.0 * alias)
+    rec = {}
+    for e, cs in force_elements(names).items():
+        j = cs[int(np.argmax(S[cs]))]
+        rec[e] = {"in_band": float(S[j]), "output_samples": float(np.max(np.asarray(out_swings)[cs])),
+                  "windows": float(np.max(union[cs])), "aliased": float(np.max(alias[cs]))}
+    return S, rec
+
+
+def scaled_window(w: Window, names, S: np.ndarray, level: float, self_check: bool) -> Window:
+    """The window ``w`` (``ShadowVerifier.window``) with its errors scaled by the run's in-band swings ``S`` (per
+    channel, ``run_swings``; an element's: its channels' largest), as ``probes.element_error`` scales."""
+    s = w.sides
+    sw = {e: float(np.max(S[cs])) for e, cs in force_elements(names).items()}
+    if not np.all(np.isfinite(s.hi)):
+        err, worst = float("inf"), "(the shadow blew up)"
+    else:
+        err, worst = element_scaled(s.dev, names, sw, level)
+    start, gap = (element_scaled(x, names, sw, level)[0] for x in (s.start, s.gap))
+    start, gap = (x if np.isfinite(x) else float("inf") for x in (start, gap))
+    diff = float(err) if self_check else None  # the run's own step error: the bound on it (module docstring)
+    err = SELF_CHECK_FACTOR * err if self_check else err
+    return replace(w, error=float(err + gap), worst_channel=worst, start_error=float(start), replay_error=float(gap),
+                   difference=diff)
 
 
 def replay(lp, k0: int, n: int, cols, band: float, decimate: bool = False,
