@@ -3,13 +3,19 @@
 
     python -m benchmarks.output_band [ITEM]        (default: run_flexible_pinion_stage_1500rpm)
 
-The item runs with the default choice, its start window's two sides kept (``verify.ShadowVerifier``'s shadow, RK4 at
-every step, and the run's side, its scheme replayed at every step: both at rates that resolve the model's modes);
-MuJoCo's RK4 at the windows' step runs the whole case through ``run_case`` (no windows). Printed, each by the
-element-scaled in-band error (``probes.element_error``): the window's own figure; the same two sides point-sampled at
-the output instants; the shadow against the stored baseline (both MuJoCo); the run's output and the plain RK4 against
-the baseline (the regression's figures); and the largest spectral line of the window's mesh force difference in
-bands of the band edge, which shows where the difference is.
+The item runs with the default choice, the first attempt's start window's two sides kept (``verify.ShadowVerifier``'s
+shadow, RK4 at every step, and the run's side, its scheme replayed at every step: both at rates that resolve the
+model's modes) and its verifier's swings (``verify.run_swings``: each element's in-band swing over the run, the larger
+of the shadow's in-band range over the windows and the output samples' swing less twice what they fold in); MuJoCo's
+RK4 at the windows' step runs the whole case through ``run_case`` (no windows). Printed, each by the element-scaled
+in-band error (``probes.element_error``): the first attempt's start window as the windows scale it, the same scaled by
+the output samples' swings (the scale before issue 24's mend: at 1 kHz they alias, mesh 15.7 N against 3.32 N in
+band, and the window read 0.00539 where it is 0.0191) and by the shadow's own swing over the window; the same two
+sides point-sampled at the output instants; the shadow against the stored baseline (both MuJoCo); the baseline's
+samples low-passed against the shadow resolved (what the check's reference itself folds in); the run's output and the
+plain RK4 against the baseline (the regression's figures); and the largest spectral line of the window's mesh force
+difference in bands of the band edge, which shows where the difference is. The final run (after any redo of a failed
+window, ``run_case``) is named on the first line.
 """
 
 from __future__ import annotations
@@ -96,6 +102,11 @@ def main(argv=None) -> int:
     R = np.column_stack([np.asarray(ref["channels"][n], float) for n in names])[:len(t)]
     e = element_error(t, Ys[at[1]], t, R, names, band, swings=swings)
     print(f"the shadow against the baseline, at the output instants: {e[0]:.3g} ({e[1]})")
+    e = element_error(t, R, ts, Ys, names, band, swings=first.swings)
+    print(f"the baseline's samples low-passed against the shadow resolved (what the check's reference folds in), "
+          f"scaled as the windows scale: {e[0]:.3g} ({e[1]})")
+    e = element_error(t, Yr[at[0]], t, R, names, band, swings=first.swings)
+    print(f"the run's side point-sampled against the baseline, scaled as the windows scale: {e[0]:.3g} ({e[1]})")
     h = float(rec["verification"]["reference"].split()[2])
     rk4, _ = reg.simulate(item, integrator="rk4", time_step=h, unchecked=True, refresh_every=1, verify=False)
     worst = []

@@ -21,8 +21,12 @@ the stiffest mode, and half that step; ``regression_reference``); the check runs
   may step the stiff modes loosely) that difference folds into the band and reads as in-band error, at any output
   rate below the model's stiffest modes (the shadow windows compare at rates that resolve them). Where the output
   does not resolve the band (the shipped cases: 200-2000 Hz samples, a 1500 Hz band) the low-pass leaves the samples
-  as they are. The flexible pinion at 1500 rpm is the case (``benchmarks.output_band``): its item is known, and the
-  metric reads its own figure only where the samples resolve what differs.
+  as they are. The flexible pinion at 1500 rpm is the case (``benchmarks.output_band``): at 1 kHz the run's 2.92 kHz
+  start ring folds into the band; the run is judged in band by its shadow windows (compared at the steps' rates and
+  scaled by in-band swings, ``verify.run_swings``), and this check scales by the reference's swing on the samples
+  (mesh 15.7 N, 3.32 N in band), so it reads its own figure only where the samples resolve what differs. A faster
+  output does not make the samples judge the band: at 8 kHz the reference's own samples, low-passed, differ from the
+  resolved reference in band by 0.0231 of the in-band swing (its rings at 6-9.5 kHz fold into the band).
 - **every other compared channel, per channel** (``tolerances``, stored next to the baseline, on its decimated
   samples of the in-band signal: each channel low-passed at the band edge before it is decimated): a sample x
   passes when ``|x - x_ref| <= atol + rtol * |x_ref|`` with ``rtol = RTOL`` and ``atol`` =
@@ -86,7 +90,7 @@ REPORT_CHANNELS = 12  # failing channels printed per item (the worst first)
 
 # found by these references (issue 28): the linear map (h 2.7e-5 s) missed the flexible pinion's start transient at
 # 1500 rpm (bearing/brg_A/Fy_N at 8 ms 4019.6 N where RK4 reads 4070.3 N, while run.json stated 0.0083). Issue 24: a
-# mandatory shadow window at the start checks it; judged in band by the one metric the start still fails (its Item)
+# mandatory shadow window at the start checks it, scaled by the in-band swings (its Item)
 
 
 @dataclass(frozen=True)
@@ -113,15 +117,10 @@ ITEMS = (
     Item("run_lin_parker_1999_n4_carrier_spin_short", "lin_parker_1999_n4", "carrier_spin_60rpm", fast=True, duration=0.5),
     Item("run_lin_parker_1999_n4_carrier_spin", "lin_parker_1999_n4", "carrier_spin_60rpm"),
     Item("modes_flexible_pinion_stage", "flexible_pinion_stage"),
-    Item("run_flexible_pinion_stage_1500rpm", "flexible_pinion_stage", "flexible_pinion_1500rpm", duration=0.2,
-         known="the run breaks the contract and this check cannot say by how much. Its 1 kHz samples are point "
-               "samples: the run's out-of-band start ring (mesh force 0.306 N at 2.92 kHz against the shadow) folds "
-               "into the band, 0.113 against the baseline, as the start window's own two sides read point-sampled "
-               "there (compared at the steps' rates: 5.39e-3, the stated error). The windows scale by swings from those "
-               "samples (mesh 15.7 N against 3.32 N in band, bearings 191 against 61 N); by the in-band swings the "
-               "start window reads 0.0191, above the bound 1e-2 (python -m benchmarks.output_band). Mend: in-band "
-               "swings in verify.py, and the run's forces anti-aliased in its outputs for this check; before this "
-               "metric the item was marked known for its per-channel tolerance (brg_B Fy at 0.01 s 10.3x)"),
+    # its 1 kHz samples cannot resolve the 1.5 kHz band (the run's 2.92 kHz start ring folds into it there); the run
+    # is judged in band by its shadow windows, scaled by in-band swings (verify.run_swings: the default's start window
+    # fails, 0.0191, and the redo is MuJoCo's converged stepping), this check on the samples (module docstring)
+    Item("run_flexible_pinion_stage_1500rpm", "flexible_pinion_stage", "flexible_pinion_1500rpm", duration=0.2),
     # at rest under a torque ramp: the flexible pinion's elastic and helical (flank) response without the spin
     Item("run_flexible_pinion_stage_startup", "flexible_pinion_stage", "seed_startup", duration=0.2),
     Item("run_mw_three_stage_drivetrain_grid_fault", "mw_three_stage_drivetrain", "seed_grid_fault", duration=0.3),

@@ -328,13 +328,15 @@ def test_aliased_output_samples_do_not_inflate_the_swings(tmp_path):
     (``verify.run_swings``: the shadow's in-band range over the windows, or the samples' swing less twice what they
     fold in) are within the true one, and the run fails naming its start window, stating at least its true error."""
     from mjdrive.transient import load_run
-    from mjdrive.transient.probes import element_scaled, element_swings, force_elements, lowpass
+    from mjdrive.transient.probes import element_swings, force_elements, lowpass
 
     model = model_path("lin_parker_1999_n4")
     with pytest.raises(VerificationError, match=r"shadow window \[0, 0\.2\] s \(start") as e:
         run(model, _above_band_case(tmp_path, 0.1), tmp_path / "run", integrator="linear-gauss", time_step=4e-4,
             unchecked=True)
     v, w = e.value.verification, e.value.window
+    from mjdrive.transient.probes import element_scaled  # the windows' scaling of their deviations (after the fix)
+
     resolved = _above_band_case(tmp_path, 0.1, 40000.0, "resolved")
     rk4 = run(model, resolved, tmp_path / "rk4", integrator="rk4", time_step=2.5e-5, unchecked=True, verify=False)
     assert rk4.status == "completed"
