@@ -495,7 +495,6 @@ class ShadowVerifier:
         return replay(lp, k0, n, self.cols, self.band, decimate, self.recorder)
 
 
-
 @dataclass(frozen=True)
 class Sides:
     """A shadow window's deviations per force channel (columns ``ShadowVerifier.cols``), kept until every window is
