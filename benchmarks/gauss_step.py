@@ -2,7 +2,7 @@
 stage solve against one factorised at every step.
 
     python -m benchmarks.gauss_step [--steps 2000] [--repeat 3] [--exact] [--integrator linear-gauss-exp]
-        [--time-step 1e-3]
+        [--time-step 1e-3] [--no-spin-accelerations]
 
 From the case's start state (``TimeLoop.start``, unchecked: no probes), ``GaussFollowingMap.run`` over ``--steps``
 steps with the run's loads at the steps and stage times, timed by ``time.process_time`` (best of ``--repeat``; the
@@ -10,6 +10,8 @@ first call compiles or loads the kernels and is not counted): µs a step, the re
 (``stats``). ``--exact``: the same steps with the solve factorised at every step (``refactor = -1``), and the largest
 difference of the kept states and of the stage forces g, each over its largest. ``--integrator``: the Gauss nodes'
 other rule, ``linear-gauss-exp`` (the exponential collocation: the same steps, other matrices), ``--time-step`` its step.
+``--no-spin-accelerations``: the spin terms without their acceleration entries (``angle_follow.SpinSpeedTerms``), the
+map as before issue 24's dM/dq finding: that term's cost a step.
 """
 
 from __future__ import annotations
@@ -38,7 +40,14 @@ def main(argv=None) -> int:
     ap.add_argument("--exact", action="store_true", help="also against a solve factorised at every step")
     ap.add_argument("--integrator", default="linear-gauss", choices=("linear-gauss", "linear-gauss-exp"))
     ap.add_argument("--time-step", type=float, default=8e-4)
+    ap.add_argument("--no-spin-accelerations", action="store_true")
     a = ap.parse_args(argv)
+    if a.no_spin_accelerations:
+        import functools
+
+        from mjdrive.transient import angle_follow, linear_map
+
+        linear_map.SpinSpeedTerms = functools.partial(angle_follow.SpinSpeedTerms, accelerations=False)
     run_mod = importlib.import_module("mjdrive.transient.run")
     case, cdir = load_case(CASE)
     case = case.with_options(duration=1.0)

@@ -268,6 +268,48 @@ def test_the_spin_speed_terms_move_the_accelerations_the_turning_inertia_takes(s
     assert err < 2e-4, err
 
 
+@pytest.mark.parametrize("deg", [0.0, 37.0, 90.0])
+def test_the_spin_terms_take_the_mass_matrixs_dependence_on_the_displacements(side_load, deg):
+    """Term by term against MuJoCo (issue 24): at a turned pose q (the carrier at ``deg``) displaced by e (1e-5 on every
+    DOF but the spins and the turning angle) with the spins accelerating by a (~100 rad/s^2), MuJoCo's inertial force
+    M(q + e) a differs from the followed equations' M(q) a by (M(q + e) - M(q)) a; ``SpinSpeedTerms``' acceleration
+    entries (dM[:, s] / dq by first harmonics of the carrier angle) give it to second order in e: measured 7.5e-5
+    of its largest at 0, 37 and 90 degrees alike (the harmonics exact). Before, the terms had no acceleration entries (the whole of
+    it left out: 1.0). On the NREL 5 MW grid fault this term is the drift left after the fault
+    (tests/test_gauss_follow.py, benchmarks/equation_residual.py)."""
+    import mujoco
+
+    from mjdrive.transient.angle_follow import SpinSpeedTerms
+
+    cdt, q0, v0, _, _ = side_load
+    sp = SpinSpeedTerms(cdt, q0, v0)
+    assert len(sp.aspins) and len(sp.edofs)
+    m, nv = cdt.model, cdt.nv
+    d = mujoco.MjData(m)
+
+    def mass(q):
+        out = np.zeros((nv, nv))
+        d.qpos[:] = q
+        mujoco.mj_fwdPosition(m, d)
+        mujoco.mj_fullM(m, d, out)
+        return out
+
+    rng = np.random.default_rng(1)
+    q = q0.copy()
+    q[sp.angles] += np.deg2rad(deg)
+    e = rng.normal(size=nv) * 1e-5
+    e[sp.angles], e[sp.spins] = 0.0, 0.0
+    a = np.zeros(nv)
+    a[sp.spins] = rng.normal(size=len(sp.spins)) * 100.0
+    want = (mass(q) - mass(q + e)) @ a  # the loads' sign: what the followed equations must add
+    got = np.zeros(nv)
+    got[sp.rows] = sp.force(np.zeros(nv), q[sp.angles] - sp.p0, e, a)
+    assert np.abs(got - want).max() < 2e-4 * np.abs(want).max(), (np.abs(got - want).max(), np.abs(want).max())
+    none = np.zeros(nv)
+    none[sp.rows] = SpinSpeedTerms(cdt, q0, v0, accelerations=False).force(np.zeros(nv), q[sp.angles] - sp.p0, e, a)
+    assert not none.any()
+
+
 def test_the_followed_map_with_its_inertia_runs_a_revolution_as_mujoco(side_load):
     """One carrier revolution of the side-load case, the followed map at 2.5e-6 s against MuJoCo's RK4 at 5e-6 s
     (RK4 at 1e-5 s is 2.1e-4 from it at 2.5e-6 s, falling as h^4): element-scaled in-band error at 1500 Hz (no floor)

@@ -250,3 +250,33 @@ def test_a_kept_states_force_takes_the_spin_speed_terms_as_its_start_does(side_l
         scale = np.abs(g_with).max()
         assert np.abs(g_kept - g_with).max() <= 1e-9 * scale
     assert np.abs(g_with - g_without).max() > 1e-6 * scale
+
+
+def test_after_the_nrel_grid_fault_the_accelerating_spins_keep_the_map_on_mujoco(tmp_path, monkeypatch):
+    """The NREL 5 MW 1.5 kHz grid fault of ``benchmarks.contract_audit b1500_long`` cut to 0.2 s (2x rated at 0.1 s),
+    the Gauss map at 8.33e-5 s unchecked against MuJoCo's RK4 at 1.389e-5 s (the turning coefficients refreshed every
+    step), element-scaled in band over the 0.1 s after the fault (the swings of this 0.2 s run): with the spin terms'
+    acceleration entries (the spins' accelerations, up to 530 rad/s^2 after the fault, through dM/dq of the displaced
+    masses) 2.8e-5; without them 5.8e-4, an equation error at any step that grows to 1.3e-3 by 0.6 s on the 0.6 s
+    run's swings (benchmarks/equation_residual.py)."""
+    import functools
+
+    from benchmarks.contract_audit import CASE, MODEL, _forces, _per_window, case_of
+    from mjdrive.transient import linear_map, run_case
+    from mjdrive.transient.angle_follow import SpinSpeedTerms
+
+    case = case_of("b1500_long").model_copy(update={"duration": 0.2})
+    dm = md.load_model(MODEL)
+    kw = dict(case_dir=CASE.parent, unchecked=True, verify=False)
+    run_case(dm, case, out_dir=tmp_path / "rk4", integrator="rk4", time_step=1.3888888888888888e-05, refresh_every=1,
+             **kw)
+    tr, names, Yr = _forces(tmp_path / "rk4")
+    after = {}
+    for acc in (True, False):
+        monkeypatch.setattr(linear_map, "SpinSpeedTerms", functools.partial(SpinSpeedTerms, accelerations=acc))
+        out = tmp_path / f"gauss_{acc}"
+        run_case(dm, case, out_dir=out, integrator="linear-gauss", time_step=8.333333333333333e-05, **kw)
+        t, _, Y = _forces(out)
+        after[acc] = _per_window(t, Y, tr, Yr, names, case.bandwidth_hz)[1]
+    assert after[True] < 6e-5, after
+    assert after[False] > 3e-4, after

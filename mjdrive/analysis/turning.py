@@ -242,6 +242,37 @@ def bias_velocity_hessian(cdt: CompiledDriveTrain, q: np.ndarray, v: np.ndarray,
     return H
 
 
+MASS_STEP = 1e-6  # m (rad) of the central differences of the mass matrix in the pose (M is smooth: trig in the angles)
+
+
+def mass_pose_derivative(cdt: CompiledDriveTrain, q: np.ndarray, dofs, skip=()) -> np.ndarray:
+    """(len(dofs), nv, nv) T_s[r, c] = d M[r, s] / d q_c at the pose q for each DOF s of ``dofs`` (central differences
+    of ``mj_fullM``, every DOF c but those in ``skip``, left zero): how the mass matrix's columns of s change with the
+    displacements. After a load change the spins accelerate (the NREL 5 MW grid fault: the high-speed shaft by up to
+    530 rad/s^2) while the carriers tilt and the planets sit off their start pose: the inertial force of that
+    acceleration through the displaced masses, -sum_s a_s T_s e (the Euler force m a x e of a planet), which the
+    start-pose equations (M at the start pose, turned) have not; ``transient.angle_follow.SpinSpeedTerms`` adds it.
+    Cost: 2 (nv - len(skip)) ``mj_fullM`` calls."""
+    m = cdt.model
+    d = mujoco.MjData(m)
+    nv, dofs = m.nv, np.asarray(dofs, np.int64)
+    q = np.asarray(q, float)
+    M = np.zeros((nv, nv))
+
+    def columns(x):
+        d.qpos[:] = x
+        mujoco.mj_fwdPosition(m, d)
+        mujoco.mj_fullM(m, d, M)
+        return M[:, dofs].T.copy()
+
+    out = np.zeros((len(dofs), nv, nv))
+    for c in np.setdiff1d(np.arange(nv), np.asarray(skip, np.int64)):
+        dq = np.zeros(nv)
+        dq[c] = MASS_STEP
+        out[:, :, c] = (columns(q + dq) - columns(q - dq)) / (2 * MASS_STEP)
+    return out
+
+
 def mujoco_rk4(cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray, f: np.ndarray, h: float, duration: float,
                every: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, Q, V) of MuJoCo's RK4 at step h from (q0, v0) under the constant applied force f, the turning
@@ -327,5 +358,5 @@ def periodic_terms(cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray, f: n
     return out
 
 
-__all__ = ["FIELDS", "PeriodicTerms", "TurningTerms", "bias_velocity_hessian", "mujoco_rk4", "periodic_terms", "qacc",
+__all__ = ["FIELDS", "PeriodicTerms", "TurningTerms", "bias_velocity_hessian", "mass_pose_derivative", "mujoco_rk4", "periodic_terms", "qacc",
            "reference", "spring_terms", "tendon_jacobians", "turning_terms"]

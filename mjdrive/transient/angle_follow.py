@@ -238,6 +238,8 @@ class TurningInertia:
 
 
 SPIN_ROUNDOFF = 1e-12  # an entry of dG / dv_s below this fraction of the largest is round-off
+# ... of dM[:, s] / dq (central differences at analysis.turning.MASS_STEP: round-off ~1e-10 of the largest)
+MASS_ROUNDOFF = 1e-9
 
 
 class SpinSpeedTerms:
@@ -255,12 +257,25 @@ class SpinSpeedTerms:
     to the loads, explicitly (extrapolated to the step's end: the coefficients a_s are the slow spin speeds, the
     term's rate |a| G_s / M far below 1 / h), the G_s at the angles reached (first harmonics of each turning angle,
     ``INERTIA_SAMPLES`` poses per angle, as ``TurningInertia``: a planet's Coriolis coupling to its carrier's
-    ground-frame translation turns). Entry k: ``value[k]`` (at the start pose; ``cc``, ``cs`` its harmonics) of row
-    ``rows[r[k]]``, column ``dofs[c[k]]`` of G_s, s = ``dofs[s[k]]``; ``half[k]`` 1/2 where the column is a spin
-    (the a / 2)."""
+    ground-frame translation turns).
 
-    def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray):
-        from ..analysis.turning import bias_velocity_hessian
+    With ``accelerations`` (the default) also the same change's acceleration terms: the spins' accelerations
+    through the mass matrix's dependence on the displacements, (M(q) - M(phi)) a ~ sum_s a_s T_s e (T_s = dM[:, s] /
+    dq, ``analysis.turning.mass_pose_derivative``, every DOF but the turning angles, whose M(phi) the turning inertia
+    holds), the Euler force of an accelerating spin on the displaced masses, zero before a load change. The followed
+    map adds -sum_s a_s T_s e with the same explicit step, a_s the spin DOFs' acceleration by the backward difference
+    of their speed over the last step (``_spin_at``; zero on a run's first step). On the NREL 5 MW 1.5 kHz grid fault
+    (``benchmarks.equation_residual``) this term, put into a replay, takes the error over 0.1 s windows after the
+    fault from 2.8e-4 ... 1.3e-3 to 1.1e-5 ... 2.5e-5; the rest of the residual (stiffness, the speed terms' rest,
+    loads) changes nothing.
+
+    Entry k: ``value[k]`` (at the start pose; ``cc``, ``cs`` its harmonics) times x[s[k]] x[c[k]] (1 - ``half[k]``)
+    into row ``rows[r[k]]`` (``_spin_force``), x = (the velocity deviations on ``dofs``, the displacements on
+    ``edofs``, the accelerations of ``aspins``): a velocity entry is G_s[row, c] with s, c in ``dofs`` (``half`` 1/2
+    where the column is a spin: the a / 2), an acceleration entry T_s[row, c] (s in ``aspins``, c in ``edofs``)."""
+
+    def __init__(self, cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray, accelerations: bool = True):
+        from ..analysis.turning import bias_velocity_hessian, mass_pose_derivative
 
         labels = cdt.dof_labels
         spins = np.array([i for i, lb in enumerate(labels) if lb.endswith(":spin")], np.int64)
@@ -268,45 +283,67 @@ class SpinSpeedTerms:
         self.p0 = np.asarray(q0, float)[self.angles].copy()
         na = len(self.angles)
 
-        def hessian(delta):
-            q = np.array(q0, float)
-            q[self.angles] += delta
-            return bias_velocity_hessian(cdt, q, v0, spins)
+        def turned(fn):
+            def at(delta):
+                q = np.array(q0, float)
+                q[self.angles] += delta
+                return fn(q)
+            return at
 
-        base = hessian(np.zeros(na)) if len(spins) else np.zeros((0, cdt.nv, cdt.nv))
-        d = 2 * np.pi * np.arange(INERTIA_SAMPLES) / INERTIA_SAMPLES
-        cos, sin = np.zeros((na,) + base.shape), np.zeros((na,) + base.shape)
-        for i in range(na if len(spins) else 0):  # first harmonics of each turning angle (a carrier's Coriolis terms)
-            X = np.array([base] + [hessian(np.where(np.arange(na) == i, dj, 0.0)) for dj in d[1:]])
-            cos[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.cos(d), X, axes=1)
-            sin[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.sin(d), X, axes=1)
-        top = max(np.abs(base).max(initial=0.0), np.abs(cos).max(initial=0.0), np.abs(sin).max(initial=0.0))
-        for X in (base, cos, sin):
-            X[np.abs(X) < SPIN_ROUNDOFF * top] = 0.0
-        nz = (base != 0) | (cos != 0).any(axis=0) | (sin != 0).any(axis=0)
-        s, r, c = np.nonzero(nz)
-        self.rows = np.unique(r).astype(np.int64)
-        self.dofs = np.union1d(spins[s], c).astype(np.int64)
+        vel = _harmonics(turned(lambda q: bias_velocity_hessian(cdt, q, v0, spins)), na, len(spins), cdt.nv)
+        acc = _harmonics(turned(lambda q: mass_pose_derivative(cdt, q, spins, skip=self.angles)), na,
+                         len(spins) if accelerations else 0, cdt.nv, MASS_ROUNDOFF)
+        (sv, rv, cv), (sa, ra, ca) = vel[3], acc[3]
+        self.aspins = np.unique(spins[sa]).astype(np.int64)
+        self.edofs = np.unique(ca).astype(np.int64)
+        self.dofs = np.union1d(np.union1d(spins[sv], cv), self.aspins).astype(np.int64)
+        self.rows = np.union1d(rv, ra).astype(np.int64)
         self.spins = spins
-        self.value = base[s, r, c].astype(float)
-        self.cc = np.ascontiguousarray(cos[:, s, r, c]).reshape(na, len(s))
-        self.cs = np.ascontiguousarray(sin[:, s, r, c]).reshape(na, len(s))
-        self.s = np.searchsorted(self.dofs, spins[s]).astype(np.int64)
-        self.r = np.searchsorted(self.rows, r).astype(np.int64)
-        self.c = np.searchsorted(self.dofs, c).astype(np.int64)
-        self.half = np.where(np.isin(c, spins), 0.5, 0.0)
+        nd, ne = len(self.dofs), len(self.edofs)
+        self.value = np.concatenate([vel[0], acc[0]])
+        self.cc, self.cs = np.hstack([vel[1], acc[1]]), np.hstack([vel[2], acc[2]])
+        self.s = np.concatenate([np.searchsorted(self.dofs, spins[sv]),
+                                 nd + ne + np.searchsorted(self.aspins, spins[sa])]).astype(np.int64)
+        self.r = np.searchsorted(self.rows, np.concatenate([rv, ra])).astype(np.int64)
+        self.c = np.concatenate([np.searchsorted(self.dofs, cv), nd + np.searchsorted(self.edofs, ca)]).astype(np.int64)
+        self.half = np.concatenate([np.where(np.isin(cv, spins), 0.5, 0.0), np.zeros(len(ca))])
+        self.ai = np.searchsorted(self.dofs, self.aspins).astype(np.int64)  # the accelerated spins among ``dofs``
 
     def __len__(self) -> int:
         return len(self.value)
 
-    def force(self, dv: np.ndarray, delta=None) -> np.ndarray:
+    def force(self, dv: np.ndarray, delta=None, e=None, a=None) -> np.ndarray:
         """(rows,) -c_spin at the velocity deviation dv (nv,) (the loads' sign), the turning angles turned by
-        ``delta`` from the start (None: at the start)."""
+        ``delta`` from the start (None: at the start), with the acceleration terms of the displacements e and the
+        accelerations a (nv,) (None: left out)."""
         f, vals = np.zeros(len(self.rows)), np.empty(len(self.value))
         delta = np.zeros(len(self.angles)) if delta is None else np.asarray(delta, float)
         _spin_values(vals, self.value, self.cc, self.cs, delta)
-        _spin_force(f, np.asarray(dv, float)[self.dofs], self.s, self.r, self.c, vals, self.half)
+        x = np.concatenate([np.asarray(dv, float)[self.dofs],
+                            np.zeros(len(self.edofs)) if e is None else np.asarray(e, float)[self.edofs],
+                            np.zeros(len(self.aspins)) if a is None else np.asarray(a, float)[self.aspins]])
+        _spin_force(f, x, self.s, self.r, self.c, vals, self.half)
         return f
+
+
+def _harmonics(at, na: int, ns: int, nv: int, roundoff: float = SPIN_ROUNDOFF):
+    """(value, cc, cs, (s, r, c)) of the (ns, nv, nv) tensor ``at(delta)`` (the turning angles turned by delta) by first
+    harmonics of each turning angle (``INERTIA_SAMPLES`` poses per angle), entries below ``roundoff`` of the
+    largest dropped: the nonzero entries (s, r, c), their values at the start and their harmonics (na, entries)."""
+    base = at(np.zeros(na)) if ns else np.zeros((0, nv, nv))
+    d = 2 * np.pi * np.arange(INERTIA_SAMPLES) / INERTIA_SAMPLES
+    cos, sin = np.zeros((na,) + base.shape), np.zeros((na,) + base.shape)
+    for i in range(na if ns else 0):  # first harmonics of each turning angle (a carrier's Coriolis terms)
+        X = np.array([base] + [at(np.where(np.arange(na) == i, dj, 0.0)) for dj in d[1:]])
+        cos[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.cos(d), X, axes=1)
+        sin[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.sin(d), X, axes=1)
+    top = max(np.abs(base).max(initial=0.0), np.abs(cos).max(initial=0.0), np.abs(sin).max(initial=0.0))
+    for X in (base, cos, sin):
+        X[np.abs(X) < roundoff * top] = 0.0
+    nz = (base != 0) | (cos != 0).any(axis=0) | (sin != 0).any(axis=0)
+    s, r, c = np.nonzero(nz)
+    return (base[s, r, c].astype(float), np.ascontiguousarray(cos[:, s, r, c]).reshape(na, len(s)),
+            np.ascontiguousarray(sin[:, s, r, c]).reshape(na, len(s)), (s, r, c))
 
 
 @numba.njit(cache=True)
@@ -328,9 +365,12 @@ def _spin_force(f, x, s, r, c, value, half):
 
 
 class _Spin(NamedTuple):
-    """``SpinSpeedTerms`` for ``_steps``: the entries, the velocity deviations of its DOFs from the state (Re(O w):
-    Or, Oi) and its force's drive of the state over a step (the loads' Gb on its rows, real and imaginary, and
-    Ga - Gb on the leading block coordinates where it is nonzero: the rigid block; the trapezoidal rule's Ga = Gb)."""
+    """``SpinSpeedTerms`` for ``_steps``: the entries, the velocity deviations of its DOFs and the displacements of its
+    ``edofs`` from the state (Re(O w): Or, Oi) and its force's drive of the state over a step (the loads' Gb on its
+    rows, real and imaginary, and Ga - Gb on the leading block coordinates where it is nonzero: the rigid block; the
+    trapezoidal rule's Ga = Gb); the accelerated spins among the DOFs (ai) and the backward difference's memory
+    (``_spin_at``: hist = (time of the last speeds, whether there are any, the map's step), vlast, alast), carried
+    from one run of the map to the next."""
 
     s: np.ndarray
     r: np.ndarray
@@ -346,6 +386,10 @@ class _Spin(NamedTuple):
     DaI: np.ndarray
     GbR: np.ndarray
     GbI: np.ndarray
+    ai: np.ndarray
+    hist: np.ndarray
+    vlast: np.ndarray
+    alast: np.ndarray
 
 
 def no_spin(nw: int, na: int) -> _Spin:
@@ -353,7 +397,7 @@ def no_spin(nw: int, na: int) -> _Spin:
     z, zi, m = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, nw))
     e = np.zeros((0, 0))
     return _Spin(zi, zi, zi, z, np.zeros((na, 0)), np.zeros((na, 0)), np.zeros(na), z, m, m, e, e, np.zeros((nw, 0)),
-                 np.zeros((nw, 0)))
+                 np.zeros((nw, 0)), zi, np.zeros(3), z, z)
 
 
 def spin_terms_of(lm, angles: np.ndarray):
@@ -367,26 +411,32 @@ def spin_terms_of(lm, angles: np.ndarray):
     return sp
 
 
-def spin_entries(sp, lm, Da: np.ndarray, Gb: np.ndarray) -> _Spin:
-    """The kernels' ``_Spin`` of the terms ``sp`` (``spin_terms_of``) of the equations ``lm``: their entries and the
-    velocity deviations of their DOFs (Re(MV w)), with a map's drive of their force (the trapezoidal map's Da, Gb,
-    complex; the Gauss map's own ``_SpinDrive`` instead: empty)."""
+def spin_entries(sp, lm, Da: np.ndarray, Gb: np.ndarray, h: float) -> _Spin:
+    """The kernels' ``_Spin`` of the terms ``sp`` (``spin_terms_of``) of the equations ``lm``: their entries, the
+    velocity deviations of their DOFs and the displacements of their ``edofs`` (Re(MV w), Re(MQ w)), with a map's drive
+    of their force (the trapezoidal map's Da, Gb, complex; the Gauss map's own ``_SpinDrive`` instead: empty), h the
+    map's step (the accelerations' backward difference)."""
     c = np.ascontiguousarray
-    MV = lm.MV[sp.dofs]
-    return _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(MV.real), c(-MV.imag),
-                 c(Da.real), c(Da.imag), c(Gb.real), c(Gb.imag))
+    O = np.vstack([lm.MV[sp.dofs], lm.MQ[sp.edofs]])
+    na = len(sp.ai)
+    return _Spin(sp.s, sp.r, sp.c, sp.value, c(sp.cc), c(sp.cs), sp.p0, sp.half, c(O.real), c(-O.imag),
+                 c(Da.real), c(Da.imag), c(Gb.real), c(Gb.imag), sp.ai, np.array([0.0, 0.0, h]), np.zeros(na),
+                 np.zeros(na))
 
 
-def spin_load(sp, spin, w: np.ndarray, phi: np.ndarray, nv: int) -> np.ndarray:
+def spin_load(sp, spin, w: np.ndarray, phi: np.ndarray, nv: int, a: np.ndarray | None = None) -> np.ndarray:
     """(nv,) the spin speed terms' force -c_spin of ``sp`` (``SpinSpeedTerms``; None: zeros) at the block state w
-    whose turning angles are phi, ``spin`` its ``_Spin`` (the velocity deviations Re(MV w) of its DOFs: Or, Oi); one
-    formula for the trapezoidal and the Gauss followed maps' states they did not step to."""
+    whose turning angles are phi, ``spin`` its ``_Spin`` (the velocity deviations Re(MV w) of its DOFs and the
+    displacements of its ``edofs``: Or, Oi), with the acceleration terms of the accelerations a (nv,) (None: left out,
+    a state without a step before it); one formula for the trapezoidal and the Gauss followed maps' states they did not
+    step to."""
     out = np.zeros(nv)
     if sp is None:
         return out
-    dv = np.zeros(nv)
-    dv[sp.dofs] = spin.Or @ w.real + spin.Oi @ w.imag
-    out[sp.rows] = sp.force(dv, phi - sp.p0)
+    x = spin.Or @ w.real + spin.Oi @ w.imag
+    dv, e, nd = np.zeros(nv), np.zeros(nv), len(sp.dofs)
+    dv[sp.dofs], e[sp.edofs] = x[:nd], x[nd:]
+    out[sp.rows] = sp.force(dv, phi - sp.p0, e, a)
     return out
 
 
@@ -438,7 +488,7 @@ class FollowingMap:
             Da = Ga_s - Gb_s
             nz = np.flatnonzero(np.any(Da != 0, axis=1))
             nd = int(nz[-1]) + 1 if len(nz) else 0  # the rigid block (the exact roots too, ``exact_below``)
-            self.spin = spin_entries(sp, lm, Da[:nd], Gb_s)
+            self.spin = spin_entries(sp, lm, Da[:nd], Gb_s, h)
         bl = getattr(lm, "bearing_laws", None)  # the rolling bearings' laws (``bearing_forces.BearingForces``)
         self.laws = bl.arrays(tt) if bl is not None else no_laws()
 
@@ -947,10 +997,23 @@ def _flush(wr, wi, tiny):
 
 
 @numba.njit(cache=True)
-def _spin_at(f, spin, wr, wi, delta, dvs, svals):
-    """f = -c_spin (``SpinSpeedTerms``) at the state (wr, wi), the turning angles turned by delta from the start."""
+def _spin_at(f, spin, wr, wi, delta, dvs, svals, t):
+    """f = -c_spin (``SpinSpeedTerms``) at the state (wr, wi) at time t, the turning angles turned by delta from the
+    start; dvs (Or rows + the accelerated spins) its x: the velocity deviations, displacements and the accelerated spins' accelerations,
+    the backward difference of their speeds from the last time before t (within 1.5 steps, else zero: a run's first
+    step) and the last one again at that same time (a kept state, then the next step's start)."""
     _spin_values(svals, spin.value, spin.cc, spin.cs, delta)
-    dvs[:] = spin.Or @ wr + spin.Oi @ wi
+    nx, ai, hist = spin.Or.shape[0], spin.ai, spin.hist
+    dvs[:nx] = spin.Or @ wr + spin.Oi @ wi
+    if len(ai):
+        dt = t - hist[0]
+        if hist[1] > 0.0 and abs(dt) <= 1e-9 * hist[2]:
+            dvs[nx:] = spin.alast
+        else:
+            for k in range(len(ai)):
+                a = (dvs[ai[k]] - spin.vlast[k]) / dt if hist[1] > 0.0 and 0.0 < dt <= 1.5 * hist[2] else 0.0
+                dvs[nx + k], spin.alast[k], spin.vlast[k] = a, a, dvs[ai[k]]
+            hist[0], hist[1] = t, 1.0
     _spin_force(f, dvs, spin.s, spin.r, spin.c, svals, spin.half)
 
 
@@ -980,7 +1043,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     terms, (Oar, Oai, Py, ad, As) = inertial
     (dr, di, t), (out_re, out_im, G, Gs) = drive, out
-    fs_now, fs_prev, dvs = np.zeros(spin.GbR.shape[1]), np.zeros(spin.GbR.shape[1]), np.empty(spin.Or.shape[0])
+    fs_now, fs_prev, dvs = np.zeros(spin.GbR.shape[1]), np.zeros(spin.GbR.shape[1]), np.empty(spin.Or.shape[0] + len(spin.ai))
     svals, fs_end = np.empty(len(spin.value)), np.zeros_like(fs_now)  # fs_end: at the step's end (``_spin_drive``)
     hr, hc = terms.rows, terms.cols
     turning = len(hr) > 0  # the inertial terms taken
@@ -992,7 +1055,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
     J = np.zeros((nt, nr))
     x = Or @ wr + Oi @ wi
     # the spin terms' force at the start (the step before it taken equal: first order for one step; none: no-ops)
-    _spin_at(fs_prev, spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+    _spin_at(fs_prev, spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[0])
     inv, at, eye = np.eye(nr), np.full(na, np.inf), np.eye(nr)
     kk, off, bb = k.copy(), k * L0, b.copy()  # the tendons' force kk d - off + bb d' over the step's end
     kk_at, bb_at = np.full(nt, np.inf), np.full(nt, np.inf)  # ... at the last factorisation
@@ -1029,7 +1092,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
             db_guess[:] = da + h * dva
         moved = na > 0 and np.abs(phi - at).max() > refactor
         _predict(br, bi, wr, wi, R1, Rr, Ri, r, dr[s], di[s])
-        _spin_at(fs_now, spin, wr, wi, q0a + v0a * t[s] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+        _spin_at(fs_now, spin, wr, wi, q0a + v0a * t[s] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[s])
         _spin_drive(br, bi, spin, fs_now, fs_prev, fs_end)  # -c_spin at the step's start, extrapolated to its end
         for it in range(LOCAL_ITERATIONS if nl else 1):
             gst = g
@@ -1067,7 +1130,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
             s_prev[:] = kk[idx] * (Jl @ (q0R + x[:nr])) - off[idx] + bb[idx] * (Jl @ x[nr:2 * nr])
         if j < len(keep) and keep[j] == s + 1:
             out_re[j], out_im[j], G[j] = wr, wi, g
-            _spin_at(Gs[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+            _spin_at(Gs[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[s + 1])
             j += 1
         if s % 256 == 0:  # modes decayed below any effect, zeroed before they turn subnormal (slow)
             _flush(wr, wi, tiny)

@@ -33,7 +33,11 @@ explicitly, at each step's start, extrapolated linearly from the last step's to 
 O(h^2) part of a small term. Without it (before) the NREL 5 MW 1.5 kHz grid fault of ``benchmarks.contract_audit
 b1500_long`` read 2.76e-3 against MuJoCo's RK4 over 0.6 s at any step (8.3e-5, 4.2e-5, 2.1e-5 s); with it 1.30e-3
 (8.3e-5 and 4.2e-5 s): the 2-10 % change of the high-speed spins after the fault moves the 91/94 Hz whirl modes by
-3.5e-4 per 2 % of the start speed's equations (docs/turning_linearisation.md section 6).
+3.5e-4 per 2 % of the start speed's equations (docs/turning_linearisation.md section 6). The same terms hold the spins'
+accelerations through the mass matrix's dependence on the displacements (their acceleration entries, -sum_s a_s T_s e, a_s
+by the backward difference of the spin speeds over the last step): with them the same run reads 2.43e-4 over 0.6 s, all
+of it in the first 0.1 s (a step error: 3.0e-5 at 4.2e-5 s), and 1.3e-5 ... 3.1e-5 per 0.1 s after the fault, against
+2.8e-4 ... 1.3e-3 without.
 
 ``exponential`` > 0: the rigid block and the roots with |s h| <= it by the exponential collocation at the same nodes
 (``exp_collocation``: exp(c_i z) and the phi integrals of the Lagrange polynomials, the homogeneous part exact; the
@@ -352,8 +356,11 @@ class GaussFollowingMap:
         """g (dofs,) of the state w at time t at its own angle, under the loads f (nv,) (``FollowingMap.first``)."""
         nv = self.lm.cdt.nv
         f = np.zeros(nv) if f is None else np.asarray(f, float)
+        memory = [x.copy() for x in (self.spin.hist, self.spin.vlast, self.spin.alast)]  # a state not stepped to
         _, G = self.run(w, f[None], np.zeros(1, np.int64), np.array([float(t)]), np.zeros((0, self.stages, nv)),
                         spin=False)
+        for x, y in zip((self.spin.hist, self.spin.vlast, self.spin.alast), memory):
+            x[:] = y
         return G[0, self.tt.dofs]
 
     def stage_times(self, t: np.ndarray) -> np.ndarray:
@@ -506,7 +513,7 @@ def _spin_arrays(gm):
                        c(np.array([sum(prev[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
                        c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))),
                        c(gm.MinvAc[:, rows]))
-    return sp, spin_entries(sp, lm, np.zeros((0, 0)), np.zeros((nw, len(rows)))), drive
+    return sp, spin_entries(sp, lm, np.zeros((0, 0)), np.zeros((nw, len(rows))), gm.h), drive
 
 
 class _GaussStep(NamedTuple):
@@ -704,11 +711,11 @@ def _end(step, wr, wi, g, der, dei):
 
 
 @numba.njit(cache=True)
-def _spin_step(spin, sdrive, wr, wi, delta, first, fs_now, fs_prev, work, XS):
+def _spin_step(spin, sdrive, wr, wi, delta, first, fs_now, fs_prev, work, XS, t):
     """The spin speed terms' part of a step (``_SpinDrive``): -c_spin at the step's start state (wr, wi), its turning
     angles turned by delta (fs_now; the last step's fs_prev, held on the ``first`` step), into the stage rows XS; the
     end's drive [Re; Im] returned; fs_prev moves on."""
-    _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1])
+    _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1], t)
     if first:
         fs_prev[:] = fs_now
     for i in range(XS.shape[0]):
@@ -733,7 +740,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     out_re, out_im, G, Gsp = out
     nsp = len(spin.value)
     fs_now, fs_prev = np.zeros(sdrive.Enow.shape[1]), np.zeros(sdrive.Enow.shape[1])
-    dvs, svals, de = np.empty(spin.Or.shape[0]), np.empty(nsp), np.zeros(2 * len(wr))
+    dvs, svals, de = np.empty(spin.Or.shape[0] + len(spin.ai)), np.empty(nsp), np.zeros(2 * len(wr))
     cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows
@@ -761,7 +768,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     if len(keep) and keep[0] == 0:
         x = Oe @ wv
         if nsp:  # the spin force first: the accelerations the turning inertia takes there feel it as the step's did
-            _spin_at(Gsp[0], spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+            _spin_at(Gsp[0], spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[0])
         G[0] = _state_force(x, wv, ADk[0] + sdrive.Ma @ Gsp[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1,
                             tendons, inertia, step, nr, laws)
         out_re[0], out_im[0] = wr, wi
@@ -771,7 +778,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         _stage_rows(step, wv, XS)
         if nsp:  # -c_spin at the step's start, extrapolated to the stages from the last step's (first step: held)
             de = _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0, fs_now, fs_prev,
-                            (dvs, svals), XS)
+                            (dvs, svals), XS, t[s])
         for i in range(ns):
             ch = cn[i] * h
             phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
@@ -813,7 +820,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         if j < len(keep) and keep[j] == s + 1:
             x = Oe @ wv
             if nsp:
-                _spin_at(Gsp[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
+                _spin_at(Gsp[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[s + 1])
             G[j] = _state_force(x, wv, ADk[j] + sdrive.Ma @ Gsp[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk,
                                 H1, dc1, tendons, inertia, step, nr, laws)
             out_re[j], out_im[j] = wr, wi
