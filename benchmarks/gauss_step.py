@@ -78,12 +78,45 @@ def main(argv=None) -> int:
         return W, G
 
     W, G = timed(f"refactorised at {gm.refactor:g} rad")
+    _spin_cost(gm)
     if a.exact:
         gm._step, gm.refactor = None, -1.0
         Wx, Gx = timed("factorised at every step")
         print(f"difference: states {np.abs(W - Wx).max() / np.abs(Wx).max():.3g}, stage forces g "
               f"{np.abs(G - Gx).max() / np.abs(Gx).max():.3g} of their largest")
     return 0
+
+
+def _spin_cost(gm, n: int = 20000) -> None:
+    """The spin terms' evaluation a step (``angle_follow._spin_at``: x from the state, the entries at the angles, the
+    force) on its own, best of 5 runs of n calls at successive step times."""
+    import numba
+
+    from mjdrive.transient.angle_follow import _spin_at
+
+    sp = gm.spin
+    if not len(sp.value):
+        print("spin terms: none")
+        return
+
+    @numba.njit
+    def calls(f, spin, wr, wi, delta, dvs, svals, n, h):
+        for k in range(n):
+            _spin_at(f, spin, wr, wi, delta, dvs, svals, k * h)
+
+    nw = sp.Or.shape[1]
+    rng = np.random.default_rng(0)
+    wr, wi = rng.normal(size=nw) * 1e-9, rng.normal(size=nw) * 1e-9
+    args = (np.zeros(len(gm.spin_terms.rows)), sp, wr, wi, np.zeros(len(sp.p0)), np.empty(sp.Or.shape[0] + len(sp.ai)),
+            np.empty(len(sp.value)))
+    calls(*args, 10, gm.h)
+    best = np.inf
+    for _ in range(5):
+        c = time.process_time()
+        calls(*args, n, gm.h)
+        best = min(best, time.process_time() - c)
+    print(f"spin terms ({len(sp.value)} entries, {len(sp.ai)} accelerated spins): {1e6 * best / n:.2f} us a step "
+          f"for their evaluation (_spin_at)")
 
 
 if __name__ == "__main__":

@@ -123,16 +123,18 @@ def test_the_largest_load_changes_window_lasts_the_modes_memory_after_it():
     assert k + n == round(0.9 * fs)
 
 
-def test_only_the_linearised_equations_take_the_memory_window():
-    """The memory window is for the linearised equations' residual against MuJoCo's (no smaller step refines it); a
+def test_only_the_linearised_equations_without_the_speed_terms_take_the_memory_window():
+    """The memory window is for a residual of the linearised equations against MuJoCo's that no smaller step refines:
+    the frozen map's, whose velocity terms are the start speed's. The followed maps take the speed change's velocity
+    and acceleration terms (``angle_follow.SpinSpeedTerms``; the 14 audit variants pass without the window), and a
     scheme stepping MuJoCo's own equations has only its step error, bounded a priori over the memory (the accumulated
-    phase), so its largest change keeps a short window; a gear run keeps the memory (its windows all last it)."""
+    phase): their largest change keeps a short window; a gear run keeps the memory (its windows all last it)."""
     from mjdrive.transient import schemes
     from mjdrive.transient.verify import change_memory
 
-    for name in ("linear", "linear-followed", "linear-gauss", "linear-local"):
-        assert change_memory(schemes.get(name, 1.0), False, 0.7) == 0.7, name
-    for name in ("rk4", "implicitfast", "midpoint"):
+    assert change_memory(schemes.get("linear", 1.0), False, 0.7) == 0.7
+    for name in ("linear-followed", "linear-gauss", "linear-gauss-exp", "linear-local", "rk4", "implicitfast",
+                 "midpoint"):
         assert change_memory(schemes.get(name, 1.0), False, 0.7) == 0.0, name
         assert change_memory(schemes.get(name, 1.0), True, 0.7) == 0.7, name
 

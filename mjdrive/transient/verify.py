@@ -268,13 +268,18 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
 
 def change_memory(scheme, long: bool, memory_s: float) -> float:
     """The memory the largest load change's window lasts after it (``mandatory_windows``) for a run of ``scheme``
-    (``long``: a run with gear excitation, ``long_window``; ``memory_s``: its probe's ``phase_memory_s``). The
-    linearised equations (a scheme with ``linear_bulk``) drift from MuJoCo's by their residual, which no smaller step
-    refines (``benchmarks.contract_audit b1500_long``: 1.3e-3 at any step, by 0.45 s): ``memory_s``. A scheme stepping
-    MuJoCo's own equations (the core, MuJoCo's integrators, the converged stepping) has only its step error, whose
-    drift over the memory the accumulated-phase bound covers a priori: 0 (the short windows; on a gear run every window
-    lasts the memory anyway, ``ShadowVerifier.n_long``: ``memory_s`` kept for it)."""
-    return memory_s if long or getattr(scheme, "linear_bulk", False) else 0.0
+    (``long``: a run with gear excitation, ``long_window``; ``memory_s``: its probe's ``phase_memory_s``). Linearised
+    equations (a scheme with ``linear_bulk``) whose velocity terms are the start speed's (the frozen map: no
+    ``speed_terms``) drift from MuJoCo's after a speed change by a residual no smaller step refines: ``memory_s``. The
+    followed maps take that change (``angle_follow.SpinSpeedTerms``: the velocity terms at the speed reached and the
+    spins' accelerations through dM/dq): ``benchmarks.contract_audit b1500_long`` drifted to 1.3e-3 at any step before
+    the acceleration entries, 3.3e-5 after the fault with them, and the audit of all 14 variants passes without the
+    memory window (docs/transient.md): 0, as for a scheme stepping MuJoCo's own equations (the core, MuJoCo's
+    integrators, the converged stepping), whose step error's drift over the memory the accumulated-phase bound covers a
+    priori (the short windows; on a gear run every window lasts the memory anyway, ``ShadowVerifier.n_long``:
+    ``memory_s`` kept for it)."""
+    linearised = getattr(scheme, "linear_bulk", False) and not getattr(scheme, "speed_terms", False)
+    return memory_s if long or linearised else 0.0
 
 
 def check_step(h_run: float) -> float:

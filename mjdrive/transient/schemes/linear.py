@@ -32,6 +32,10 @@ class LinearScheme(Scheme):
     linear_bulk = True  # a rolling bearing's law only where ``bearing_forces.TAKES_LAWS`` names it (``refusal``)
     step_error, escalation = False, "linear-followed"  # a redo: the map that follows the carrier angles
     gear_scheme = None  # the scheme a run whose only nonlinearity is its gear excitation moves to (linear_local.py sets it)
+    # its equations take the spins' speed and acceleration change after a load change (angle_follow.SpinSpeedTerms):
+    # the followed maps do; the frozen map's velocity terms are the start speed's, so its largest change's window lasts
+    # the in-band modes' memory (verify.change_memory)
+    speed_terms = False
 
     def first_step(self, band: Band) -> tuple[float, str]:
         if band.time_step:
@@ -76,6 +80,7 @@ class FollowedScheme(LinearScheme):
     like the core's, its step made smaller up to three times."""
 
     name, cost_per_step, retries = "linear-followed", FOLLOWED_COST, 3
+    speed_terms = True
     step_error, escalation = True, "generalized-alpha"  # a redo whose smaller step did not help: the core
     rule = "the trapezoidal rule"
     stages = None  # the Gauss-Legendre stages (None: the trapezoidal rule, ``angle_follow.FollowingMap``)
