@@ -252,6 +252,50 @@ def test_a_kept_states_force_takes_the_spin_speed_terms_as_its_start_does(side_l
     assert np.abs(g_with - g_without).max() > 1e-6 * scale
 
 
+@pytest.mark.parametrize("gauss", [True, False])
+def test_the_spin_accelerations_are_the_backward_difference_kept_between_runs(side_load, gauss):
+    """The spin terms' acceleration entries take a_s as the backward difference of the spin speeds over the last step
+    (``angle_follow._spin_at``), kept on the map for its next run (the time loop steps a run block by block): after a
+    run the map holds its last state's time and the spins' (V[n] - V[n-1]) / h from its own states, and the next run
+    from there goes on from them (its first step's difference from the last block's state). Lin & Parker's side-load case with its spins
+    accelerating (a 2 kN m torque on the sun beside the loads), 50 steps of 4e-5 s, both followed maps."""
+    cdt, q0, v0, f, lm = side_load
+    f = f.copy()
+    f[cdt.dof_labels.index("sun:spin")] -= 2000.0
+    lf = lm.following()
+    sp = lf.spin_terms
+    assert len(sp.aspins)
+    h, n = 4e-5, 50
+    t = h * np.arange(n + 1)
+    F = np.ascontiguousarray(np.broadcast_to(f, (n + 1, cdt.nv)))
+    keep = np.arange(n + 1)
+    if gauss:
+        m = GaussFollowingMap(lf, h)
+        W = m.run(lf.to_w(q0, v0, 0.0), F, keep, t, np.broadcast_to(f, (n, m.stages, cdt.nv)))[0]
+    else:
+        m = FollowingMap(lf, h, LinearMap(lf, h))
+        W = m.run(lf.to_w(q0, v0, 0.0), F, keep, t)[0]
+    _, V = lf.physical(W, t)
+    a = (V[-1] - V[-2])[sp.aspins] / h
+    assert np.abs(a).max() > 1.0  # the spins accelerate
+    assert m.spin.hist[0] == pytest.approx(t[-1], abs=1e-15) and m.spin.hist[1] == 1.0
+    np.testing.assert_allclose(m.spin.alast, a, rtol=1e-6, atol=1e-9 * np.abs(a).max())
+    if gauss:  # a block from the same state and time (the time loop's next one, before its first step): kept
+        m.run(W[-1], F[-1:], np.array([0]), t[-1:], np.zeros((0, m.stages, cdt.nv)))
+    else:
+        m.run(W[-1], F[-1:], np.array([0]), t[-1:])
+    np.testing.assert_allclose(m.spin.alast, a, rtol=1e-6, atol=1e-9 * np.abs(a).max())
+    t2 = t[-1] + h * np.arange(2)  # the next block: its first step's difference from the last block's state
+    if gauss:
+        W2 = m.run(W[-1], F[-2:], np.array([0, 1]), t2, np.broadcast_to(f, (1, m.stages, cdt.nv)))[0]
+    else:
+        W2 = m.run(W[-1], F[-2:], np.array([0, 1]), t2)[0]
+    V2 = lf.physical(W2, t2)[1]
+    assert m.spin.hist[0] == pytest.approx(t2[-1], abs=1e-15)
+    a2 = (V2[1] - V[-1])[sp.aspins] / h
+    np.testing.assert_allclose(m.spin.alast, a2, rtol=1e-6, atol=1e-9 * np.abs(a2).max())
+
+
 def test_after_the_nrel_grid_fault_the_accelerating_spins_keep_the_map_on_mujoco(tmp_path, monkeypatch):
     """The NREL 5 MW 1.5 kHz grid fault of ``benchmarks.contract_audit b1500_long`` cut to 0.2 s (2x rated at 0.1 s),
     the Gauss map at 8.33e-5 s unchecked against MuJoCo's RK4 at 1.389e-5 s (the turning coefficients refreshed every
