@@ -999,19 +999,20 @@ def _flush(wr, wi, tiny):
 @numba.njit(cache=True)
 def _spin_at(f, spin, wr, wi, delta, dvs, svals, t):
     """f = -c_spin (``SpinSpeedTerms``) at the state (wr, wi) at time t, the turning angles turned by delta from the
-    start; dvs (Or rows + the accelerated spins) its x: the velocity deviations, displacements and the accelerated spins' accelerations,
-    the backward difference of their speeds from the last time before t (within 1.5 steps, else zero: a run's first
-    step) and the last one again at that same time (a kept state, then the next step's start)."""
+    start; dvs (Or's rows, then the accelerated spins) its x: the velocity deviations, the displacements and the
+    accelerated spins' accelerations, the backward difference of their speeds from the last time (0.5 to 1.5 steps
+    before t; else zero: a run's first step) and the last one again within half a step of it (the same state: a kept
+    state, then the next step's start or the next run's; the times' round-off far inside)."""
     _spin_values(svals, spin.value, spin.cc, spin.cs, delta)
     nx, ai, hist = spin.Or.shape[0], spin.ai, spin.hist
     dvs[:nx] = spin.Or @ wr + spin.Oi @ wi
     if len(ai):
-        dt = t - hist[0]
-        if hist[1] > 0.0 and abs(dt) <= 1e-9 * hist[2]:
+        dt, known = t - hist[0], hist[1] > 0.0
+        if known and abs(dt) <= 0.5 * hist[2]:
             dvs[nx:] = spin.alast
         else:
             for k in range(len(ai)):
-                a = (dvs[ai[k]] - spin.vlast[k]) / dt if hist[1] > 0.0 and 0.0 < dt <= 1.5 * hist[2] else 0.0
+                a = (dvs[ai[k]] - spin.vlast[k]) / dt if known and 0.0 < dt <= 1.5 * hist[2] else 0.0
                 dvs[nx + k], spin.alast[k], spin.vlast[k] = a, a, dvs[ai[k]]
             hist[0], hist[1] = t, 1.0
     _spin_force(f, dvs, spin.s, spin.r, spin.c, svals, spin.half)
@@ -1043,7 +1044,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     terms, (Oar, Oai, Py, ad, As) = inertial
     (dr, di, t), (out_re, out_im, G, Gs) = drive, out
-    fs_now, fs_prev, dvs = np.zeros(spin.GbR.shape[1]), np.zeros(spin.GbR.shape[1]), np.empty(spin.Or.shape[0] + len(spin.ai))
+    fs_now, fs_prev, dvs = np.zeros(spin.GbR.shape[1]), np.zeros(spin.GbR.shape[1]), np.empty(len(spin.Or) + len(spin.ai))
     svals, fs_end = np.empty(len(spin.value)), np.zeros_like(fs_now)  # fs_end: at the step's end (``_spin_drive``)
     hr, hc = terms.rows, terms.cols
     turning = len(hr) > 0  # the inertial terms taken
