@@ -2,7 +2,7 @@
 stage solve against one factorised at every step.
 
     python -m benchmarks.gauss_step [--steps 2000] [--repeat 3] [--exact] [--integrator linear-gauss-exp]
-        [--time-step 1e-3]
+        [--time-step 1e-3] [--no-spin-accelerations]
 
 From the case's start state (``TimeLoop.start``, unchecked: no probes), ``GaussFollowingMap.run`` over ``--steps``
 steps with the run's loads at the steps and stage times, timed by ``time.process_time`` (best of ``--repeat``; the
@@ -10,6 +10,8 @@ first call compiles or loads the kernels and is not counted): µs a step, the re
 (``stats``). ``--exact``: the same steps with the solve factorised at every step (``refactor = -1``), and the largest
 difference of the kept states and of the stage forces g, each over its largest. ``--integrator``: the Gauss nodes'
 other rule, ``linear-gauss-exp`` (the exponential collocation: the same steps, other matrices), ``--time-step`` its step.
+``--no-spin-accelerations``: the spin terms without their acceleration entries (``angle_follow.SpinSpeedTerms``), the
+map as before issue 24's dM/dq finding: that term's cost a step.
 """
 
 from __future__ import annotations
@@ -38,7 +40,14 @@ def main(argv=None) -> int:
     ap.add_argument("--exact", action="store_true", help="also against a solve factorised at every step")
     ap.add_argument("--integrator", default="linear-gauss", choices=("linear-gauss", "linear-gauss-exp"))
     ap.add_argument("--time-step", type=float, default=8e-4)
+    ap.add_argument("--no-spin-accelerations", action="store_true")
     a = ap.parse_args(argv)
+    if a.no_spin_accelerations:
+        import functools
+
+        from mjdrive.transient import angle_follow, linear_map
+
+        linear_map.SpinSpeedTerms = functools.partial(angle_follow.SpinSpeedTerms, accelerations=False)
     run_mod = importlib.import_module("mjdrive.transient.run")
     case, cdir = load_case(CASE)
     case = case.with_options(duration=1.0)
@@ -69,12 +78,45 @@ def main(argv=None) -> int:
         return W, G
 
     W, G = timed(f"refactorised at {gm.refactor:g} rad")
+    _spin_cost(gm)
     if a.exact:
         gm._step, gm.refactor = None, -1.0
         Wx, Gx = timed("factorised at every step")
         print(f"difference: states {np.abs(W - Wx).max() / np.abs(Wx).max():.3g}, stage forces g "
               f"{np.abs(G - Gx).max() / np.abs(Gx).max():.3g} of their largest")
     return 0
+
+
+def _spin_cost(gm, n: int = 20000) -> None:
+    """The spin terms' evaluation a step (``angle_follow._spin_at``: x from the state, the entries at the angles, the
+    force) on its own, best of 5 runs of n calls at successive step times."""
+    import numba
+
+    from mjdrive.transient.angle_follow import _spin_at
+
+    sp = gm.spin
+    if not len(sp.value):
+        print("spin terms: none")
+        return
+
+    @numba.njit
+    def calls(f, spin, wr, wi, delta, dvs, svals, n, h):
+        for k in range(n):
+            _spin_at(f, spin, wr, wi, delta, dvs, svals, k * h)
+
+    nw = sp.Or.shape[1]
+    rng = np.random.default_rng(0)
+    wr, wi = rng.normal(size=nw) * 1e-9, rng.normal(size=nw) * 1e-9
+    args = (np.zeros(len(gm.spin_terms.rows)), sp, wr, wi, np.zeros(len(sp.p0)), np.empty(sp.Or.shape[0] + len(sp.ai)),
+            np.empty(len(sp.value)))
+    calls(*args, 10, gm.h)
+    best = np.inf
+    for _ in range(5):
+        c = time.process_time()
+        calls(*args, n, gm.h)
+        best = min(best, time.process_time() - c)
+    print(f"spin terms ({len(sp.value)} entries, {len(sp.ai)} accelerated spins): {1e6 * best / n:.2f} us a step "
+          f"for their evaluation (_spin_at)")
 
 
 if __name__ == "__main__":
