@@ -229,10 +229,11 @@ def held_map(lm, h: float, angles: np.ndarray, exponential: float = 0.0, stages:
     dcs, cosd, sind = np.zeros((ns, len(inertia.rows))), np.zeros((ns, na)), np.zeros((ns, na))
     turning = len(inertia.rows) > 0
     G = np.zeros((ns * nr, 2 * nw))  # the stage forces g* of the real state [Re w, Im w]
+    OxS = fm._stage_maps()
     for i in range(ns):
         phi = np.asarray(angles, float) + tt.v0a * fm.c[i] * h
         _coefficients(Js[i], phi, tt.rows, tt.cols, tt.c0, tt.cc, tt.cs, tt.which)
-        J, X = Js[i], step.OxS[i]
+        J, X = Js[i], OxS[i]
         Gi = (tt.Kv0 - J.T @ (tt.k[:, None] * J)) @ X[:nr] + (tt.Cv0 - J.T @ (tt.b[:, None] * J)) @ X[nr:2 * nr]
         if turning:
             _inertia_at(Hs[i], dcs[i], phi - inertia.p0, inertia)
@@ -240,7 +241,7 @@ def held_map(lm, h: float, angles: np.ndarray, exponential: float = 0.0, stages:
             cosd[i], sind[i] = np.cos(phi - inertia.p0) - 1.0, np.sin(phi - inertia.p0)
         G[i * nr:(i + 1) * nr] = Gi
     inv = _factor(step, Js, cosd, sind, tt.k, tt.b, inertia.rows, turning, ns, nr, np.zeros((0, 0, 0)))
-    Xw = step.EB @ (inv @ G)  # the end's response to the stage forces, plus R w (``_end``)
+    Xw = fm._end_map() @ (inv @ G)  # the end's response to the stage forces, plus R w (``_end``)
     d = np.arange(r, nw)
     Xw[:r, :r] += step.R1
     Xw[d, d] += step.Rr
@@ -316,6 +317,8 @@ class GaussFollowingMap:
         self.Ed = np.array([np.diag(E[j])[r:] for j in range(stages)])
         self.E1 = np.array([np.real(E[j][:r, :r]) for j in range(stages)])
         self.R, self.R1 = np.diag(R)[r:].copy(), np.real(R[:r, :r]).copy()
+        self.Qd = np.array([[np.diag(Q[i][j])[r:] for j in range(stages)] for i in range(stages)])  # (s, s, k)
+        self.Q1 = np.array([[np.real(Q[i][j][:r, :r]) for j in range(stages)] for i in range(stages)])
         dofs, ang = tt.dofs, tt.angles
         nr, na = len(dofs), len(ang)
         self.nr, self.na = nr, na
@@ -386,8 +389,10 @@ class GaussFollowingMap:
             XA = (np.zeros((0, nr)), np.zeros((na, 0, nr)), np.zeros((na, 0, nr)))
         lm = self.lm
         self._step = _GaussStep(
-            self.R.real.copy(), self.R.imag.copy(), c(self.R1), self.r, c(self._stage_maps()), c(self._end_map()),
-            c(self.Z), c(HP0), c(HZ0), c(HZc), c(HZs), c(KC0), c(_real(self.O)), c(_real(lm.MA[tt.dofs][self.ac])),
+            self.R.real.copy(), self.R.imag.copy(), c(self.R1), self.r, _real(self.Ox), c(self.Sd.real),
+            c(self.Sd.imag), c(self.S1), c(self.Qd.real), c(self.Qd.imag), c(self.Q1), c(self.Ed.real), c(self.Ed.imag),
+            c(self.E1), c(np.vstack([self.BR.real, self.BR.imag])), c(self.Z),
+            c(np.vstack([self.Z.reshape(-1, ns * nr), HP0.reshape(-1, ns * nr)])), c(HP0), c(HZ0), c(HZc), c(HZs), c(KC0), c(_real(self.O)), c(_real(lm.MA[tt.dofs][self.ac])),
             self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
             *XA)
         self._inertia = inertia
@@ -474,7 +479,7 @@ class GaussFollowingMap:
         drive = _GaussDrive(c(XD), c(De.real), c(De.imag), c(ADk), np.asarray(t, float))
         _gauss_steps(step, tendons, inertia, w.real.copy(), w.imag.copy(), drive, keep, _Kept(out_re, out_im, G, Gs),
                      self.stats, self.laws, self.spin,
-                     self.spin_drive if spin else self.spin_drive._replace(Ma=np.zeros_like(self.spin_drive.Ma)))
+                     self.spin_drive if spin else self.spin_drive._replace(Mk=np.zeros_like(self.spin_drive.Mk)))
         Gf = np.zeros((len(keep), F.shape[1]))
         Gf[:, tt.dofs] = G
         if spin and self.spin_terms is not None:  # the speed terms' force at the kept states (their accelerations)
@@ -490,30 +495,23 @@ def _spin_arrays(gm):
     stage rows' and the end's response to f_now and f_prev)."""
     lm, ns, nr, nw, c = gm.lm, gm.stages, gm.nr, len(gm.R) + gm.r, np.ascontiguousarray
     sp = spin_terms_of(lm, gm.tt.angles)
-    nx = gm.Ox.shape[0]
     if sp is None:
         z = np.zeros
-        return None, no_spin(nw, gm.na), _SpinDrive(z((ns, nx, 0)), z((ns, nx, 0)), z((2 * nw, 0)), z((2 * nw, 0)),
+        return None, no_spin(nw, gm.na), _SpinDrive(z((2 * nw, 0)), 1.0 + gm.c, -gm.c, z((len(gm.ac), 0)),
                                                       z((len(gm.ac), 0)))
     rows = sp.rows
-    X = [[gm.OxQB[i][j][:, rows] for j in range(ns)] for i in range(ns)]  # the stage rows of stage i to u_j
-    for i in range(ns):
-        X[i][i][2 * nr:] += gm.MinvAc[:, rows]
-    E = [np.vstack([gm.EB[j][:, rows].real, gm.EB[j][:, rows].imag]) for j in range(ns)]  # the end's [Re; Im]
-    now = [1.0 + gm.c[j] for j in range(ns)]
-    prev = [-gm.c[j] for j in range(ns)]
-    drive = _SpinDrive(c(np.array([sum(now[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
-                       c(np.array([sum(prev[j] * X[i][j] for j in range(ns)) for i in range(ns)])),
-                       c(sum(now[j] * E[j] for j in range(ns))), c(sum(prev[j] * E[j] for j in range(ns))),
-                       c(gm.MinvAc[:, rows]))
+    Ma = c(gm.MinvAc[:, rows])
+    drive = _SpinDrive(c(np.vstack([gm.lm.B_w[:, rows].real, gm.lm.B_w[:, rows].imag])), 1.0 + gm.c, -gm.c, Ma, Ma)
     return sp, spin_entries(sp, lm, np.zeros((0, 0)), np.zeros((nw, len(rows)))), drive
 
 
 class _GaussStep(NamedTuple):
     """``GaussFollowingMap``'s arrays for ``_gauss_steps``: the end's map of the roots (Rr + i Ri) and of the rigid
-    block (R1, r rows); the stage rows (e, e' on the DOFs and the accelerations H acts on) of each stage state S_i w of
-    the real state (OxS, ``_stage_maps``) and the end's response to the stage forces (EB, ``_end_map``); the stage
-    rows' response to (g_1 .. g_s) per stage (Z); the start pose's H Z (HP0), the turning inertia's H Z by harmonic
+    block (R1, r rows); the stage rows (e, e' on the DOFs and the accelerations H acts on) of a real stage state [Re;
+    Im] (Ox: one pass for all stages, ``_stage_rows``); the rule's closed forms in the block
+    coordinates, the roots' diagonal (real, imaginary parts) and the rigid block's: the stage state's map of w (Sr, Si,
+    S1) and of B u_j (Qr, Qi, Q1), the end's of B u_j (Er, Ei, E1); g's B ([Re; Im], Bg); the stage
+    rows' response to (g_1 .. g_s) per stage (Z), and stacked with HP0 below (ZH: one product a refinement); the start pose's H Z (HP0), the turning inertia's H Z by harmonic
     (HZ0, HZc, HZs: H(phi) Z without products per step), [Kv0 Cv0]; the outputs (Oe) and accelerations (AE) of a kept
     state; H's columns among the stage rows (yidx); the nodes c, the step, the refactorisation angle, the flush floor,
     the refinement's tolerance; a kept state's H Minv by harmonic (XA0, XAc, XAs)."""
@@ -522,9 +520,19 @@ class _GaussStep(NamedTuple):
     Ri: np.ndarray
     R1: np.ndarray
     r: int
-    OxS: np.ndarray
-    EB: np.ndarray
+    Ox: np.ndarray
+    Sr: np.ndarray
+    Si: np.ndarray
+    S1: np.ndarray
+    Qr: np.ndarray
+    Qi: np.ndarray
+    Q1: np.ndarray
+    Er: np.ndarray
+    Ei: np.ndarray
+    E1: np.ndarray
+    Bg: np.ndarray
     Z: np.ndarray
+    ZH: np.ndarray
     HP0: np.ndarray
     HZ0: np.ndarray
     HZc: np.ndarray
@@ -581,12 +589,14 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
 
 @numba.njit(cache=True)
 def _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, out):
-    """out = (H P) g of the stage forces g with each stage's own coefficients Js and inertia Hs (``_gauss_steps``)."""
-    Z, KC0, yidx = step.Z, step.KC0, step.yidx
+    """out = (H P) g of the stage forces g with each stage's own coefficients Js and inertia Hs (``_gauss_steps``): every
+    stage's rows Z_i g and the start pose's part H P0_i g in one product (``_GaussStep.ZH``)."""
+    nx, yidx = step.Z.shape[1], step.yidx
+    zz = step.ZH @ g
     for i in range(ns):
-        zi = Z[i] @ g
+        zi = zz[i * nx:(i + 1) * nx]
         J = Js[i]
-        o = J.T @ (k * (J @ zi[:nr]) + b * (J @ zi[nr:2 * nr])) - KC0 @ zi[:2 * nr]
+        o = J.T @ (k * (J @ zi[:nr]) + b * (J @ zi[nr:2 * nr])) - zz[ns * nx + i * nr:ns * nx + (i + 1) * nr]
         if turning:
             _add_rows(o, hr, Hs[i] @ zi[yidx])
         out[i * nr:(i + 1) * nr] = o
@@ -638,16 +648,16 @@ def _law_refine(step, inv, gs, sy, laws, XE, g0):
 
 
 class _SpinDrive(NamedTuple):
-    """The spin speed terms' drive for ``_gauss_steps`` (``GaussFollowingMap._spin_arrays``): of the stage rows per
-    stage by their force at the step's start (Xnow) and at the last step's (Xprev), of the end state [Re; Im] (Enow,
-    Eprev); of the accelerations the turning inertia takes at a kept state by their force there (Ma: Minv's rows;
-    zero in ``first``, whose loads already hold it)."""
+    """The spin speed terms' drive for ``_gauss_steps`` (``GaussFollowingMap._spin_arrays``): their B (Bs, [Re; Im]:
+    the block coordinates of their force), stage j's force u_j = now_j f_now + prev_j f_prev from the step's start
+    and the last step's; Minv's rows of the accelerations the turning inertia takes (Ma: the stage rows' own, and a kept
+    state's by its force there; a kept state's is zero in ``first``, whose loads already hold it: Mk)."""
 
-    Xnow: np.ndarray
-    Xprev: np.ndarray
-    Enow: np.ndarray
-    Eprev: np.ndarray
+    Bs: np.ndarray
+    now: np.ndarray
+    prev: np.ndarray
     Ma: np.ndarray
+    Mk: np.ndarray
 
 
 class _GaussDrive(NamedTuple):
@@ -661,12 +671,55 @@ class _GaussDrive(NamedTuple):
     t: np.ndarray
 
 
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+def _products(A, X, Y):
+    """Y[k] = A X[k] for each row of X: the few vectors of a step through one matrix, read once (sums reassociated:
+    rounding only; BLAS's dgemm of 2 columns measured 2.5x slower than two dgemv, this 1.5x faster)."""
+    for i in range(A.shape[0]):
+        if X.shape[0] == 2:
+            a0, a1 = 0.0, 0.0
+            for j in range(A.shape[1]):
+                a0 += A[i, j] * X[0, j]
+                a1 += A[i, j] * X[1, j]
+            Y[0, i], Y[1, i] = a0, a1
+        else:
+            for k in range(X.shape[0]):
+                a = 0.0
+                for j in range(A.shape[1]):
+                    a += A[i, j] * X[k, j]
+                Y[k, i] = a
+
+
 @numba.njit(cache=True)
-def _stage_rows(step, wv, XS):
-    """XS[i] = the stage rows of the stage state S_i w (no g, no load) of the real state wv: a product per stage
-    (``_stage_maps``)."""
-    for i in range(len(step.c)):
-        XS[i] = step.OxS[i] @ wv
+def _stage_states(step, wr, wi, VR, VI, SG):
+    """SG[i] = [Re; Im] of the stage state S_i w + sum_j Q_ij V_j (no g, no load) of the state w = wr + i wi, V_j = VR[j]
+    + i VI[j] the block coordinates of stage j's explicit forces (the spin speed terms'; zeros: none): the roots
+    elementwise, the rigid block (real) by its (r, r) maps; the stage rows are then one pass over Ox (``_stage_rows``)."""
+    r, nw, ns = step.r, len(wr), SG.shape[0]
+    for i in range(ns):
+        SG[i, :r] = step.S1[i] @ wr[:r]
+        SG[i, nw:nw + r] = 0.0
+        sr, si = step.Sr[i], step.Si[i]
+        for d in range(nw - r):
+            SG[i, r + d] = sr[d] * wr[r + d] - si[d] * wi[r + d]
+            SG[i, nw + r + d] = sr[d] * wi[r + d] + si[d] * wr[r + d]
+        for j in range(ns):
+            SG[i, :r] += step.Q1[i, j] @ VR[j, :r]
+            qr, qi = step.Qr[i, j], step.Qi[i, j]
+            for d in range(nw - r):
+                SG[i, r + d] += qr[d] * VR[j, r + d] - qi[d] * VI[j, r + d]
+                SG[i, nw + r + d] += qr[d] * VI[j, r + d] + qi[d] * VR[j, r + d]
+
+
+@numba.njit(cache=True)
+def _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS):
+    """XS[i] = the stage rows of stage i without g or loads: of the stage state (``_stage_states``), all stages in one
+    product, and the explicit forces' own accelerations (Minv u_i on the accelerations' rows, U empty: none)."""
+    _stage_states(step, wr, wi, VR, VI, SG)
+    _products(step.Ox, SG, XS)
+    n = XS.shape[1] - sdrive.Ma.shape[0]
+    for i in range(U.shape[0] if U.shape[1] else 0):
+        XS[i, n:] += sdrive.Ma @ U[i]
 
 
 @numba.njit(cache=True)
@@ -691,31 +744,45 @@ def _refine(step, inv, gs, sy, stats, g0):
 
 
 @numba.njit(cache=True)
-def _end(step, wr, wi, g, der, dei):
-    """The step's end: R w + the loads' drive (der + i dei) + the stage forces' response E_j B g_j (``_end_map``)."""
-    r, nw = step.r, len(wr)
-    eb = step.EB @ g
+def _end(step, wr, wi, g, VR, VI, der, dei):
+    """The step's end: R w + the loads' drive (der + i dei) + sum_j E_j (V_j + B g_j), V_j = VR[j] + i VI[j] the
+    explicit forces' block coordinates (``_stage_states``), E_j's roots elementwise and its rigid block (real)."""
+    r, nw, ns = step.r, len(wr), VR.shape[0]
+    UB = np.empty((ns, 2 * nw))  # [Re; Im] B g_j of each stage, plus V_j
+    _products(step.Bg, g.reshape(ns, -1), UB)
+    UR, UI = VR + UB[:, :nw], VI + UB[:, nw:]
     nwr, nwi = np.empty(nw), np.zeros(nw)
     if r:
-        nwr[:r] = step.R1 @ wr[:r] + der[:r] + eb[:r]
-    nwr[r:] = step.Rr * wr[r:] - step.Ri * wi[r:] + der[r:] + eb[r:nw]
-    nwi[r:] = step.Rr * wi[r:] + step.Ri * wr[r:] + dei[r:] + eb[nw + r:]
+        nwr[:r] = step.R1 @ wr[:r] + der[:r]
+        for j in range(ns):
+            nwr[:r] += step.E1[j] @ UR[j, :r]
+    Rr, Ri = step.Rr, step.Ri
+    for d in range(nw - r):
+        x, y = Rr[d] * wr[r + d] - Ri[d] * wi[r + d] + der[r + d], Rr[d] * wi[r + d] + Ri[d] * wr[r + d] + dei[r + d]
+        for j in range(ns):
+            er, ei = step.Er[j, d], step.Ei[j, d]
+            x += er * UR[j, r + d] - ei * UI[j, r + d]
+            y += er * UI[j, r + d] + ei * UR[j, r + d]
+        nwr[r + d], nwi[r + d] = x, y
     return nwr, nwi
 
 
 @numba.njit(cache=True)
-def _spin_step(spin, sdrive, wr, wi, delta, first, fs_now, fs_prev, work, XS):
+def _spin_step(spin, sdrive, wr, wi, delta, first, fresh, fs_now, fs_prev, work, U):
     """The spin speed terms' part of a step (``_SpinDrive``): -c_spin at the step's start state (wr, wi), its turning
-    angles turned by delta (fs_now; the last step's fs_prev, held on the ``first`` step), into the stage rows XS; the
-    end's drive [Re; Im] returned; fs_prev moves on."""
-    _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1])
+    angles turned by delta (fs_now, unless not ``fresh``: already there from the kept state; the last step's fs_prev,
+    held on the ``first`` step), extrapolated to the stages (U[j] = u_j); their block coordinates (VR, VI) returned;
+    fs_prev moves on."""
+    if fresh:
+        _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1])
     if first:
         fs_prev[:] = fs_now
-    for i in range(XS.shape[0]):
-        XS[i] += sdrive.Xnow[i] @ fs_now + sdrive.Xprev[i] @ fs_prev
-    de = sdrive.Enow @ fs_now + sdrive.Eprev @ fs_prev
+    for j in range(U.shape[0]):
+        U[j] = sdrive.now[j] * fs_now + sdrive.prev[j] * fs_prev
     fs_prev[:] = fs_now
-    return de
+    V = np.empty((U.shape[0], sdrive.Bs.shape[0]))
+    _products(sdrive.Bs, U, V)
+    return V[:, :len(wr)], V[:, len(wr):]
 
 
 @numba.njit(cache=True)
@@ -731,9 +798,9 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     XD, Der, Dei, ADk, t = drive
     out_re, out_im, G, Gsp = out
-    nsp = len(spin.value)
-    fs_now, fs_prev = np.zeros(sdrive.Enow.shape[1]), np.zeros(sdrive.Enow.shape[1])
-    dvs, svals, de = np.empty(spin.Or.shape[0]), np.empty(nsp), np.zeros(2 * len(wr))
+    nsp, nsr = len(spin.value), sdrive.Bs.shape[1]
+    fs_now, fs_prev, U = np.zeros(nsr), np.zeros(nsr), np.zeros((len(step.c), nsr))
+    dvs, svals = np.empty(spin.Or.shape[0]), np.empty(nsp)
     cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows
@@ -744,11 +811,10 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     dcs = np.zeros((ns, len(hr)))
     H1, dc1 = np.empty_like(inertia.H0), np.empty(len(hr))
     cosd, sind = np.zeros((ns, na)), np.zeros((ns, na))
-    Jk = np.zeros((nt, nr))
-    wv = np.empty(2 * nw)
+    Jk, wv = np.zeros((nt, nr)), np.empty(2 * nw)
     inv, at = np.eye(ns * nr), np.full(na, np.inf)
     gs, hg = np.empty(ns * nr), np.empty(ns * nr)
-    XS = np.empty((ns, step.OxS.shape[1]))
+    XS, SG, VR, VI = np.empty((ns, step.Ox.shape[0])), np.empty((ns, 2 * nw)), np.zeros((ns, nw)), np.zeros((ns, nw))
     phis = np.empty((ns, na))
     nb = len(laws.d0)
     Dks, XE = np.zeros((ns, nr, nr) if nb else (0, 0, 0)), np.zeros((ns, nr))
@@ -762,16 +828,17 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         x = Oe @ wv
         if nsp:  # the spin force first: the accelerations the turning inertia takes there feel it as the step's did
             _spin_at(Gsp[0], spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
-        G[0] = _state_force(x, wv, ADk[0] + sdrive.Ma @ Gsp[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1,
+            fs_now[:] = Gsp[0]  # the first step's start
+        G[0] = _state_force(x, wv, ADk[0] + sdrive.Mk @ Gsp[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1,
                             tendons, inertia, step, nr, laws)
         out_re[0], out_im[0] = wr, wi
         j = 1
     for s in range(len(t) - 1):
         acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
-        _stage_rows(step, wv, XS)
-        if nsp:  # -c_spin at the step's start, extrapolated to the stages from the last step's (first step: held)
-            de = _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0, fs_now, fs_prev,
-                            (dvs, svals), XS)
+        if nsp:  # -c_spin at the step's start (a kept state's: already there), extrapolated to the stages from the
+            VR, VI = _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0,  # last step's
+                                j == 0 or keep[j - 1] != s, fs_now, fs_prev, (dvs, svals), U)
+        _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS)
         for i in range(ns):
             ch = cn[i] * h
             phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
@@ -804,7 +871,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
                 laws.stats[2] += 1
         else:
             g = _refine(step, inv, gs, (Js, Hs, k, b, hr, turning, nr, hg), stats, guess if s > 1 else inv @ gs)
-        wr, wi = _end(step, wr, wi, g, Der[s] + de[:nw], Dei[s] + de[nw:])
+        wr, wi = _end(step, wr, wi, g, VR, VI, Der[s], Dei[s])
         if s % 256 == 0:
             _flush(wr, wi, step.tiny)
         wv[:nw], wv[nw:] = wr, wi
@@ -814,7 +881,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
             x = Oe @ wv
             if nsp:
                 _spin_at(Gsp[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals)
-            G[j] = _state_force(x, wv, ADk[j] + sdrive.Ma @ Gsp[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk,
+                fs_now[:] = Gsp[j]  # the next step's start
+            G[j] = _state_force(x, wv, ADk[j] + sdrive.Mk @ Gsp[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk,
                                 H1, dc1, tendons, inertia, step, nr, laws)
             out_re[j], out_im[j] = wr, wi
             j += 1
