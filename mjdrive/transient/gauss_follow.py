@@ -561,7 +561,7 @@ def _tendon_force(J, e, de, k, b, L0, q0R, f0, Kv0, Cv0):
 def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, laws):
     """g at a state (outputs x, real state wv) at its own angle phi: the tendons' difference, the rolling bearings'
     laws beyond the bulk and, with the turning inertia, its part with the accelerations solved for ((I + H Minv) g =
-    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``)."""
+    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``; a solve on H's rows only)."""
     rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
     _coefficients(J, phi, rows, cols, c0, cc, cs, which)
     g = _tendon_force(J, x[:nr], x[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
@@ -581,10 +581,16 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
     _add_rows(g, hr, -(H @ y + dc))
     X = step.XA0.copy()
     for a in range(len(delta)):
-        X += (np.cos(delta[a]) - 1.0) * step.XAc[a] + np.sin(delta[a]) * step.XAs[a]
-    A = np.eye(nr)
-    _add_rows(A, hr, X)
-    return np.linalg.solve(A, g)
+        ca, sa, Xc, Xs = np.cos(delta[a]) - 1.0, np.sin(delta[a]), step.XAc[a], step.XAs[a]
+        for m in range(X.shape[0]):
+            for d in range(nr):
+                X[m, d] += ca * Xc[m, d] + sa * Xs[m, d]
+    # (I + rows hr of X) g_new = g: the other rows keep g, the rows hr solve (I + X[:, hr]) g_h = g_h - X_other g_other
+    go = g.copy()
+    go[hr] = 0.0
+    A = X[:, hr] + np.eye(len(hr))
+    g[hr] = np.linalg.solve(A, g[hr] - X @ go)
+    return g
 
 
 @numba.njit(cache=True)
