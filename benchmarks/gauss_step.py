@@ -2,13 +2,15 @@
 stage solve against one factorised at every step.
 
     python -m benchmarks.gauss_step [--steps 2000] [--repeat 3] [--exact] [--integrator linear-gauss-exp]
-        [--time-step 1e-3]
+        [--time-step 1e-3] [--save FILE] [--against FILE]
 
 From the case's start state (``TimeLoop.start``, unchecked: no probes), ``GaussFollowingMap.run`` over ``--steps``
 steps with the run's loads at the steps and stage times, timed by ``time.process_time`` (best of ``--repeat``; the
 first call compiles or loads the kernels and is not counted): µs a step, the refinements and factorisations
 (``stats``). ``--exact``: the same steps with the solve factorised at every step (``refactor = -1``), and the largest
-difference of the kept states and of the stage forces g, each over its largest. ``--integrator``: the Gauss nodes'
+difference of the kept states and of the stage forces g, each over its largest. ``--save FILE``: the kept states and
+forces into an ``.npz``; ``--against FILE``: their largest difference from such a file (another commit's kernel on
+the same steps: a refactor's "within rounding"). ``--integrator``: the Gauss nodes'
 other rule, ``linear-gauss-exp`` (the exponential collocation: the same steps, other matrices), ``--time-step`` its step.
 """
 
@@ -38,6 +40,8 @@ def main(argv=None) -> int:
     ap.add_argument("--exact", action="store_true", help="also against a solve factorised at every step")
     ap.add_argument("--integrator", default="linear-gauss", choices=("linear-gauss", "linear-gauss-exp"))
     ap.add_argument("--time-step", type=float, default=8e-4)
+    ap.add_argument("--save", default=None, help="the kept states and forces into this .npz")
+    ap.add_argument("--against", default=None, help="their largest difference from this --save file")
     a = ap.parse_args(argv)
     run_mod = importlib.import_module("mjdrive.transient.run")
     case, cdir = load_case(CASE)
@@ -69,6 +73,13 @@ def main(argv=None) -> int:
         return W, G
 
     W, G = timed(f"refactorised at {gm.refactor:g} rad")
+    if a.save:
+        np.savez(a.save, W=W, G=G, stats=gm.stats)
+    if a.against:
+        ref = np.load(a.against)
+        print(f"against {a.against}: states {np.abs(W - ref['W']).max() / np.abs(ref['W']).max():.3g}, forces "
+              f"{np.abs(G - ref['G']).max() / np.abs(ref['G']).max():.3g} of their largest (identical: "
+              f"{np.array_equal(W, ref['W'])}, {np.array_equal(G, ref['G'])}); counts {ref['stats']} there")
     if a.exact:
         gm._step, gm.refactor = None, -1.0
         Wx, Gx = timed("factorised at every step")
