@@ -795,7 +795,7 @@ def _spin_step(spin, sdrive, wr, wi, delta, first, fresh, fs_now, fs_prev, work,
     fs_prev[:] = fs_now
     V = np.empty((U.shape[0], sdrive.Bs.shape[0]))
     _products(sdrive.Bs, U, V)
-    return V[:, :len(wr)], V[:, len(wr):]
+    return np.ascontiguousarray(V[:, :len(wr)]), np.ascontiguousarray(V[:, len(wr):])  # C, as the held zeros
 
 
 @numba.njit(cache=True)

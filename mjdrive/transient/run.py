@@ -407,12 +407,13 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                     continue
                 # a redo's escalated scheme whose probes pass no step (the followed map's accumulated phase at a
                 # lightly damped mode): that scheme's ``escalation``, as when its window had failed
-                tried = integrator or (candidates[0] if candidates else None)
+                tried = integrator or (candidates[0] if candidates else None)  # the followed maps escalate alike
                 nxt = schemes.get(tried).escalation if tried in schemes.REGISTRY else None
                 if isinstance(e, VerificationError) or not redone or time_step is not None or nxt is None \
                         or len(redone) >= REDOS:
                     raise
-                redone.append({"scheme": _named(candidates) if candidates else integrator, "rho_inf": rho_inf,
+                redone.append({"scheme": candidates[0] if candidates else integrator, "rho_inf": rho_inf,
+                               **({"candidates": list(candidates)} if candidates else {}),
                                "time_step_s": None, "window_start_s": None, "why": "no step passed the probes",
                                "error": None, "worst_channel": "", "failed": str(e),
                                "next": f"{_named(nxt)} at its chosen step"})

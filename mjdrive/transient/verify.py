@@ -238,7 +238,7 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
     window lies just before it: a change at 0.02 s after a start window of 0.02 s was once skipped; a change whose window
     lies inside one already taken is not taken again); a sample already
     taken is not taken twice (the longer window kept: a change that outlasts a short run moves its window back to
-    the start's). The largest change's window lasts ``memory_s`` (a linearised scheme's, ``change_memory``) after
+    the start's). The largest change's window lasts ``memory_s`` (the frozen linear map's: ``linear_bulk`` without ``speed_terms``, ``change_memory``) after
     the change's end (the in-band modes' memory,
     ``stepping.accumulated_phase``'s ``phase_memory_s``), at most ``MEMORY_WINDOW_MAX_S``, ending by the run's end: a
     drift of the equations that outlasts a short window (the 1.5 kHz NREL grid fault of ``benchmarks.contract_audit
@@ -281,7 +281,7 @@ def change_memory(scheme, long: bool, memory_s: float) -> float:
     ``speed_terms``) drift from MuJoCo's after a speed change by a residual no smaller step refines: ``memory_s``. The
     followed maps take that change (``angle_follow.SpinSpeedTerms``: the velocity terms at the speed reached and the
     spins' accelerations through dM/dq): ``benchmarks.contract_audit b1500_long`` drifted to 1.3e-3 at any step before
-    the acceleration entries, 3.3e-5 after the fault with them, and the audit of all 14 variants passes without the
+    the acceleration entries, at most 3.1e-5 (Gauss) and 5.4e-5 (trapezoidal) per 0.1 s after the fault with them, and the audit of all 14 variants passes without the
     memory window (docs/transient.md): 0, as for a scheme stepping MuJoCo's own equations (the core, MuJoCo's
     integrators, the converged stepping), whose step error's drift over the memory the accumulated-phase bound covers a
     priori (the short windows; on a gear run every window lasts the memory anyway, ``ShadowVerifier.n_long``:
@@ -369,9 +369,11 @@ class ShadowVerifier:
         ref = f"rk4 at {self.h:.4g} s" + (" (half the run's step)" if self.self_check else "")
         v = Verification(True, self.bound, self.enforced, ref, run_cpu_s=run_cpu_s,
                          why_not_enforced=self.why_not_enforced, accumulated=accumulated,
-                         note=f"windows of {self.length:.4g} s (a load change's over it, the largest's and the modes' memory "
-                              f"after it, {min(self.memory_s, MEMORY_WINDOW_MAX_S):.3g} s, by the run's end): the load "
-                              f"changes, the end, then evenly spaced ones within {100 * CPU_SHARE:g} % of the run's CPU")
+                         note=f"windows of {self.length:.4g} s (a load change's over it"
+                              + (f", the largest's and the modes' memory after it, "
+                                 f"{min(self.memory_s, MEMORY_WINDOW_MAX_S):.3g} s, by the run's end" if self.memory_s else "")
+                              + f"): the load changes, the end, then evenly spaced ones within {100 * CPU_SHARE:g} % of "
+                                "the run's CPU")
         if self.n_long > self.n:
             v.note = (f"windows of {self.n_long / self.fs:.4g} s (the in-band modes' memory, capped by the run: a run "
                       f"with gear excitation, whose drift the accumulated-phase bound does not cover) from the start, "
