@@ -784,18 +784,18 @@ def _end(step, wr, wi, g, VR, VI, der, dei):
 def _spin_step(spin, sdrive, wr, wi, delta, first, fresh, fs_now, fs_prev, work, U, t):
     """The spin speed terms' part of a step (``_SpinDrive``): -c_spin at the step's start state (wr, wi), its turning
     angles turned by delta (fs_now, unless not ``fresh``: already there from the kept state; the last step's fs_prev,
-    held on the ``first`` step), extrapolated to the stages (U[j] = u_j); their block coordinates (VR, VI) returned;
-    fs_prev moves on."""
+    held on the ``first`` step), extrapolated to the stages (U[j] = u_j); their block coordinates into (VR, VI) of
+    ``work`` (dvs, svals, V, VR, VI: the step loop's buffers); fs_prev moves on."""
     if fresh:
         _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1], t)
+    V, VR, VI = work[2], work[3], work[4]
     if first:
         fs_prev[:] = fs_now
     for j in range(U.shape[0]):
         U[j] = sdrive.now[j] * fs_now + sdrive.prev[j] * fs_prev
     fs_prev[:] = fs_now
-    V = np.empty((U.shape[0], sdrive.Bs.shape[0]))
     _products(sdrive.Bs, U, V)
-    return np.ascontiguousarray(V[:, :len(wr)]), np.ascontiguousarray(V[:, len(wr):])  # C, as the held zeros
+    VR[:], VI[:] = V[:, :len(wr)], V[:, len(wr):]
 
 
 @numba.njit(cache=True)
@@ -812,7 +812,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     XD, Der, Dei, ADk, t = drive
     out_re, out_im, G, Gsp = out
     nsp, nsr = len(spin.value), sdrive.Bs.shape[1]
-    fs_now, fs_prev, U = np.zeros(nsr), np.zeros(nsr), np.zeros((len(step.c), nsr))
+    fs_now, fs_prev, U, V = np.zeros(nsr), np.zeros(nsr), np.zeros((len(step.c), nsr)), np.empty((len(step.c), sdrive.Bs.shape[0]))
     dvs, svals = np.empty(spin.Or.shape[0] + len(spin.ai)), np.empty(nsp)
     cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
@@ -849,8 +849,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     for s in range(len(t) - 1):
         acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
         if nsp:  # -c_spin at the step's start (a kept state's: already there), extrapolated to the stages from the
-            VR, VI = _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0,  # last step's
-                                j == 0 or keep[j - 1] != s, fs_now, fs_prev, (dvs, svals), U, t[s])
+            _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0,  # last step's
+                       j == 0 or keep[j - 1] != s, fs_now, fs_prev, (dvs, svals, V, VR, VI), U, t[s])
         _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS)
         for i in range(ns):
             ch = cn[i] * h
