@@ -169,3 +169,59 @@ def test_a_linear_local_redo_that_does_not_halve_the_error_moves_to_rk4(tmp_path
     stalled = [b for a, b in zip(redone, redone[1:]) if a["scheme"] == b["scheme"] == "linear-local"]
     assert stalled and stalled[0]["next"] == "rk4 at its chosen step", redone
     assert rj["integrator"] == "rk4" and calls["n"] == 4 and rj["verification"]["max_error"] <= 1e-2, redone
+
+
+def test_a_local_force_equal_to_the_bulks_leaves_the_followed_map_unchanged_on_a_turning_stage():
+    """The local tendons' start force is taken at the step's start angle (``angle_follow._steps``): on the toothed Lin &
+    Parker stage at 600 rpm (its meshes turn with the carrier), with every mesh's local law set to the bulk's own
+    (k = k_mean, no dead band), linear-local's map must step what the followed map steps. From a state with the
+    translations displaced (2e-5 m, random), 0.04 s at 2e-5 s: the positions' largest difference, relative to the
+    largest displacement from the rigid spin, is 1.28e-5 (9.97e-5, 2.83e-6 at 4e-5, 1e-5 s: the trapezoidal rule's
+    and the solve's differences, falling faster than h^2). Before, the start deflection was read with the step end's
+    rows of J, (J(phi + h phi') - J(phi)) (q0 + e) off: 5.13e-4 (1.08e-3, 2.56e-4 at 4e-5, 1e-5 s, first order)."""
+    from test_phasing_lin_parker import toothed_lin_parker
+
+    from mjdrive.transient.angle_follow import FollowingMap
+    from mjdrive.transient.excitation import MeshExcitation
+    from mjdrive.transient.inputs import Loads
+    from mjdrive.transient.linear_map import LinearEquations, LinearMap
+    from mjdrive.transient.local_forces import LocalForces
+    from mjdrive.transient.loop import initial_state
+    from mjdrive.transient.run import prepare
+
+    rpm = 600.0
+    case = {"name": "lp", "duration": 0.05, "output_rate_hz": 2000, "bandwidth_hz": 300,
+            "initial": {"component": "@input", "speed_rpm": rpm}, "rotor": {"component": "@input", "speed_rpm": rpm},
+            "generator": {"model": "torque", "component": "@output", "torque_signal": {"constant": 200.0}},
+            "damping": {"modal_ratio": 0.05, "at_hz": 300, "mesh_seed_ratio": True}}
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory() as tmp:
+        p = Path(tmp) / "lp.yaml"
+        p.write_text(yaml.safe_dump(case))
+        c, d = load_case(p)
+    dt = parse_model(toothed_lin_parker())
+    pp = prepare(dt, c, d, integrator="rk4", time_step=1e-5, unchecked=True)
+    cdt = pp.cdt
+    loads = Loads(cdt, pp.inputs, pp.generator, pp.flywheel, pp.qvel0, pp.rotor_speed, c.duration)
+    gears = MeshExcitation(cdt, dt)
+    q0, v0 = initial_state(cdt, pp.generator, pp.qvel0, loads, 0.0)
+    gears.restore()  # the bulk as compiled
+    lm = LinearEquations(cdt, q0, v0)
+    local = LocalForces(gears)
+    assert len(local) == 8 and not np.any(local.lo0) and not np.any(local.hi0)
+    local.hA[:] = 0.0  # k(theta) = k_mean: the local law is the bulk's own
+    trans = [i for i, lb in enumerate(cdt.dof_labels) if not lb.endswith(":spin")]
+    dq = np.zeros(cdt.nv)
+    dq[trans] = 2e-5 * np.random.default_rng(1).standard_normal(len(trans))
+    h = 2e-5
+    n = int(round(0.04 / h))
+    t = h * np.arange(n + 1)
+    F = loads(t)
+    Q = {}
+    for name, eq in (("followed", lm.following()), ("local", lm.with_local(local))):
+        W, _ = FollowingMap(eq, h, LinearMap(eq, h)).run(eq.to_w(q0 + dq, v0, 0.0), F, np.arange(n + 1), t)
+        Q[name] = eq.physical(W, t)[0]
+    scale = np.abs(Q["followed"] - q0 - np.outer(t, v0)).max()
+    rel = np.abs(Q["local"] - Q["followed"]).max() / scale
+    assert rel <= 5e-5, rel  # measured 1.28e-5 (before: 5.13e-4)

@@ -1063,7 +1063,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
     idx, nl = local.idx, len(local.idx)
     ka, kb, lo, hi = np.empty(nl), np.empty(nl), np.empty(nl), np.empty(nl)
     sa, s_prev, db_guess = np.empty(nl), np.empty(nl), np.empty(nl)
-    Jl = np.zeros((nl, nr))
+    Jl = np.zeros((nl, nr))  # the local tendons' rows of J at the step's end angle
     nb, law_iters, g_last, Dk = len(laws.d0), LAW_ITERATIONS + 1, g.copy(), np.zeros((nr, nr) if len(laws.d0) else (0, 0))
     sy = _System(J, kk, bb, Pq, Pv, HP0, hr if turning else hr[:0], H, Py)
     if nl:  # g holds the bulk's linear spring on the local tendons at the start: their force before the first step
@@ -1071,6 +1071,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         _coefficients(J, phi0, rows, cols, c0, cc, cs, which)
         _take_rows(Jl, J, idx)
         s_prev[:] = local.kmean * (Jl @ (q0R + x[:nr]) - L0[idx]) + local.bmean * (Jl @ x[nr:2 * nr])
+    Jla = Jl.copy()  # ... at the step's start angle (the last step's end): the start's deflection and force
     j = 0
     if len(keep) and keep[0] == 0:
         out_re[0], out_im[0], G[0], Gs[0] = wr, wi, g, fs_prev
@@ -1088,8 +1089,11 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         if nl:
             _take_rows(Jl, J, idx)
             _local_laws(local, x, t[s], h, nr, ka, kb, lo, hi)
-            da = Jl @ (q0R + x[:nr])
-            dva = Jl @ x[nr:2 * nr]
+            # the start's deflection by the start angle's rows, as its force s_prev: by the end angle's it moved by
+            # (J(phi + h phi') - J(phi)) (q0 + e), a first-order error in the start force where the turning line of
+            # action projects large ground-frame translations (the NREL floating sun 2 after the grid fault)
+            da = Jla @ (q0R + x[:nr])
+            dva = Jla @ x[nr:2 * nr]
             db_guess[:] = da + h * dva
         moved = na > 0 and np.abs(phi - at).max() > refactor
         _predict(br, bi, wr, wi, R1, Rr, Ri, r, dr[s], di[s])
@@ -1099,7 +1103,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
             gst = g
             if nl:
                 events = _local_coefficients(local, ka, kb, lo, hi, da, dva, db_guess, kk, off, bb, sa)
-                gst = g + Jl.T @ (s_prev - sa)  # the start's local force with this step's law and weight
+                gst = g + Jla.T @ (s_prev - sa)  # the start's local force with this step's law and weight
             wsr[:] = br + GaRr @ gst
             wsi[:] = bi + GaRi @ gst
             xs = Or @ wsr + Oi @ wsi
@@ -1129,6 +1133,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         x = xs + Pfull @ g
         if nl:
             s_prev[:] = kk[idx] * (Jl @ (q0R + x[:nr])) - off[idx] + bb[idx] * (Jl @ x[nr:2 * nr])
+            Jla[:] = Jl
         if j < len(keep) and keep[j] == s + 1:
             out_re[j], out_im[j], G[j] = wr, wi, g
             _spin_at(Gs[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[s + 1])
