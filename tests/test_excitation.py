@@ -329,3 +329,60 @@ def test_a_recorded_bearing_force_has_the_clearance_in_it():
     assert np.all(fy == 0.0)
     wb = Y[:, rec.names.index("bearing/wb/Fx_N")]  # no clearance: linear
     assert np.allclose(wb, 0.0)
+
+
+def _numpy_update(ex, m, d, ahead, span):
+    """``MeshExcitation.update`` in its vectorised numpy form (as it was before it was compiled): (k, lengthspring,
+    damping) of the terms' tendons."""
+    from mjdrive.transient.excitation import wave_mean
+
+    th = ex.angles(d.qpos, d.qvel, ahead)
+    k = ex.stiffness(th)
+    if span > 0 and ex.w_rows.size:
+        rate = (ex.Wv @ d.qvel)[ex.w_rows]
+        k[ex.w_rows] = ex.k_mean[ex.w_rows] * wave_mean(th[ex.w_rows] - 0.5 * span * rate,
+                                                        th[ex.w_rows] + 0.5 * span * rate, *ex.w_tab.T)
+    e = ex.transmission_error(th)
+    lo, hi = ex.lo + e, ex.hi + e
+    c = m.tendon_damping[ex.tendon].copy()
+    if ex.gated.size:
+        g = ex.gated
+        dd = ex._gated_deflection(m, d, ahead)
+        c[g] = ex.c[g] * ((dd > hi[g]) | (dd < lo[g]))
+    return k, np.column_stack([lo, hi]), c
+
+
+@pytest.mark.parametrize("mesh", [
+    {"stiffness": "iso6336", "variation": {"wave": "contact_ratio"}, "backlash_um": B_UM},
+    {"stiffness": K0, "variation": {"harmonics": [[0.2, 0.1], [0.05, 0.0]]}, "backlash_um": B_UM,
+     "transmission_error": {"harmonics_um": [[TE_UM, 3.0]]}},
+])
+def test_the_compiled_update_is_the_vectorised_one(mesh):
+    """``MeshExcitation.update`` runs compiled before every MuJoCo step of an excited model: at random states (mesh
+    angles over many cycles, deflections on both sides of the backlash), steps 0 and 1e-5 s swept, it writes the
+    stiffness, TE-shifted dead band and gated damping that the vectorised formulas give (``angles``, ``stiffness``,
+    ``wave_mean``, ``transmission_error``, ``_gated_deflection``), to round-off."""
+    _dt, cdt, ex = pair(mesh | {"damping": 400.0})
+    m, d = cdt.model, mujoco.MjData(cdt.model)
+    rng = np.random.default_rng(3)
+    t = ex.tendon
+    a, b = (ex._gated_deflection(m, _at(d, q), 0.0)[0] for q in ((1.0, 0.0), (0.0, 1.0)))  # deflection per angle
+    gated = []
+    for _ in range(40):
+        q0 = rng.uniform(-20.0, 20.0)  # the pinion over many mesh cycles, the deflection within +/- 2 backlashes
+        d.qpos[:] = q0, (rng.uniform(-2.0, 2.0) * B_UM * 1e-6 - a * q0) / b
+        d.qvel[:] = rng.uniform(-300.0, 300.0, m.nv)
+        mujoco.mj_forward(m, d)
+        for ahead, span in ((0.0, 0.0), (5e-6, 1e-5)):
+            k, band, c = _numpy_update(ex, m, d, ahead, span)
+            ex.update(m, d, ahead, span)
+            assert np.allclose(m.tendon_stiffness[t], k, rtol=1e-12, atol=0)
+            assert np.allclose(m.tendon_lengthspring[t], band, rtol=1e-12, atol=1e-18)
+            assert np.array_equal(m.tendon_damping[t], c)
+            gated.append(c[0] > 0)
+    assert 10 < sum(gated) < 70  # both in contact and inside the dead band
+
+
+def _at(d, q):
+    d.qpos[:] = q
+    return d

@@ -14,7 +14,9 @@ outside the dead band and exactly zero inside it (MuJoCo's two-valued tendon spr
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from ..description.gearing import mesh_iso6336
@@ -240,27 +242,43 @@ class MeshExcitation:
         ``span`` (s): a rectangular wave's stiffness is its mean over the angles swept in ``span`` about that time
         (the step), not its value there: held at one angle, a jump lands anywhere in the step, which makes even
         MuJoCo's RK4 first order in the wave (a spur pair with backlash: 1.23e-2, 4.3e-3, 2.7e-3 at 2e-5, 1e-5,
-        5e-6 s against 2e-6 s); 0: the value at the angle."""
+        5e-6 s against 2e-6 s); 0: the value at the angle.
+
+        Compiled (``_update``): it runs before every step of MuJoCo's stepping of an excited model (the converged
+        stepping, the shadow windows, the probes' RK4), where the vectorised numpy form (``angles``, ``stiffness``,
+        ``wave_mean``, ``transmission_error``: about 30 small-array calls) cost 57 % of an RK4 step of the excited NREL
+        5 MW model (cProfile of its grid fault: 181.6 s in ``update`` against 350.0 s in ``mj_step``)."""
         if not self.terms:
             return
         ahead = 0.5 * model.opt.timestep if ahead is None else ahead
-        th = self.angles(data.qpos, data.qvel, ahead)
-        t = self.tendon
-        model.tendon_stiffness[t] = self.stiffness(th)
-        if span > 0 and self.w_rows.size:
-            rate = (self.Wv @ data.qvel)[self.w_rows]
-            model.tendon_stiffness[t[self.w_rows]] = self.k_mean[self.w_rows] * wave_mean(
-                th[self.w_rows] - 0.5 * span * rate, th[self.w_rows] + 0.5 * span * rate, *self.w_tab.T)
-        lo, hi = self.lo, self.hi
-        if self.e_rows.size:
-            e = self.transmission_error(th)
-            lo, hi = lo + e, hi + e
-            model.tendon_lengthspring[t, 0] = lo
-            model.tendon_lengthspring[t, 1] = hi
-        if self.gated.size:
-            g = self.gated
-            d = self._gated_deflection(model, data, ahead)
-            model.tendon_damping[t[g]] = self.c[g] * ((d > hi[g]) | (d < lo[g]))
+        _update(self._kernel, data.qpos, data.qvel, float(ahead), float(span), model.wrap_prm, model.tendon_stiffness,
+                model.tendon_damping, model.tendon_lengthspring)
+
+    @property
+    def _kernel(self) -> "_Terms":
+        k = getattr(self, "_kernel_arrays", None)
+        if k is None:
+            c = np.ascontiguousarray
+            e_rows = self.e_rows.astype(np.int64)
+            wave = np.zeros((len(self.terms), 3))
+            wave[self.w_rows] = self.w_tab
+            hA = np.zeros((len(self.terms), self.hA.shape[1]))
+            hB = np.zeros_like(hA)
+            hA[self.h_rows], hB[self.h_rows] = self.hA, self.hB
+            eA = np.zeros((len(self.terms), self.eA.shape[1]))
+            eB = np.zeros_like(eA)
+            eA[e_rows], eB[e_rows] = self.eA, self.eB
+            kind = np.zeros(len(self.terms), np.int64)
+            kind[self.w_rows], kind[self.h_rows] = 1, 2
+            k = self._kernel_arrays = _Terms(
+                self.tendon.astype(np.int64), self.ia.astype(np.int64), self.ic.astype(np.int64),
+                self.va.astype(np.int64), self.vc.astype(np.int64), self.wa.astype(float), self.wc.astype(float),
+                self.lag.astype(float), self.k_mean.astype(float), self.c.astype(float), self.lo.astype(float),
+                self.hi.astype(float), kind, c(wave[:, 0]), c(wave[:, 1]), c(wave[:, 2]), c(hA), c(hB),
+                self.h_l.astype(float), bool(e_rows.size), c(eA), c(eB), self.e_l.astype(float),
+                self.gated.astype(np.int64), self._wraps.astype(np.int64), self._wstart.astype(np.int64),
+                self._wq.astype(np.int64), self._wv.astype(np.int64))
+        return k
 
     def _gated_deflection(self, model, data, ahead: float) -> np.ndarray:
         """The deflections of the backlash meshes at the state ``ahead`` seconds on (their tendons' current
@@ -323,6 +341,97 @@ def wave_mean(a: np.ndarray, b: np.ndarray, f: np.ndarray, lo: np.ndarray, hi: n
     tiny = np.abs(d) < 1e-12
     share = np.where(tiny, (a - np.floor(a) < f).astype(float), (cum(b) - cum(a)) / np.where(tiny, 1.0, d))
     return lo + (hi - lo) * share
+
+
+class _Terms(NamedTuple):
+    """``MeshExcitation``'s arrays for the compiled ``_update``: per term its tendon, angle DOFs (qpos ia, ic; qvel
+    va, vc) and weights (theta = wa q[ia] - wc q[ic] - lag + ahead (wa v[va] - wc v[vc])), mean stiffness, damping,
+    dead band, stiffness law (kind 0 constant, 1 the rectangular wave (wf, wlo, whi), 2 harmonics hA, hB of hl),
+    transmission error (eA, eB of el; ``te``: any), the gated (backlash) terms and their tendons' wrap entries."""
+
+    tendon: np.ndarray
+    ia: np.ndarray
+    ic: np.ndarray
+    va: np.ndarray
+    vc: np.ndarray
+    wa: np.ndarray
+    wc: np.ndarray
+    lag: np.ndarray
+    k_mean: np.ndarray
+    c: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    kind: np.ndarray
+    wf: np.ndarray
+    wlo: np.ndarray
+    whi: np.ndarray
+    hA: np.ndarray
+    hB: np.ndarray
+    hl: np.ndarray
+    te: bool
+    eA: np.ndarray
+    eB: np.ndarray
+    el: np.ndarray
+    gated: np.ndarray
+    wraps: np.ndarray
+    wstart: np.ndarray
+    wq: np.ndarray
+    wv: np.ndarray
+
+
+@numba.njit(cache=True)
+def _cum(x, f):
+    fl = np.floor(x)
+    return fl * f + min(x - fl, f)
+
+
+@numba.njit(cache=True)
+def _update(T, qpos, qvel, ahead, span, wrap_prm, stiffness, damping, lengthspring):  # pragma: no cover (compiled)
+    """``MeshExcitation.update``, compiled: the same formulas as ``angles``, ``stiffness``, ``wave_mean``,
+    ``transmission_error`` and ``_gated_deflection`` term by term, written into the model's tendon arrays."""
+    n = len(T.tendon)
+    lo_e, hi_e = T.lo.copy(), T.hi.copy()
+    for i in range(n):
+        th = T.wa[i] * qpos[T.ia[i]] - T.wc[i] * qpos[T.ic[i]] - T.lag[i]
+        rate = T.wa[i] * qvel[T.va[i]] - T.wc[i] * qvel[T.vc[i]]
+        th += ahead * rate
+        k = T.k_mean[i]
+        if T.kind[i] == 1:
+            f = T.wf[i]
+            if span > 0.0:
+                a, b = th - 0.5 * span * rate, th + 0.5 * span * rate
+                d = b - a
+                if abs(d) < 1e-12:
+                    share = 1.0 if a - np.floor(a) < f else 0.0
+                else:
+                    share = (_cum(b, f) - _cum(a, f)) / d
+                k = k * (T.wlo[i] + (T.whi[i] - T.wlo[i]) * share)
+            else:
+                k = k * (T.whi[i] if th - np.floor(th) < f else T.wlo[i])
+        elif T.kind[i] == 2:
+            sc, ss = 0.0, 0.0
+            for m in range(T.hA.shape[1]):
+                sc += np.cos(th * T.hl[m]) * T.hA[i, m]
+                ss += np.sin(th * T.hl[m]) * T.hB[i, m]
+            k = k * (1.0 + sc + ss)
+        stiffness[T.tendon[i]] = k
+        if T.te:
+            sc, ss = 0.0, 0.0
+            for m in range(T.eA.shape[1]):
+                sc += np.cos(th * T.el[m]) * T.eA[i, m]
+                ss += np.sin(th * T.el[m]) * T.eB[i, m]
+            e = sc + ss
+            lo_e[i], hi_e[i] = T.lo[i] + e, T.hi[i] + e
+            lengthspring[T.tendon[i], 0] = lo_e[i]
+            lengthspring[T.tendon[i], 1] = hi_e[i]
+    nw = len(T.wraps)
+    for j in range(len(T.gated)):
+        g = T.gated[j]
+        end = T.wstart[j + 1] if j + 1 < len(T.gated) else nw
+        d = 0.0
+        for w in range(T.wstart[j], end):
+            d += wrap_prm[T.wraps[w]] * (qpos[T.wq[w]] + ahead * qvel[T.wv[w]])
+        damping[T.tendon[g]] = T.c[g] * (1.0 if (d > hi_e[g] or d < lo_e[g]) else 0.0)
 
 
 def contact_state(deflection: np.ndarray, band: np.ndarray) -> np.ndarray:
