@@ -730,7 +730,10 @@ class _Local(NamedTuple):
     """``local_forces.LocalForces``'s arrays for ``_steps``: the local tendons' places ``idx`` in the tendon set, their
     bulk stiffness and damping, dead band (lo0, hi0), damping gated by contact (1.0) or not, the stiffness law (kind 0
     constant, 1 the rectangular wave (wf, wlo, whi), 2 harmonics hA, hB of hl), the transmission error's (eA, eB of
-    el), the mesh angle theta = th0 + thv t + Wth e (cycles) over the DOFs."""
+    el), the mesh angle theta = th0 + thv t + Wth e (cycles) over the DOFs. ``_steps`` reads a step's start deflection
+    and force with the start angle's rows of J (``Jla``, the last step's end): with the end angle's they were off by
+    (J(phi + h phi') - J(phi)) (q0 + e), a first-order error in the start force where a tendon turns with a carrier
+    (tests/test_local_forces.py: 5.13e-4 -> 1.28e-5 on the toothed Lin & Parker stage)."""
 
     idx: np.ndarray
     kmean: np.ndarray
@@ -1071,8 +1074,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         _coefficients(J, phi0, rows, cols, c0, cc, cs, which)
         _take_rows(Jl, J, idx)
         s_prev[:] = local.kmean * (Jl @ (q0R + x[:nr]) - L0[idx]) + local.bmean * (Jl @ x[nr:2 * nr])
-    Jla = Jl.copy()  # ... at the step's start angle (the last step's end): the start's deflection and force
-    j = 0
+    Jla, j = Jl.copy(), 0  # Jla: at the step's start angle (the last step's end), for the start's deflection and force
     if len(keep) and keep[0] == 0:
         out_re[0], out_im[0], G[0], Gs[0] = wr, wi, g, fs_prev
         j = 1
@@ -1089,11 +1091,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         if nl:
             _take_rows(Jl, J, idx)
             _local_laws(local, x, t[s], h, nr, ka, kb, lo, hi)
-            # the start's deflection by the start angle's rows, as its force s_prev: by the end angle's it moved by
-            # (J(phi + h phi') - J(phi)) (q0 + e), a first-order error in the start force where the turning line of
-            # action projects large ground-frame translations (the NREL floating sun 2 after the grid fault)
-            da = Jla @ (q0R + x[:nr])
-            dva = Jla @ x[nr:2 * nr]
+            da, dva = Jla @ (q0R + x[:nr]), Jla @ x[nr:2 * nr]  # by the start angle's rows (the end's: first order)
             db_guess[:] = da + h * dva
         moved = na > 0 and np.abs(phi - at).max() > refactor
         _predict(br, bi, wr, wi, R1, Rr, Ri, r, dr[s], di[s])
