@@ -398,3 +398,24 @@ def test_a_decimated_side_reads_the_full_rate_error_and_holds_a_fraction_of_the_
     assert kept.D == 1 and np.array_equal(kept.result()[1], ref)  # a short side: every sample, as it was
     assert not held_decimated(7200, 183, (fs, fs), band) and held_decimated(258_000, 183, (fs, fs), band)
     assert not held_decimated(258_000, 183, (fs, 42000.0), band)  # sides at two rates: both kept whole
+
+
+def test_a_load_changes_window_judges_its_onset():
+    """A window judges nothing in its first 2 / band (the low-pass's end, ``probes.element_error``), so a load change's
+    window starts at least that and a sample before the onset (``verify.onset_lead``). With a tenth of a window alone
+    the seed grid fault at a 300 Hz band (windows of 33.5 ms) began judging 3.3 ms after the fault's onset, where the
+    trapezoidal followed map differs most from RK4: it stated 4.5e-4 against 2.40e-3 read over the run."""
+    from mjdrive.transient.verify import onset_lead, window_length
+
+    fs, band = 2000.0, 300.0
+    length = window_length(band, fs, 1.0)
+    step = lambda t: np.where(t > 0.5, 100.0, 0.0)[:, None]  # noqa: E731
+    old = mandatory_windows(step, 1.0, fs, length)[1]
+    new = mandatory_windows(step, 1.0, fs, length, lead_s=onset_lead(band, fs))[1]
+    assert old[1] == new[1] == "load change"
+    assert old[0] / fs + 2 / band > 0.5  # the old window judged from after the onset
+    assert new[0] / fs + 2 / band < 0.5 and (new[0] + new[2]) / fs >= 0.5 + length  # the onset judged, a window after
+    # where a tenth of a window is longer (NREL at 1.5 kHz: 2 ms against 1.5 ms), the windows do not move
+    length = window_length(1500.0, 6000.0, 1.0)
+    assert mandatory_windows(step, 1.0, 6000.0, length) == mandatory_windows(step, 1.0, 6000.0, length,
+                                                                             lead_s=onset_lead(1500.0, 6000.0))

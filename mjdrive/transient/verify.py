@@ -224,12 +224,22 @@ def load_events(loads, duration: float, length: float, n: int = 20001) -> list[f
     return [t0 for t0, _ in load_changes(loads, duration, length, n)]
 
 
+def onset_lead(bandwidth_hz: float, output_rate_hz: float) -> float:
+    """How long before a load change's onset its window starts at least (``mandatory_windows``): the low-pass's end
+    that a window leaves unjudged (its first 2 / band, ``probes.element_error``) and a sample. With a tenth of a window
+    alone the seed grid fault at a 300 Hz band (windows of 33.5 ms) began judging 3.3 ms after the fault's onset, where
+    the trapezoidal followed map at 5e-4 s differs most from RK4 (2.4e-3 of pinion_bearings' swing, at 0.5 s), and
+    stated 4.5e-4."""
+    return 2.0 / bandwidth_hz + 1.0 / output_rate_hz
+
+
 def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: float,
-                      k_last: int | None = None, memory_s: float = 0.0) -> list[tuple[int, str, int]]:
+                      k_last: int | None = None, memory_s: float = 0.0,
+                      lead_s: float = 0.0) -> list[tuple[int, str, int]]:
     """The windows every verified run takes, (first sample, why, samples): the start (a load change: the loads
     applied to the starting state; the regression's flexible pinion at 1500 rpm missed its start transient by 69x a
     bearing's band while no window looked there), the large load changes of ``loads`` (``load_changes``: from a tenth
-    of a window before each onset to a window after its end, at most ``MAX_CHANGE_WINDOWS`` windows long), the end
+    of a window, or ``lead_s`` where longer, before each onset to a window after its end, at most ``MAX_CHANGE_WINDOWS`` windows long), the end
     (``k_last``: the run's last sample, default ``reached_s`` at ``output_rate_hz``); ``length_s`` each, except the
     load changes. A window restarts from the run's state, so it sees the error made inside it only: a change longer
     than a window (a 5 Hz fault of 2 periods, 0.4 s, on NREL at 100 Hz: its 0.1 s window read 6.5e-4, the end's 1.05e-3,
@@ -238,7 +248,8 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
     window lies just before it: a change at 0.02 s after a start window of 0.02 s was once skipped; a change whose window
     lies inside one already taken is not taken again); a sample already
     taken is not taken twice (the longer window kept: a change that outlasts a short run moves its window back to
-    the start's). The largest change's window lasts ``memory_s`` (the frozen linear map's: ``linear_bulk`` without ``speed_terms``, ``change_memory``) after
+    the start's). A change's window starts ``lead_s`` (``onset_lead``) before its onset where that is more than a tenth of
+    a window. The largest change's window lasts ``memory_s`` (the frozen linear map's: ``linear_bulk`` without ``speed_terms``, ``change_memory``) after
     the change's end (the in-band modes' memory,
     ``stepping.accumulated_phase``'s ``phase_memory_s``), at most ``MEMORY_WINDOW_MAX_S``, ending by the run's end: a
     drift of the equations that outlasts a short window (the 1.5 kHz NREL grid fault of ``benchmarks.contract_audit
@@ -250,10 +261,11 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
     n = int(round(length_s * fs))
     out = [(0, "start", n)]
     changes = load_changes_by_size(loads, reached_s, length_s)
+    before = max(0.1 * length_s, lead_s)
     for te, tend in sorted(changes):
-        nk = min(int(round((min(tend - te, MAX_CHANGE_WINDOWS * length_s) + 1.1 * length_s) * fs)), k_last)
+        nk = min(int(round((min(tend - te, MAX_CHANGE_WINDOWS * length_s) + before + length_s) * fs)), k_last)
         nk = max(n, nk)
-        k = min(int(round(max(0.0, te - 0.1 * length_s) * fs)), max(k_last - nk, 0))
+        k = min(int(round(max(0.0, te - before) * fs)), max(k_last - nk, 0))
         if (te, tend) == changes[0] and memory_s > 0:  # the largest: over the modes' memory after it
             k_mem = int(round((min(tend, te + MAX_CHANGE_WINDOWS * length_s) + min(memory_s, MEMORY_WINDOW_MAX_S)) * fs))
             nk = max(nk, min(k_mem, k_last) - k)
@@ -357,7 +369,7 @@ class ShadowVerifier:
         short ones do. ``verify`` adds evenly spaced ones while the budget lasts."""
         lp = self.loop
         out = mandatory_windows(lp.loads, lp.times[self.k_done], self.fs, self.length, self.k_done,
-                                memory_s=self.memory_s)
+                                memory_s=self.memory_s, lead_s=onset_lead(self.band, self.fs))
         if self.n_long > self.n:
             out = [(min(k, max(self.k_done - max(nk, self.n_long), 0)), why, max(nk, self.n_long))
                    for k, why, nk in out]
