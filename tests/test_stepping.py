@@ -316,3 +316,18 @@ def test_rho_inf_outside_what_the_core_takes_is_refused_where_it_is_read(tmp_pat
                                  str(tmp_path / "o"), "--quiet", "--rho-inf", str(rho)])
     assert r.exit_code == 2 and "--rho-inf" in r.output and "outside [0.5, 1]" in r.output, r.output
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("name", ["linear-followed", "linear-gauss"])
+def test_a_followed_map_on_a_model_without_turning_carriers_is_refused_by_name(kahraman, name):
+    """The followed maps follow turning carriers' angles; the Kahraman pair has none. Their kernels failed there with
+    numpy's "cannot reshape array of size 0" / "zero-size array to reduction operation maximum", which the CLI printed
+    as if it were the user's mistake; now the step choice refuses the scheme by name before any probe."""
+    assert not kahraman.has_rotating_coefficients()
+    with pytest.raises(RunError, match=rf"integrator {name}: it follows the angles of turning carriers"):
+        choose_step(kahraman, bandwidth_hz=1000.0, output_interval=1e-3, integrator=name)
+    # a frozen map's redo escalates to the followed maps as candidates (run.run_case): refused alike, so that the redo
+    # moves on to their own escalation
+    with pytest.raises(RunError, match=r"integrator linear-followed or linear-gauss: it follows"):
+        choose_step(kahraman, bandwidth_hz=1000.0, output_interval=1e-3,
+                    candidates=("linear-followed", "linear-gauss"))

@@ -405,6 +405,13 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     chosen = [schemes.get(n, rho_inf) for n in names]
     if nonlinear and integrator and chosen[0].linear:
         raise RunError(f"integrator {integrator}: {nonlinear}")
+    if not cdt.has_rotating_coefficients():  # the followed maps have no turning carrier's angles to follow
+        kept = [(n, s) for n, s in zip(names, chosen) if not getattr(s, "follows_carriers", False)]
+        if not kept:
+            raise RunError(f"integrator {' or '.join(names)}: it follows the angles of turning carriers and this "
+                           "model has no carrier whose gear meshes turn with it; take linear (the same "
+                           "linearisation, frozen) or one of MuJoCo's integrators")
+        names, chosen = [n for n, _ in kept], [s for _, s in kept]
     # an unchecked run without a scheme takes the first default, which the laws may refuse as well
     first = integrator or (names[0] if unchecked else None)
     laws_refused = refusal(cdt, first) if first and getattr(chosen[0], "linear_bulk", False) else None

@@ -84,6 +84,9 @@ class FollowedScheme(LinearScheme):
 
     name, cost_per_step, retries = "linear-followed", FOLLOWED_COST, 3
     speed_terms = True
+    # the angles it follows are the turning carriers' (cdt.has_rotating_coefficients): a model without any has none
+    # for its kernels to step (they failed with numpy's reshape/zero-size errors), so it is refused by name
+    follows_carriers = True
     step_error, escalation = True, "generalized-alpha"  # a redo whose smaller step did not help: the core
     rule = "the trapezoidal rule"
     stages = None  # the Gauss-Legendre stages (None: the trapezoidal rule, ``angle_follow.FollowingMap``)

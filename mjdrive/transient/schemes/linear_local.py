@@ -33,6 +33,7 @@ class LocalScheme(FollowedScheme):
     """The followed map with the gear excitation as local forces (module docstring)."""
 
     name, cost_per_step, retries, linear = "linear-local", LOCAL_COST, 5, False
+    follows_carriers = False  # it steps its local tendons on a standing pair as well (tests/test_local_forces.py)
     # a redo whose smaller step did not halve its window's error moves to MuJoCo's own RK4 of the excited model
     # (run.run_case): on the excited NREL grid fault its windows over the whole run read 0.103 and 0.058 at 2.63e-5
     # and 5.68e-6 s while the bulk's velocity terms were the start speed's; with the spin speed terms
