@@ -321,6 +321,33 @@ def test_a_window_judges_the_band_not_what_the_output_sampling_folds_into_it(tmp
     assert start[4e-4] / start[2e-4] > 4.0  # faster than the folded samples' 2.4x per halving
 
 
+def test_a_replay_that_reads_not_a_number_at_a_sample_fails_its_window(tmp_path, monkeypatch):
+    """The replay gap (|run - its replay| at the run's samples, added to a window's error) took ``np.nanmax``: a sample
+    the replay left as not a number was skipped, and a window whose replay never matched the run there passed with
+    the gap of the other samples. Now it is an infinite gap (``verify.replay_gap``): the run fails naming the window.
+    The same run with the replay untouched passes (``test_a_window_judges_the_band_not_what_the_output_sampling_folds
+    _into_it``: start window 2.56e-3, replay gap 0)."""
+    import importlib
+
+    verify_mod = importlib.import_module("mjdrive.transient.verify")
+    assert np.array_equal(verify_mod.replay_gap(np.array([[1.0, 2.0], [3.0, 4.0]]), np.array([[1.5, 2.0], [3.0, 3.0]])),
+                          [0.5, 1.0])
+    assert verify_mod.replay_gap(np.zeros((3, 2)), np.array([[0, 0], [np.nan, 0], [0, 1e-3]])).tolist() == [np.inf, 1e-3]
+    original = verify_mod.replay
+
+    def one_sample_lost(*args, **kwargs):
+        t, Y, at_samples = original(*args, **kwargs)
+        at_samples = at_samples.copy()
+        at_samples[len(at_samples) // 2, 0] = np.nan
+        return t, Y, at_samples
+
+    monkeypatch.setattr(verify_mod, "replay", one_sample_lost)
+    with pytest.raises(VerificationError, match=r"shadow window \[0, 0\.2\] s \(start") as e:
+        run(model_path("lin_parker_1999_n4"), _above_band_case(tmp_path), tmp_path / "run", integrator="linear-gauss",
+            time_step=4e-4, unchecked=True)
+    assert e.value.window.replay_error == np.inf and e.value.window.error == np.inf
+
+
 def test_aliased_output_samples_do_not_inflate_the_swings(tmp_path):
     """Issue 24's aliased swings: each element's error is scaled by its in-band swing over the whole run. Taken from
     the run's output samples (500 Hz, low-passed at the 200 Hz band edge), a 650 Hz torque ripple folds to 150 Hz and

@@ -427,8 +427,8 @@ class ShadowVerifier:
         Y = np.asarray(lp.Y[k0:k0 + n + 1])[:, self.cols]
         sides = window_sides(t_run, Y_run, t_ref, Y_ref, self.band, lp.times[k0:k0 + n + 1], self.out_lp[k0:k0 + n + 1])
         # the replay is the run's own scheme from the run's state: at the run's samples it must be the run; what it
-        # is not (round-off, a refresh's timing) is added to the window's error, unfiltered
-        gap = np.nanmax(np.abs(Y - replayed), axis=0, initial=0.0) if replayed is not Y else np.zeros(len(self.cols))
+        # is not (round-off, a refresh's timing) is added to the window's error, unfiltered (``replay_gap``)
+        gap = replay_gap(Y, replayed) if replayed is not Y else np.zeros(len(self.cols))
         sides = replace(sides, start=np.abs(Y[0] - Y_ref[0]), gap=gap)
         # its error once the swings are known (``verify``: ``scaled_window``)
         return Window(float(lp.times[k0]), float(lp.times[k0 + n] - lp.times[k0]), why, float("nan"), "",
@@ -572,6 +572,14 @@ def run_swings(out_swings: np.ndarray, sides, names) -> tuple[np.ndarray, dict]:
         rec[e] = {"in_band": float(S[j]), "output_samples": float(np.max(np.asarray(out_swings)[cs])),
                   "windows": float(np.max(union[cs])), "aliased": float(np.max(alias[cs]))}
     return S, rec
+
+
+def replay_gap(Y: np.ndarray, replayed: np.ndarray) -> np.ndarray:
+    """(channels,) max over the run's samples of |run - its replay| (``ShadowVerifier.window``). A sample the replay
+    did not reach or reached as not a number (a replay that blew up, a sample it never wrote) is an infinite gap: the
+    window fails, named, and is never read as a replay that matched."""
+    d = np.abs(np.asarray(Y, dtype=float) - np.asarray(replayed, dtype=float))
+    return np.where(np.isnan(d), np.inf, d).max(axis=0, initial=0.0)
 
 
 def scaled_window(w: Window, names, S: np.ndarray, level: float, self_check: bool) -> Window:
