@@ -67,6 +67,26 @@ def test_large_rotation_mesh_forces_stay_static(tmp_path, model, level, analytic
             assert np.max(np.abs(forces - forces.mean(axis=0))) < 1e-3 * value
 
 
+def _ramp_response(w: float, z: float, t: np.ndarray) -> np.ndarray:
+    """eta(t) of eta'' + 2 z w eta' + w^2 eta = t for t >= 0 (0 before), from rest, z < 1."""
+    t = np.maximum(t, 0.0)
+    wd = w * np.sqrt(1.0 - z * z)
+    decay = np.exp(-z * w * t)
+    return (t / w ** 2 - 2 * z / w ** 3
+            + decay * (2 * z / w ** 3 * np.cos(wd * t) + (2 * z * z - 1) / (w * w * wd) * np.sin(wd * t)))
+
+
+def test_the_ramp_response_is_scipys_lsim():
+    """The closed form of the step-response test against scipy.signal.lsim (linear interpolation of the load between
+    samples: exact for a ramp) on a light and a heavier damping, and at rest at t = 0 with zero rate."""
+    t = np.linspace(0.0, 0.01, 4001)
+    for f_hz, z in ((700.0, 0.01), (5000.0, 0.3)):
+        w = 2 * np.pi * f_hz
+        _, ref, _ = scipy.signal.lsim(([1.0], [1.0, 2 * z * w, w * w]), t, t)
+        assert np.abs(_ramp_response(w, z, t) - ref).max() < 1e-9 * np.abs(ref).max()
+    assert _ramp_response(w, z, np.array([-1.0, 0.0])).tolist() == pytest.approx([0.0, 0.0], abs=1e-18)
+
+
 def test_step_response_matches_modal_superposition(tmp_path):
     """A torque step on lin_parker_1999_n4 (on the sun, reacted at the carrier so that nothing spins up;
     ramped over 2 ms) with light damping: the sun-planet mesh force from MuJoCo equals the
@@ -96,7 +116,6 @@ def test_step_response_matches_modal_superposition(tmp_path):
     k = c.elements["s1_sun_planet1"].tendons[0]
     s = c.model.tendon_stiffness[k] * c.tendon_coefficients()[k]
     tt = np.linspace(0, 0.05, 200001)
-    force = np.clip(tt / ramp, 0, 1) * T0
     y_ref = np.zeros_like(tt)
     for i in range(len(w2)):
         if w2[i] <= 1e-6 * w2.max():
@@ -104,7 +123,11 @@ def test_step_response_matches_modal_superposition(tmp_path):
             continue
         w = np.sqrt(w2[i])
         z = beta * w / 2
-        _, eta, _ = scipy.signal.lsim(([1.0], [1.0, 2 * z * w, w * w]), phi[:, i] @ b * force, tt)
+        assert z < 1.0  # every elastic mode underdamped (stiffness-proportional 2 % at 1500 Hz)
+        # the mode's response to the ramp-and-hold load, exact: the unit-ramp response less itself delayed by the ramp
+        # (what scipy.signal.lsim gives to 1e-12 with its linear interpolation of the load, in a Python loop per
+        # sample: 20 modes x 200 001 samples, most of this test's time)
+        eta = phi[:, i] @ b * T0 / ramp * (_ramp_response(w, z, tt) - _ramp_response(w, z, tt - ramp))
         y_ref += (s @ phi[:, i]) * (eta + beta * np.gradient(eta, tt))  # spring plus its damper beta k
     y_ref_s = np.interp(t, tt, y_ref)
     assert abs(y_ref_s[-1]) == pytest.approx(T0 / (4 * 0.0387), rel=1e-3)  # static: T / (N r_b,sun)
