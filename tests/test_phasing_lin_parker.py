@@ -46,8 +46,9 @@ def toothed_lin_parker() -> dict:
 
 
 def run_stage(tmp_path, level: str, verify: bool = True, **options):
-    """1 s at constant carrier speed; the amplitudes of orders 1..4 of f_m of any channel over the last 2/3 s
-    (Hann window, in the channel's unit). ``verify``: the run's shadow windows (``run_case``)."""
+    """1 s (``duration`` in ``options``: other) at constant carrier speed; the amplitudes of orders 1..4 of f_m of any
+    channel over the run's last 2/3 (Hann window, in the channel's unit). ``verify``: the run's shadow windows
+    (``run_case``)."""
     rpm = F_MESH / ZR * 60.0
     case = {"name": level, "duration": 1.0, "output_rate_hz": 2000, "level": level, "bandwidth_hz": 300,
             "initial": {"component": "@input", "speed_rpm": rpm}, "rotor": {"component": "@input", "speed_rpm": rpm},
@@ -61,7 +62,7 @@ def run_stage(tmp_path, level: str, verify: bool = True, **options):
     r = run_case(parse_model(data), c, case_dir=d, out_dir=tmp_path / level, verify=verify)
     assert r.status == "completed", r.message
     t, ch = load_run(tmp_path / level)
-    keep = t >= 1.0 / 3.0
+    keep = t >= case["duration"] / 3.0
     w = np.hanning(keep.sum())
     f = np.fft.rfftfreq(keep.sum(), t[1] - t[0])
 
@@ -97,7 +98,11 @@ def test_translational_rule_on_the_toothed_lin_parker_stage(tmp_path):
     # 1.25e-4 s, l = 2 at 1.0 %; RK4 at its stability step reads 0.027 in its end window)
     # (no shadow windows: a gear run's window lasts its modes' memory, here the whole second of RK4 at 6.25e-7 s,
     # 334 s of this test on 2 shared cores, checking RK4 against itself)
-    ch, orders = run_stage(tmp_path, "planar", verify=False, integrator="rk4", time_step=2.5e-6)
+    # 0.5 s (orders read over its last 1/3 s, 13 resolution bins between orders): forbidden l = 2 at <= 3.3e-4 and l = 4
+    # at <= 5.3e-5 of the live orders, the sun sum's l = 1..3 at <= 1.6e-4 of its l = 4; all planets in phase
+    # (``excitation.planet_mesh_phases`` zero) the bearings' live orders read 1e-11 N and the sums' l = 1..3 0.34-1.0
+    # (1 s: half the RK4 steps, 400 000, most of this test's time)
+    ch, orders = run_stage(tmp_path, "planar", verify=False, integrator="rk4", time_step=2.5e-6, duration=0.5)
     for name in ("sun_bearing", "carrier_bearing"):
         for axis in ("Fx_N", "Fy_N"):
             o = orders(ch[f"bearing/{name}/{axis}"])
