@@ -405,13 +405,6 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     chosen = [schemes.get(n, rho_inf) for n in names]
     if nonlinear and integrator and chosen[0].linear:
         raise RunError(f"integrator {integrator}: {nonlinear}")
-    if not cdt.has_rotating_coefficients():  # the followed maps have no turning carrier's angles to follow
-        kept = [(n, s) for n, s in zip(names, chosen) if not getattr(s, "follows_carriers", False)]
-        if not kept:
-            raise RunError(f"integrator {' or '.join(names)}: it follows the angles of turning carriers and this "
-                           "model has no carrier whose gear meshes turn with it; take linear (the same "
-                           "linearisation, frozen) or one of MuJoCo's integrators")
-        names, chosen = [n for n, _ in kept], [s for _, s in kept]
     # an unchecked run without a scheme takes the first default, which the laws may refuse as well
     first = integrator or (names[0] if unchecked else None)
     laws_refused = refusal(cdt, first) if first and getattr(chosen[0], "linear_bulk", False) else None
@@ -419,6 +412,15 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
         raise RunError(f"integrator {first}: {laws_refused}" if integrator else
                        f"an unchecked step without an integrator takes {first}: {laws_refused}; name one that takes "
                        "them (--integrator)")
+    # the followed maps step turning carriers' angles and the rolling bearings' laws; with neither, nothing (their
+    # kernels failed on numpy's zero-size errors)
+    if not cdt.has_rotating_coefficients() and getattr(cdt, "nonlinear_bearings", None) is None:
+        kept = [(n, s) for n, s in zip(names, chosen) if not getattr(s, "follows_carriers", False)]
+        if not kept:
+            raise RunError(f"integrator {' or '.join(names)}: it follows the angles of turning carriers and this "
+                           "model has no carrier whose gear meshes turn with it (nor rolling bearings' laws); take "
+                           "linear (the same linearisation, frozen) or one of MuJoCo's integrators")
+        names, chosen = [n for n, _ in kept], [s for _, s in kept]
     if unchecked:
         if time_step is None:
             raise ValueError("an unchecked run needs an explicit time step")

@@ -84,8 +84,9 @@ class FollowedScheme(LinearScheme):
 
     name, cost_per_step, retries = "linear-followed", FOLLOWED_COST, 3
     speed_terms = True
-    # the angles it follows are the turning carriers' (cdt.has_rotating_coefficients): a model without any has none
-    # for its kernels to step (they failed with numpy's reshape/zero-size errors), so it is refused by name
+    # the angles it follows are the turning carriers' (cdt.has_rotating_coefficients): a model without any and without
+    # rolling bearings' laws has nothing for its kernels to step (they failed with numpy's reshape/zero-size errors),
+    # so the step choice refuses it by name
     follows_carriers = True
     step_error, escalation = True, "generalized-alpha"  # a redo whose smaller step did not help: the core
     rule = "the trapezoidal rule"
