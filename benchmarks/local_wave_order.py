@@ -25,26 +25,20 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--law", choices=("harmonic", "rect", "mean"), default="rect")
-    ap.add_argument("--ramp", action="store_true")
-    ap.add_argument("--displace", type=float, default=2e-5)
-    a = ap.parse_args(argv)
+def stage(rpm: float = 600.0):
+    """The toothed Lin & Parker stage (tests/test_phasing_lin_parker.py) at ``rpm``, 200 N m, prepared for a direct
+    run of the linear maps: (compiled model, its loads, its mesh excitation restored to the bulk as compiled, start
+    positions, start velocities). Shared with tests/test_local_forces.py."""
     sys.path.insert(0, str(ROOT / "tests"))
     from test_phasing_lin_parker import toothed_lin_parker
 
     from mjdrive.description.case import load_case
     from mjdrive.description.loader import parse_model
-    from mjdrive.transient.angle_follow import FollowingMap
     from mjdrive.transient.excitation import MeshExcitation
     from mjdrive.transient.inputs import Loads
-    from mjdrive.transient.linear_map import LinearEquations, LinearMap
-    from mjdrive.transient.local_forces import LocalForces
     from mjdrive.transient.loop import initial_state
     from mjdrive.transient.run import prepare
 
-    rpm = 600.0
     case = {"name": "lp", "duration": 0.05, "output_rate_hz": 2000, "bandwidth_hz": 300,
             "initial": {"component": "@input", "speed_rpm": rpm}, "rotor": {"component": "@input", "speed_rpm": rpm},
             "generator": {"model": "torque", "component": "@output", "torque_signal": {"constant": 200.0}},
@@ -59,7 +53,21 @@ def main(argv=None) -> int:
     loads = Loads(cdt, pp.inputs, pp.generator, pp.flywheel, pp.qvel0, pp.rotor_speed, c.duration)
     gears = MeshExcitation(cdt, dt)
     q0, v0 = initial_state(cdt, pp.generator, pp.qvel0, loads, 0.0)
-    gears.restore()
+    gears.restore()  # the bulk as compiled
+    return cdt, loads, gears, q0, v0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--law", choices=("harmonic", "rect", "mean"), default="rect")
+    ap.add_argument("--ramp", action="store_true")
+    ap.add_argument("--displace", type=float, default=2e-5)
+    a = ap.parse_args(argv)
+    from mjdrive.transient.angle_follow import FollowingMap
+    from mjdrive.transient.linear_map import LinearEquations, LinearMap
+    from mjdrive.transient.local_forces import LocalForces
+
+    cdt, loads, gears, q0, v0 = stage()
     lm = LinearEquations(cdt, q0, v0)
     local = LocalForces(gears)
     if a.law == "mean":

@@ -179,34 +179,13 @@ def test_a_local_force_equal_to_the_bulks_leaves_the_followed_map_unchanged_on_a
     largest displacement from the rigid spin, is 1.28e-5 (9.97e-5, 2.83e-6 at 4e-5, 1e-5 s: the trapezoidal rule's
     and the solve's differences, falling faster than h^2). Before, the start deflection was read with the step end's
     rows of J, (J(phi + h phi') - J(phi)) (q0 + e) off: 5.13e-4 (1.08e-3, 2.56e-4 at 4e-5, 1e-5 s, first order)."""
-    from test_phasing_lin_parker import toothed_lin_parker
+    from benchmarks.local_wave_order import stage
 
     from mjdrive.transient.angle_follow import FollowingMap
-    from mjdrive.transient.excitation import MeshExcitation
-    from mjdrive.transient.inputs import Loads
     from mjdrive.transient.linear_map import LinearEquations, LinearMap
     from mjdrive.transient.local_forces import LocalForces
-    from mjdrive.transient.loop import initial_state
-    from mjdrive.transient.run import prepare
 
-    rpm = 600.0
-    case = {"name": "lp", "duration": 0.05, "output_rate_hz": 2000, "bandwidth_hz": 300,
-            "initial": {"component": "@input", "speed_rpm": rpm}, "rotor": {"component": "@input", "speed_rpm": rpm},
-            "generator": {"model": "torque", "component": "@output", "torque_signal": {"constant": 200.0}},
-            "damping": {"modal_ratio": 0.05, "at_hz": 300, "mesh_seed_ratio": True}}
-    import tempfile
-    from pathlib import Path
-    with tempfile.TemporaryDirectory() as tmp:
-        p = Path(tmp) / "lp.yaml"
-        p.write_text(yaml.safe_dump(case))
-        c, d = load_case(p)
-    dt = parse_model(toothed_lin_parker())
-    pp = prepare(dt, c, d, integrator="rk4", time_step=1e-5, unchecked=True)
-    cdt = pp.cdt
-    loads = Loads(cdt, pp.inputs, pp.generator, pp.flywheel, pp.qvel0, pp.rotor_speed, c.duration)
-    gears = MeshExcitation(cdt, dt)
-    q0, v0 = initial_state(cdt, pp.generator, pp.qvel0, loads, 0.0)
-    gears.restore()  # the bulk as compiled
+    cdt, loads, gears, q0, v0 = stage(600.0)
     lm = LinearEquations(cdt, q0, v0)
     local = LocalForces(gears)
     assert len(local) == 8 and not np.any(local.lo0) and not np.any(local.hi0)
