@@ -324,10 +324,10 @@ def test_a_followed_map_on_a_model_without_turning_carriers_is_refused_by_name(k
     numpy's "cannot reshape array of size 0" / "zero-size array to reduction operation maximum", which the CLI printed
     as if it were the user's mistake; now the step choice refuses the scheme by name before any probe."""
     assert not kahraman.has_rotating_coefficients()
-    with pytest.raises(RunError, match=rf"integrator {name}: it follows the angles of turning carriers"):
+    with pytest.raises(RunError, match=rf"integrator {name}: the followed maps step what turns with a carrier angle"):
         choose_step(kahraman, bandwidth_hz=1000.0, output_interval=1e-3, integrator=name)
     # a frozen map's redo escalates to the followed maps as candidates (run.run_case): refused alike, so that the redo
     # moves on to their own escalation
-    with pytest.raises(RunError, match=r"integrator linear-followed or linear-gauss: it follows"):
+    with pytest.raises(RunError, match=r"the redo's candidates linear-followed and linear-gauss: the followed maps"):
         choose_step(kahraman, bandwidth_hz=1000.0, output_interval=1e-3,
                     candidates=("linear-followed", "linear-gauss"))

@@ -346,6 +346,7 @@ def test_a_replay_that_reads_not_a_number_at_a_sample_fails_its_window(tmp_path,
         run(model_path("lin_parker_1999_n4"), _above_band_case(tmp_path), tmp_path / "run", integrator="linear-gauss",
             time_step=4e-4, unchecked=True)
     assert e.value.window.replay_error == np.inf and e.value.window.error == np.inf
+    assert e.value.window.worst_channel == "(the run's replay was not a number at a sample)", e.value.window
 
 
 def test_aliased_output_samples_do_not_inflate_the_swings(tmp_path):

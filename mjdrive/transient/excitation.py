@@ -246,8 +246,9 @@ class MeshExcitation:
 
         Compiled (``_update``): it runs before every step of MuJoCo's stepping of an excited model (the converged
         stepping, the shadow windows, the probes' RK4), where the vectorised numpy form (``angles``, ``stiffness``,
-        ``wave_mean``, ``transmission_error``: about 30 small-array calls) cost 57 % of an RK4 step of the excited NREL
-        5 MW model (cProfile of its grid fault: 181.6 s in ``update`` against 350.0 s in ``mj_step``)."""
+        ``wave_mean``, ``transmission_error``: about 30 small-array calls) cost about half as much again as MuJoCo's own
+        stepping of the excited NREL 5 MW model (cProfile of its grid fault: 181.6 s in ``update`` against 350.0 s in
+        ``mj_step``, 52 %); compiled, 7.2-7.7 us a call against 68-80 (``benchmarks.excitation_hook``)."""
         if not self.terms:
             return
         ahead = 0.5 * model.opt.timestep if ahead is None else ahead

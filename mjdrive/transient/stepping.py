@@ -57,7 +57,7 @@ from .probes import (ZERO_SWING, eigen_probe, element_error, force_elements, for
 from .schemes import RETRIED, Band, Candidate, Failure, ProbeResult, RunError, Scheme, bound_ratio
 from .schemes.alpha import SPIN_RHO_LADDER
 from .schemes.linear_probes import LinearProver
-from .verify import change_memory, check_step, mandatory_windows, reference_step, window_length
+from .verify import change_memory, check_step, mandatory_windows, onset_lead, reference_step, window_length
 
 _DEFAULT = Accuracy()  # the case's defaults (description.case.Accuracy): one place for the numbers
 PHASE_SHARE = 0.8  # a step cut for the accumulated phase aims at this share of the response bound (``Prover._drift``)
@@ -417,9 +417,11 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     if not cdt.has_rotating_coefficients() and getattr(cdt, "nonlinear_bearings", None) is None:
         kept = [(n, s) for n, s in zip(names, chosen) if not getattr(s, "follows_carriers", False)]
         if not kept:
-            raise RunError(f"integrator {' or '.join(names)}: it follows the angles of turning carriers and this "
-                           "model has no carrier whose gear meshes turn with it (nor rolling bearings' laws); take "
-                           "linear (the same linearisation, frozen) or one of MuJoCo's integrators")
+            what = f"integrator {names[0]}" if integrator else f"the redo's candidates {' and '.join(names)}"
+            raise RunError(f"{what}: the followed maps step what turns with a carrier angle and the rolling bearings' "
+                           "laws, and this model has neither (no planetary stage above the torsional level, no "
+                           "spinning flexible body, no bearing laws): take --integrator linear (the same "
+                           "linearisation, frozen) or one of MuJoCo's (rk4, implicitfast, ...)")
         names, chosen = [n for n, _ in kept], [s for _, s in kept]
     if unchecked:
         if time_step is None:
@@ -492,7 +494,7 @@ class WholeProcess:
         fs = 1.0 / dt
         length = window_length(band.bandwidth_hz, fs, duration)
         n, k_last = int(round(length * fs)), int(round(duration * fs))
-        self.windows = mandatory_windows(ex.loads, duration, fs, length)
+        self.windows = mandatory_windows(ex.loads, duration, fs, length, lead_s=onset_lead(band.bandwidth_hz, fs))
         self._n, self._k_last, self._dt, self._length = n, k_last, dt, length
         self.window_s = self._windows_s(n)  # the RK4 time the windows step
         # a gear run (the probes' excitation carries its MeshExcitation's factory): its windows last the in-band
@@ -529,7 +531,9 @@ class WholeProcess:
         if not self.long:  # the largest load change's window over the memory after it (``verify.mandatory_windows``)
             return self._windows_s(self._n, mandatory_windows(self.prover.ex.loads, self.duration, 1.0 / self._dt,
                                                               self._length,
-                                                              memory_s=change_memory(choice.scheme, False, memory)))
+                                                              memory_s=change_memory(choice.scheme, False, memory),
+                                                              lead_s=onset_lead(self.band.bandwidth_hz,
+                                                                                1.0 / self._dt)))
         n_long = int(min(max(self._n, round(memory / self._dt)), self._k_last))
         return self._windows_s(n_long) if n_long > self._n else self.window_s
 

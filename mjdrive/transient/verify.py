@@ -238,8 +238,8 @@ def mandatory_windows(loads, reached_s: float, output_rate_hz: float, length_s: 
                       lead_s: float = 0.0) -> list[tuple[int, str, int]]:
     """The windows every verified run takes, (first sample, why, samples): the start (a load change: the loads
     applied to the starting state; the regression's flexible pinion at 1500 rpm missed its start transient by 69x a
-    bearing's band while no window looked there), the large load changes of ``loads`` (``load_changes``: from a tenth
-    of a window, or ``lead_s`` where longer, before each onset to a window after its end, at most ``MAX_CHANGE_WINDOWS`` windows long), the end
+    bearing's band while no window looked there), the large load changes of ``loads`` (``load_changes``: from before
+    each onset to a window after its end, at most ``MAX_CHANGE_WINDOWS`` windows long), the end
     (``k_last``: the run's last sample, default ``reached_s`` at ``output_rate_hz``); ``length_s`` each, except the
     load changes. A window restarts from the run's state, so it sees the error made inside it only: a change longer
     than a window (a 5 Hz fault of 2 periods, 0.4 s, on NREL at 100 Hz: its 0.1 s window read 6.5e-4, the end's 1.05e-3,
@@ -605,6 +605,8 @@ def scaled_window(w: Window, names, S: np.ndarray, level: float, self_check: boo
         err, worst = element_scaled(s.dev, names, sw, level)
     start, gap = (element_scaled(x, names, sw, level)[0] for x in (s.start, s.gap))
     start, gap = (x if np.isfinite(x) else float("inf") for x in (start, gap))
+    if not np.isfinite(gap) and np.isfinite(err):
+        worst = "(the run's replay was not a number at a sample)"
     diff = float(err) if self_check else None  # the run's own step error: the bound on it (module docstring)
     err = SELF_CHECK_FACTOR * err if self_check else err
     return replace(w, error=float(err + gap), worst_channel=worst, start_error=float(start), replay_error=float(gap),
