@@ -57,6 +57,7 @@ import numpy as np
 
 from ..mjcf.builder import CompiledDriveTrain
 from .bearing_forces import law_force, law_tangent, no_laws
+from .excitation import _harmonic_sum, _wave_cover  # the mesh laws, compiled, in one place
 
 
 def trapezoid_errors(s: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
@@ -764,16 +765,6 @@ def no_local(nr: int) -> _Local:
 
 
 @numba.njit(cache=True)
-def _wave_cover(a, b, f):
-    """The share of the mesh angles between a and b (cycles, either order) whose fraction of a cycle is below f."""
-    if abs(b - a) < 1e-12:
-        return 1.0 if a - np.floor(a) < f else 0.0
-    Fa = np.floor(a) * f + min(a - np.floor(a), f)
-    Fb = np.floor(b) * f + min(b - np.floor(b), f)
-    return (Fb - Fa) / (b - a)
-
-
-@numba.njit(cache=True)
 def _local_laws(loc, x, ts, h, nr, ka, kb, lo, hi):
     """The step's stiffness at its start (ka) and end (kb), and dead band (lo, hi) shifted by the transmission error at
     mid-step, at the angles the state predicts (theta linear over the step). A rectangular wave's jump inside the step
@@ -800,14 +791,9 @@ def _local_laws(loc, x, ts, h, nr, ka, kb, lo, hi):
                 tau = c if up_a else 1.0 - c
                 ka[i], kb[i] = k1 * tau + kbar * (1.0 - tau), k2 * (1.0 - tau) + kbar * tau
         elif loc.kind[i] == 2:
-            fa, fb = 1.0, 1.0
-            for m in range(loc.hA.shape[1]):
-                fa += loc.hA[i, m] * np.cos(loc.hl[m] * tha[i]) + loc.hB[i, m] * np.sin(loc.hl[m] * tha[i])
-                fb += loc.hA[i, m] * np.cos(loc.hl[m] * thb[i]) + loc.hB[i, m] * np.sin(loc.hl[m] * thb[i])
-            ka[i], kb[i] = k * fa, k * fb
-        shift = 0.0
-        for m in range(loc.eA.shape[1]):
-            shift += loc.eA[i, m] * np.cos(loc.el[m] * mid) + loc.eB[i, m] * np.sin(loc.el[m] * mid)
+            ka[i] = k * (1.0 + _harmonic_sum(loc.hA, loc.hB, loc.hl, i, tha[i]))
+            kb[i] = k * (1.0 + _harmonic_sum(loc.hA, loc.hB, loc.hl, i, thb[i]))
+        shift = _harmonic_sum(loc.eA, loc.eB, loc.el, i, mid)
         lo[i], hi[i] = loc.lo0[i] + shift, loc.hi0[i] + shift
 
 

@@ -278,7 +278,8 @@ class MeshExcitation:
                 self.hi.astype(float), kind, c(wave[:, 0]), c(wave[:, 1]), c(wave[:, 2]), c(hA), c(hB),
                 self.h_l.astype(float), bool(e_rows.size), c(eA), c(eB), self.e_l.astype(float),
                 self.gated.astype(np.int64), self._wraps.astype(np.int64), self._wstart.astype(np.int64),
-                self._wq.astype(np.int64), self._wv.astype(np.int64))
+                self._wq.astype(np.int64), self._wv.astype(np.int64), np.empty(len(self.terms)),
+                np.empty(len(self.terms)))
         return k
 
     def _gated_deflection(self, model, data, ahead: float) -> np.ndarray:
@@ -378,12 +379,30 @@ class _Terms(NamedTuple):
     wstart: np.ndarray
     wq: np.ndarray
     wv: np.ndarray
+    lo_e: np.ndarray
+    hi_e: np.ndarray
 
 
 @numba.njit(cache=True)
-def _cum(x, f):
-    fl = np.floor(x)
-    return fl * f + min(x - fl, f)
+def _wave_cover(a, b, f):
+    """The share of the mesh angles between a and b (cycles, either order) whose fraction of a cycle is below f: a
+    rectangular wave's share of its high level (``wave_mean``'s, per term), compiled for ``_update`` and the local
+    forces' steps (``angle_follow._local_laws``)."""
+    if abs(b - a) < 1e-12:
+        return 1.0 if a - np.floor(a) < f else 0.0
+    Fa = np.floor(a) * f + min(a - np.floor(a), f)
+    Fb = np.floor(b) * f + min(b - np.floor(b), f)
+    return (Fb - Fa) / (b - a)
+
+
+@numba.njit(cache=True)
+def _harmonic_sum(A, B, el, i, th):
+    """sum_m A[i, m] cos(el[m] th) + B[i, m] sin(el[m] th): term i's harmonic stiffness variation or transmission error
+    at the mesh angle th (cycles x 2 pi / el), compiled for ``_update`` and ``angle_follow._local_laws``."""
+    s = 0.0
+    for m in range(A.shape[1]):
+        s += A[i, m] * np.cos(el[m] * th) + B[i, m] * np.sin(el[m] * th)
+    return s
 
 
 @numba.njit(cache=True)
@@ -391,7 +410,8 @@ def _update(T, qpos, qvel, ahead, span, wrap_prm, stiffness, damping, lengthspri
     """``MeshExcitation.update``, compiled: the same formulas as ``angles``, ``stiffness``, ``wave_mean``,
     ``transmission_error`` and ``_gated_deflection`` term by term, written into the model's tendon arrays."""
     n = len(T.tendon)
-    lo_e, hi_e = T.lo.copy(), T.hi.copy()
+    lo_e, hi_e = T.lo_e, T.hi_e  # the dead band with the transmission error (scratch held by the kernel's arrays)
+    lo_e[:], hi_e[:] = T.lo, T.hi
     for i in range(n):
         th = T.wa[i] * qpos[T.ia[i]] - T.wc[i] * qpos[T.ic[i]] - T.lag[i]
         rate = T.wa[i] * qvel[T.va[i]] - T.wc[i] * qvel[T.vc[i]]
@@ -400,28 +420,15 @@ def _update(T, qpos, qvel, ahead, span, wrap_prm, stiffness, damping, lengthspri
         if T.kind[i] == 1:
             f = T.wf[i]
             if span > 0.0:
-                a, b = th - 0.5 * span * rate, th + 0.5 * span * rate
-                d = b - a
-                if abs(d) < 1e-12:
-                    share = 1.0 if a - np.floor(a) < f else 0.0
-                else:
-                    share = (_cum(b, f) - _cum(a, f)) / d
+                share = _wave_cover(th - 0.5 * span * rate, th + 0.5 * span * rate, f)
                 k = k * (T.wlo[i] + (T.whi[i] - T.wlo[i]) * share)
             else:
                 k = k * (T.whi[i] if th - np.floor(th) < f else T.wlo[i])
         elif T.kind[i] == 2:
-            sc, ss = 0.0, 0.0
-            for m in range(T.hA.shape[1]):
-                sc += np.cos(th * T.hl[m]) * T.hA[i, m]
-                ss += np.sin(th * T.hl[m]) * T.hB[i, m]
-            k = k * (1.0 + sc + ss)
+            k = k * (1.0 + _harmonic_sum(T.hA, T.hB, T.hl, i, th))
         stiffness[T.tendon[i]] = k
         if T.te:
-            sc, ss = 0.0, 0.0
-            for m in range(T.eA.shape[1]):
-                sc += np.cos(th * T.el[m]) * T.eA[i, m]
-                ss += np.sin(th * T.el[m]) * T.eB[i, m]
-            e = sc + ss
+            e = _harmonic_sum(T.eA, T.eB, T.el, i, th)
             lo_e[i], hi_e[i] = T.lo[i] + e, T.hi[i] + e
             lengthspring[T.tendon[i], 0] = lo_e[i]
             lengthspring[T.tendon[i], 1] = hi_e[i]
