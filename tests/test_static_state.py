@@ -80,3 +80,36 @@ def test_a_reused_rigid_basis_solves_as_the_eigen_decomposition_does():
     fr = reused.T.T @ f
     a, b = reused.solve(reused.relieve(fr)), fresh.solve(fresh.relieve(fr))
     assert np.abs(a - b).max() <= 1e-9 * np.abs(b).max()
+
+
+def test_a_runs_start_state_is_balanced_on_mujocos_own_forces():
+    """The statics take the coefficients of the zero pose; the run starts at the deflected pose, where the turning
+    meshes' lines of action have turned with the carrier's twist. What MuJoCo's forces leave out of balance there
+    (M qacc of ``mj_forward``, the coefficients refreshed at the start state, its rigid part relieved) would still
+    deflect the Lin & Parker stage by 3.1e-10 m of its 9.1e-5 m start deflection before the Newton steps of
+    ``loop._balanced``, 6e-21 m after (NREL 5 MW at rated: 550 N out of balance at the ls ring, which rang its
+    modes above the band from t = 0)."""
+    from mjdrive.analysis.linear import computed_mass
+
+    cdt, f = _stage()
+    spin = rigid_rotation(cdt, "carrier") * 10.0
+
+    def loads(t):
+        return f[None, :].repeat(len(t), 0)
+
+    def left(q):  # the deflection MuJoCo's out-of-balance force at q would still cause
+        m, d = cdt.model, mujoco.MjData(cdt.model)
+        d.qpos[:], d.qvel[:] = q, spin
+        with at_pose(cdt):
+            cdt.refresh(d)
+            d.qfrc_applied[:] = f
+            mujoco.mj_forward(m, d)
+            return float(np.abs(quasi_static_state(cdt, computed_mass(m, d) @ d.qacc)).max())
+
+    q, v = initial_state(cdt, None, spin, loads, 0.0)
+    with at_pose(cdt):
+        statics = quasi_static_state(cdt, f, qvel=spin)  # the start before the Newton steps
+    scale = float(np.abs(q).max())
+    assert left(statics) > 1e-6 * scale  # out of balance before (3.4e-6 of the deflection)
+    assert left(q) <= 1e-12 * scale
+    np.testing.assert_array_equal(v, spin)

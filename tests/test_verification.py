@@ -357,7 +357,7 @@ def test_aliased_output_samples_do_not_inflate_the_swings(tmp_path):
     (``verify.run_swings``: the shadow's in-band range over the windows, or the samples' swing less twice what they
     fold in) are within the true one, and the run fails naming its start window, stating at least its true error."""
     from mjdrive.transient import load_run
-    from mjdrive.transient.probes import element_swings, force_elements, lowpass
+    from mjdrive.transient.probes import ZERO_SWING, element_swings, force_elements, lowpass
 
     model = model_path("lin_parker_1999_n4")
     with pytest.raises(VerificationError, match=r"shadow window \[0, 0\.2\] s \(start") as e:
@@ -378,9 +378,10 @@ def test_aliased_output_samples_do_not_inflate_the_swings(tmp_path):
     true = element_swings(lowpass(np.column_stack([ch[n] for n in names]), 40000.0, 200.0)[inner], names)
     sampled = element_swings(lowpass(np.column_stack([ch_run[n] for n in names]), 500.0, 200.0)[5:-5], names)
     assert max(sampled[el] / true[el] for el in true if true[el] > 1e-3) > 30  # the folded ripple on the samples
-    for el, d in v.swings.items():  # every swing the windows took is within the true in-band one (their RK4's own)
-        assert d["in_band"] <= 1.05 * true[el] + 1e-6 * d["output_samples"], el
     level = max(float(np.abs(ch_run[n]).max()) for n in names)
+    for el, d in v.swings.items():  # every swing the windows took is within the true in-band one (their RK4's own)
+        if true[el] > ZERO_SWING * level:  # the metric's numerical zeros (the balanced sun bearing: 4e-10 N) skipped
+            assert d["in_band"] <= 1.05 * true[el] + 1e-6 * d["output_samples"], el
     truly, before = (element_scaled(w.sides.dev, names, sw, level)[0] for sw in (true, sampled))
     # the old scale passed it (1.76e-3); now the run fails, stating the true error (0.1003; RK4's own step: 1e-3)
     assert before < 1e-2 < truly <= (w.error + v.accumulated) * (1 + 1e-3)
@@ -447,3 +448,4 @@ def test_a_load_changes_window_judges_its_onset():
     length = window_length(1500.0, 6000.0, 1.0)
     assert mandatory_windows(step, 1.0, 6000.0, length) == mandatory_windows(step, 1.0, 6000.0, length,
                                                                              lead_s=onset_lead(1500.0, 6000.0))
+
