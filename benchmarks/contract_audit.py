@@ -16,8 +16,12 @@ max(2 kHz, 4 x band)):
 Printed per variant: scheme and step, stated error, the measured whole-run error against RK4 at H
 (``probes.element_error``, the one metric: each mesh/bearing force low-passed at the band edge, max |x - x_ref| over
 the run, divided by the element's in-band swing; worst channel, and the time of its largest difference), the
-reference's own error (H vs H/2), the ratio measured / stated and PASS when measured <= stated <= 1e-2. A summary
-table at the end. Exit status 1 when a variant fails.
+reference's own error (H vs H/2), the ratio measured / stated and PASS when measured <= stated <= 1e-2. The measured
+error is the output files' (point samples): where the output rate folds the modes above the band into it (the
+variants with their own output rate), run.json states that comparison apart (``response_error.output_samples``,
+column "samples": the windows' output samples against their shadow's at the same instants), and the claim checked is
+the larger of the two (the in-band error, judged at rates that resolve the modes, still <= 1e-2). A summary table at
+the end. Exit status 1 when a variant fails.
 """
 
 from __future__ import annotations
@@ -65,14 +69,18 @@ VARIANTS = {
     "b1500_long": (0.6, 1500.0, {"start": 0.1}, 1.0, "1.5 kHz band, 0.6 s, fault at 0.1 s"),
     "b1500_part70": (0.4, 1500.0, {"start": 0.2}, 0.7, "1.5 kHz band, 70 % rated, fault at 0.2 s"),
     "base200": (0.4, 200.0, {}, 1.0, "the shipped case as it is (200 Hz band)"),
+    # output rates that fold the modes above the band into it (a sixth field: the output rate, Hz)
+    "b100_o250": (1.0, 100.0, {"start": 0.3}, 1.0, "100 Hz band, 250 Hz output (the fatigue case's), fault at 0.3 s",
+                  250.0),
+    "b1500_o3k": (0.3, 1500.0, {"start": 0.15}, 1.0, "1.5 kHz band, 3 kHz output, fault at 0.15 s", 3000.0),
 }
 
 
 def case_of(name: str) -> LoadCase:
-    duration, band, fault, frac, _ = VARIANTS[name]
+    duration, band, fault, frac, _, *rate = VARIANTS[name]
     data = yaml.safe_load(CASE.read_text())
     data.update(name=f"nrel_grid_fault_{name}", duration=duration, bandwidth_hz=band,
-                output_rate_hz=max(2000.0, 4 * band))
+                output_rate_hz=rate[0] if rate else max(2000.0, 4 * band))
     data["initial"]["speed_rpm"] = data["rotor"]["speed_rpm"] = RATED_RPM * frac
     terms = data["generator"]["torque_signal"]["sum"]
     faults = fault if isinstance(fault, list) else [fault]
@@ -150,6 +158,7 @@ def audit(name: str, keep: Path | None, integrator: str | None = None) -> dict:
     sc, v = rec["step_choice"], rec["verification"]
     row.update(scheme=sc.get("integrator", rec.get("integrator")), h=sc.get("time_step_s"),
                stated=rec["response_error"]["stated"], windows=len(v.get("windows", [])),
+               output_stated=rec["response_error"].get("output_samples") or 0.0,
                accumulated=v.get("accumulated_phase_error"), redone=[(x["scheme"], x["time_step_s"], x["error"])
                                                                      for x in v.get("redone", [])])
     if "reference" in v and v["reference"]:
@@ -179,8 +188,12 @@ def audit(name: str, keep: Path | None, integrator: str | None = None) -> dict:
     row["worst_t"] = _worst_time(t, Y, tr, Yr, names, band) if row["worst"] else float("nan")
     row["ref_error"], row["ref_worst"] = element_error(tr, Yr, th, Yh, names, band)
     row["per_0.1s"] = _per_window(t, Y, tr, Yr, names, band)
-    row["ratio"] = row["measured"] / row["stated"] if row["stated"] else float("inf")
-    row["pass"] = bool(row["status"] == "ok" and row["measured"] <= row["stated"] <= BOUND
+    # the measured error is the output files' (point samples, low-passed at the band edge): where they fold the modes
+    # above the band into it, run.json states that comparison apart (``response_error.output_samples``, the windows'
+    # output samples against their shadow's at the same instants) beside the in-band error judged at resolving rates
+    claim = max(row["stated"], row["output_stated"])
+    row["ratio"] = row["measured"] / claim if claim else float("inf")
+    row["pass"] = bool(row["status"] == "ok" and row["measured"] <= claim and row["stated"] <= BOUND
                        and row["ref_error"] < 0.1 * row["stated"])
     if keep is None:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -189,11 +202,13 @@ def audit(name: str, keep: Path | None, integrator: str | None = None) -> dict:
 
 def _line(r: dict) -> str:
     return (f"{r['variant']:14s} {r['band']:6g} {r['duration']:4g} {r['scheme']:>17s} {r['h']:9.4g} {r['stated']:9.3g} "
+            f"{r['output_stated']:9.3g} "
             f"{r['measured']:9.3g} {r['ratio']:6.3g} {r['H']:9.4g} {r['ref_error']:9.3g}  "
             f"{'PASS' if r['pass'] else 'FAIL'}  {r['measured_span_swing']:9.3g}  {r['worst']} at {r['worst_t']:.3f} s")
 
 
-HEADER = (f"{'variant':14s} {'band':>6s} {'T':>4s} {'scheme':>17s} {'h':>9s} {'stated':>9s} {'measured':>9s} "
+HEADER = (f"{'variant':14s} {'band':>6s} {'T':>4s} {'scheme':>17s} {'h':>9s} {'stated':>9s} {'samples':>9s} "
+          f"{'measured':>9s} "
           f"{'ratio':>6s} {'H (RK4)':>9s} {'H vs H/2':>9s}  verdict  {'span-swing':>9s}  worst channel")
 
 
@@ -216,7 +231,8 @@ def main(argv=None) -> int:
         r = audit(name, a.keep, a.integrator)
         rows.append(r)
         print(f"{name}: {r['what']}; {r['status']}; {r['scheme']} at {r['h']:.4g} s, {r['windows']} window(s), "
-              f"accumulated phase {r['accumulated']}, redone {r['redone']}; stated {r['stated']:.3g}; measured "
+              f"accumulated phase {r['accumulated']}, redone {r['redone']}; stated {r['stated']:.3g} (output samples "
+              f"{r['output_stated']:.3g}); measured "
               f"{r['measured']:.3g} ({r['worst']} at {r['worst_t']:.3f} s); per 0.1 s "
               f"{[float(f'{x:.2g}') for x in r['per_0.1s']]}; RK4 H = {r['H']:.4g} s vs H/2: {r['ref_error']:.3g} "
               f"({r['ref_worst']}); CPU-s default {r['default_cpu_s']:.1f}, RK4 loops {r['rk4_cpu_s']:.1f} + "

@@ -78,7 +78,7 @@ def main(argv=None) -> int:
           f"{rec['verification']['reference']}; attempts before it: "
           + ("; ".join(f"{x['scheme']} at {x['time_step_s']:.4g} s failed its window at {x['window_start_s']} s "
                        f"({x['error']:.3g})" for x in redone) if redone else "none"))
-    (ts, Ys), (tr, Yr) = sh, rs
+    (ts, Ys), (tr, Yr) = sh[:2], rs
     swings = first.swings  # the first attempt's in-band swings (``verify.run_swings``)
     out = element_swings(first.out_lp, names)  # its output samples', low-passed at the band edge where they can be
     e = element_error(tr, Yr, ts, Ys, names, band, swings=swings)

@@ -449,3 +449,47 @@ def test_a_load_changes_window_judges_its_onset():
     assert mandatory_windows(step, 1.0, 6000.0, length) == mandatory_windows(step, 1.0, 6000.0, length,
                                                                              lead_s=onset_lead(1500.0, 6000.0))
 
+
+def test_the_windows_state_what_the_output_files_read_where_the_samples_fold(tmp_path):
+    """The seed gearbox's grid fault at a 300 Hz band, 2 kHz output, the midpoint rule at 1.25e-4 s: compared sample by
+    sample with MuJoCo's RK4 (both low-passed at the band edge, ``probes.element_error``) the output files read 3.8e-4
+    where the windows state 1.13e-4 (docs/transient.md listed it as a window that understates at the fault's onset).
+    It is the samples folding the modes above 1 kHz into the band: RK4's own 2 kHz samples read 7.75e-4 against its
+    40 kHz ones, and the same run with an 8 kHz output reads its stated in-band error against those (1.12e-4, stated
+    1.11e-4). The windows now state the output files' figure apart (``response_error.output_samples``: the run's
+    samples against their shadow's at the same instants), within 10 % of what the files read, and warn that it exceeds
+    the in-band error."""
+    import yaml
+    from mjdrive.transient import load_run
+    from mjdrive.transient.probes import element_error
+
+    case = yaml.safe_load(CASE.read_text())
+
+    def case_at(rate: float):
+        p = tmp_path / f"case_{rate:g}.yaml"
+        p.write_text(yaml.safe_dump(dict(case, bandwidth_hz=300.0, output_rate_hz=rate)))
+        return p
+
+    runs = {tag: run(MODEL, case_at(rate), tmp_path / tag, integrator="midpoint", time_step=1.25e-4, unchecked=True)
+            for tag, rate in (("run", 2000.0), ("run_8k", 8000.0))}
+    for tag, rate in (("rk4", 2000.0), ("resolved", 40000.0)):
+        run(MODEL, case_at(rate), tmp_path / tag, integrator="rk4", time_step=2.5e-5, unchecked=True, verify=False)
+
+    def forces(tag):
+        t, ch = load_run(tmp_path / tag)
+        names = [k for k in ch if k.startswith(("mesh/", "bearing/")) and k.endswith("_N")]
+        return t, np.column_stack([ch[k] for k in names]), names
+
+    def stated(tag):
+        r = json.loads((tmp_path / tag / "run.json").read_text())["response_error"]
+        return r["stated"], r["output_samples"]
+
+    t, Y, names = forces("run")
+    files = element_error(t, Y, *forces("rk4")[:2], names, 300.0)[0]  # what comparing the files reads
+    t8, Y8, _ = forces("run_8k")
+    resolved = element_error(t8, Y8, *forces("resolved")[:2], names, 300.0)[0]
+    (in_band, samples), (in_band_8k, _) = stated("run"), stated("run_8k")
+    assert files > 2.5 * in_band  # the files fold: 3.8e-4 against 1.13e-4
+    assert resolved <= 1.1 * in_band_8k  # in band the windows' claim holds (1.12e-4 against 1.11e-4)
+    assert 0.9 * files <= samples  # the files' figure, stated (3.78e-4)
+    assert any("fold modes above the band" in w for w in runs["run"].warnings), runs["run"].warnings

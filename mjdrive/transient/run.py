@@ -486,13 +486,16 @@ def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth
     record["bearing_model"] = bearing_model(cdt)
     v = _verify(p, loop, status, k_done, cpu, verify)
     record["verification"] = v.record()
+    if v.folding():  # the output files fold what the windows judged resolved: said, not enforced
+        record["warnings"].append(v.folding())
     if redone:  # the attempts before this one whose shadow windows failed (``run_case``)
         record["verification"]["redone"] = list(redone)
     probe = p.step.measured.get("response_error")
     # the stated error: the largest shadow window's (the probe's beside it); unverified: the probe's, said so
     stated = v.error if v.windows else probe
     record["response_error"] = {"stated": stated, "verified": bool(v.windows),
-                                "probe": probe, "bound": v.bound, "enforced": v.enforced}
+                                "probe": probe, "bound": v.bound, "enforced": v.enforced,
+                                "output_samples": v.output_error}
     failed = v.failed
     if failed is not None:
         status, message = ("unverified", f"shadow window at {failed.start_s:.6g} s: error {failed.error:.3g}"
@@ -503,7 +506,7 @@ def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth
                     record=record, csv=csv)
     check(v)
     return RunResult(status, message, float(sim_time), out_dir, loop.rec.names, wall, cpu, cpu_per, p.step,
-                     tuple(p.warnings or ()), v)
+                     tuple(record["warnings"]), v)
 
 
 def _verify(p: Prepared, loop: TimeLoop, status: str, k_done: int, cpu: float, verify: bool) -> Verification:

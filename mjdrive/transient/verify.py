@@ -79,6 +79,8 @@ MEMORY_WINDOW_MAX_S = 1.0
 # a run that is MuJoCo's converged stepping: its windows' difference to RK4 at half its step, times 2^p / (2^p - 1) at
 # p = 1, bounds its step error for any order of convergence p >= 1 (module docstring)
 SELF_CHECK_FACTOR = 2.0
+# the output samples' figure (``Window.output_error``) warned about above this multiple of the stated error
+FOLD_WARN_RATIO = 1.5
 SHADOW_CHUNK_STEPS = 4000  # RK4 steps of a window whose states are held at once (their channels streamed on)
 
 
@@ -96,13 +98,16 @@ class Window:
     # a run that is MuJoCo's converged stepping (``ShadowVerifier.self_check``): the in-band difference to RK4 at half
     # its step, of which ``error`` is ``SELF_CHECK_FACTOR`` times (plus ``replay_error``); None: a reference window
     difference: float | None = None
+    # the run's output samples against the shadow's at the same instants, both low-passed at the band edge on the
+    # output grid: what comparing the output files with MuJoCo's would read, out-of-band modes folded in (reported)
+    output_error: float = float("nan")
     # the window's deviations per force channel before the run's swings scale them (``ShadowVerifier.verify``)
     sides: "Sides | None" = field(default=None, repr=False, compare=False)
 
     def record(self) -> dict:
         out = {"start_s": self.start_s, "length_s": self.length_s, "why": self.why, "error": self.error,
                "worst_channel": self.worst_channel, "cpu_s": self.cpu_s, "start_error": self.start_error,
-               "replay_error": self.replay_error}
+               "replay_error": self.replay_error, "output_samples_error": self.output_error}
         if self.difference is not None:
             out["difference_to_half_step"] = self.difference
         return out
@@ -136,6 +141,23 @@ class Verification:
         return None if e is None else e + self.accumulated
 
     @property
+    def output_error(self) -> float | None:
+        """The largest window's ``output_error`` plus the accumulated drift (None: no window judged one)."""
+        e = [w.output_error for w in self.windows if np.isfinite(w.output_error)]
+        return max(e) + self.accumulated if e else None
+
+    def folding(self) -> str:
+        """A warning when the output samples read more than the stated error (``Window.output_error``), else ""."""
+        e, o = self.error, self.output_error
+        if e is None or o is None or not o > FOLD_WARN_RATIO * e:
+            return ""
+        w = max((w for w in self.windows if np.isfinite(w.output_error)), key=lambda w: w.output_error)
+        return (f"the output samples fold modes above the band into it: compared sample by sample with MuJoCo's "
+                f"converged stepping (both low-passed at the band edge) they read {o:.3g} of an element's swing "
+                f"(window at {w.start_s:.4g} s), more than the in-band error stated, {e:.3g}, which is judged at rates "
+                f"that resolve the modes; raise output_rate_hz to compare the output files in band")
+
+    @property
     def failed(self) -> Window | None:
         if not self.enforced:
             return None
@@ -161,7 +183,8 @@ class Verification:
         out.update(reference=self.reference, max_error=e, max_window_error=None if e is None else e - self.accumulated,
                    accumulated_phase_error=self.accumulated, error_per_s=rate, cpu_s=self.cpu_s,
                    run_cpu_s=self.run_cpu_s, cpu_share=self.share, cpu_share_target=CPU_SHARE,
-                   windows=[w.record() for w in self.windows], element_swings_N=self.swings)
+                   output_samples_error=self.output_error, windows=[w.record() for w in self.windows],
+                   element_swings_N=self.swings)
         return out
 
     def summary(self) -> str:
@@ -434,10 +457,14 @@ class ShadowVerifier:
         keep = kept_every(self.self_check, self.sub)
         decimate = held_decimated(n * max(self.sub, lp.sub) + 1, len(self.cols),
                                   (1.0 / (keep * self.h), run_rate), self.band)
-        t_ref, Y_ref = self._shadow(k0, n, decimate)
+        t_ref, Y_ref, Y_pts = self._shadow(k0, n, decimate)
         t_run, Y_run, replayed = self._run_side(k0, n, decimate)
         Y = np.asarray(lp.Y[k0:k0 + n + 1])[:, self.cols]
-        sides = window_sides(t_run, Y_run, t_ref, Y_ref, self.band, lp.times[k0:k0 + n + 1], self.out_lp[k0:k0 + n + 1])
+        t_out = lp.times[k0:k0 + n + 1]
+        sides = window_sides(t_run, Y_run, t_ref, Y_ref, self.band, t_out, self.out_lp[k0:k0 + n + 1])
+        if np.all(np.isfinite(Y_pts)) and np.all(np.isfinite(Y)):  # the output files' view (``Window.output_error``)
+            _, a, b = inband_pair(t_out, Y, t_out, Y_pts, self.band)
+            sides = replace(sides, out=np.abs(a - b).max(axis=0))
         # the replay is the run's own scheme from the run's state: at the run's samples it must be the run; what it
         # is not (round-off, a refresh's timing) is added to the window's error, unfiltered (``replay_gap``)
         gap = replay_gap(Y, replayed) if replayed is not Y else np.zeros(len(self.cols))
@@ -446,10 +473,10 @@ class ShadowVerifier:
         return Window(float(lp.times[k0]), float(lp.times[k0 + n] - lp.times[k0]), why, float("nan"), "",
                       time.process_time() - cpu0, sides=sides)
 
-    def _shadow(self, k0: int, n: int, decimate: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """(t, force channels) of MuJoCo's RK4 from the run's state at sample ``k0`` over ``n`` samples, every RK4 step's
-        channels (its rate is above twice the stiffest mode's frequency: ``reference_step``) streamed into
-        ``Decimated``."""
+    def _shadow(self, k0: int, n: int, decimate: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, force channels, the channels at the run's n + 1 output instants) of MuJoCo's RK4 from the run's state at
+        sample ``k0`` over ``n`` samples, every RK4 step's channels (its rate is above twice the stiffest mode's
+        frequency: ``reference_step``) streamed into ``Decimated``."""
         lp = self.loop
         cdt, m = lp.cdt, lp.m
         d = mujoco.MjData(m)
@@ -483,21 +510,23 @@ class ShadowVerifier:
             chunk = max(1, SHADOW_CHUNK_STEPS // sub)  # output intervals whose states are held at once
             q, vv = np.empty((chunk * sub + 1, m.nv)), np.empty((chunk * sub + 1, m.nv))
             q[0], vv[0] = d.qpos, d.qvel
+            at_out = np.full((n + 1, len(self.cols)), np.nan)
             try:
                 for i0 in range(0, n, chunk):
                     nb = min(chunk, n - i0)
                     U = lp.loads(t0 + (i0 * sub + np.arange(nb * sub) + 0.5) * self.h)
                     stepper.run(q[:nb * sub + 1], vv[:nb * sub + 1], U, refresh_every=every, torque=lp.torque)
                     if not np.isfinite(vv[:nb * sub + 1]).all():
-                        return np.array([t0]), np.full((1, len(self.cols)), np.nan)
+                        return np.array([t0]), np.full((1, len(self.cols)), np.nan), at_out
                     Qc, Vc = q[:nb * sub + 1:keep], vv[:nb * sub + 1:keep]
                     Yc = brec.values(Qc, Vc, np.zeros_like(Vc))
                     dec.push(Yc if i0 == 0 else Yc[1:])  # a chunk's first state is the last one's end
+                    at_out[i0:i0 + nb + 1] = Yc[::sub // keep]  # the output instants: every sub-th RK4 step
                     q[0], vv[0] = q[nb * sub], vv[nb * sub]
             finally:
                 if ex is not None:
                     ex.restore()
-        return dec.result()
+        return (*dec.result(), at_out)
 
     def _run_side(self, k0: int, n: int, decimate: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, force channels, the same at the run's samples) of the run over the window: its own scheme stepped again
@@ -524,6 +553,7 @@ class Sides:
     alias: np.ndarray  # max over the run's samples of |its output samples low-passed - the shadow in band there|
     start: np.ndarray | None = None  # at the first sample (same state): |run - shadow|, unfiltered
     gap: np.ndarray | None = None  # max over the samples of |run - its replay|, unfiltered
+    out: np.ndarray | None = None  # in band on the output grid: max |run's samples - shadow's at those instants|
 
 
 def window_sides(t_run, Y_run, t_ref, Y_ref, band: float, t_out, Y_out) -> Sides:
@@ -609,8 +639,10 @@ def scaled_window(w: Window, names, S: np.ndarray, level: float, self_check: boo
         worst = "(the run's replay was not a number at a sample)"
     diff = float(err) if self_check else None  # the run's own step error: the bound on it (module docstring)
     err = SELF_CHECK_FACTOR * err if self_check else err
+    out = (element_scaled(s.out, names, sw, level)[0] * (SELF_CHECK_FACTOR if self_check else 1.0)
+           if s.out is not None and np.all(np.isfinite(s.hi)) else float("nan"))
     return replace(w, error=float(err + gap), worst_channel=worst, start_error=float(start), replay_error=float(gap),
-                   difference=diff)
+                   difference=diff, output_error=float(out))
 
 
 def replay(lp, k0: int, n: int, cols, band: float, decimate: bool = False,
