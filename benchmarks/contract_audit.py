@@ -73,6 +73,8 @@ VARIANTS = {
     "b100_o250": (1.0, 100.0, {"start": 0.3}, 1.0, "100 Hz band, 250 Hz output (the fatigue case's), fault at 0.3 s",
                   250.0),
     "b1500_o3k": (0.3, 1500.0, {"start": 0.15}, 1.0, "1.5 kHz band, 3 kHz output, fault at 0.15 s", 3000.0),
+    "b1500_o2k": (0.3, 1500.0, {"start": 0.15}, 1.0, "1.5 kHz band, the shipped case's 2 kHz output (below twice the "
+                  "band: the samples hold it only to 1 kHz)", 2000.0),
 }
 
 

@@ -27,7 +27,10 @@ steps (docs/transient.md). A long window whose two sides run at one rate (a conv
 half its step kept at every other step) is not held at every step beyond 16 MB of channels: both sides stream into
 ``probes.Decimated``, which keeps them at 160x the band edge or more after one causal anti-alias filter (its in-band
 delay taken off), so that its memory stays bounded whatever its length; other windows keep every step, as before
-(``probes.held_decimated``: sides at different rates are not decimated).
+(``probes.held_decimated``: sides at different rates are not decimated). Beside that, each window compares the run's
+output samples with its shadow's at the same instants, both low-passed at the band edge on the output grid
+(``Window.output_error``): what comparing the output files with MuJoCo's reads, the folded modes included; stated
+apart, not enforced, and warned about where it exceeds the in-band error (``Verification.folding``).
 
 A shadow window measures the error the run makes *inside* the window (both start from the run's state), not the
 drift a lightly damped mode accumulates over the run: that is bounded a priori by the step choice
