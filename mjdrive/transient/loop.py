@@ -356,26 +356,11 @@ def initial_state(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float) -> tuple[
         if cdt.nonlinear_bearings is not None:
             q = _with_bearing_laws(cdt, f0, q, qv)
     if extra is None:  # a dead band's unloaded springs have no tangent the Newton step could take
-        return steady_start(cdt, gen, qvel0, loads, t, q)
+        q = _balanced(cdt, gen, qvel0, loads, t, q)
     return q, qvel0.copy()
 
 
 POLISH_ITERATIONS = 3  # Newton steps of the start state on MuJoCo's own forces (``_balanced``)
-
-
-def steady_start(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(qpos, qvel): the statics ``q`` balanced on MuJoCo's own forces at the start (``_balanced``), the rigid spin
-    ``qvel0``.
-
-    Why: the statics take the coefficients of the zero pose (``at_pose``); the run starts at the deflected pose, where
-    the planetary meshes' lines of action have turned with the carriers' twist: NREL 5 MW at rated (12.1 rpm) was
-    550 N out of balance at the ls ring and sun (4e-6 N after the Newton steps), which rang the modes above the band
-    from t = 0 (ring2_bolts at 710 Hz, 300 N) in MuJoCo's stepping and in every scheme's; a scheme's phase error on
-    that ring, sampled at 250 Hz, folds into the band (docs/transient.md, "The start's balance"). Not taken: the
-    steady motion's velocity (the balanced state's rate as the drive train turns, differenced at turned poses) read
-    the torsional windup changing 5e-3 rad/s at the generator and left MuJoCo accelerating 0.064 where the balanced
-    state at the rigid spin is at rest to 6e-9."""
-    return _balanced(cdt, gen, qvel0, loads, t, q), qvel0.copy()
 
 
 def _balanced(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float, q: np.ndarray) -> np.ndarray:
@@ -383,7 +368,16 @@ def _balanced(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float, q: np.ndarray
     ``mj_forward`` at (q, ``qvel0``) under the loads at ``t`` (the generator's speed torque as the steppers add it;
     the rolling bearings' laws installed), the carrier-dependent coefficients refreshed at q as the run and its shadow
     windows take them; each step the quasi-static deflection under r (its rigid-body part relieved,
-    ``quasi_static_state``), kept while it shrinks."""
+    ``quasi_static_state``), kept while it shrinks.
+
+    Why: the statics take the coefficients of the zero pose (``at_pose``); the run starts at the deflected pose, where
+    the planetary meshes' lines of action have turned with the carriers' twist: NREL 5 MW at rated (12.1 rpm) was
+    550 N out of balance at the ls ring and sun (4e-6 N after the Newton steps), which rang the modes above the band
+    from t = 0 (ring2_bolts at 710 Hz, 300 N) in MuJoCo's stepping and in every scheme's; a scheme's phase error on
+    that ring, sampled at 250 Hz, folds into the band (docs/transient.md, "The start's balance"). The velocity stays
+    the rigid spin: the steady motion's (the balanced state's rate as the drive train turns, differenced at turned
+    poses) was tried and not taken: it left MuJoCo accelerating 0.064 where this state is at rest to 6e-9, and every
+    linear map's response probe then read 0.159."""
     m = cdt.model
     d = mujoco.MjData(m)
     f = loads(np.array([t]))[0]

@@ -486,8 +486,9 @@ def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth
     record["bearing_model"] = bearing_model(cdt)
     v = _verify(p, loop, status, k_done, cpu, verify)
     record["verification"] = v.record()
-    if v.folding():  # the output files fold what the windows judged resolved: said, not enforced
-        record["warnings"].append(v.folding())
+    folded = v.folding()  # the output files fold what the windows judged resolved: said, not enforced
+    if folded:
+        record["warnings"].append(folded)
     if redone:  # the attempts before this one whose shadow windows failed (``run_case``)
         record["verification"]["redone"] = list(redone)
     probe = p.step.measured.get("response_error")

@@ -110,7 +110,8 @@ class Window:
     def record(self) -> dict:
         out = {"start_s": self.start_s, "length_s": self.length_s, "why": self.why, "error": self.error,
                "worst_channel": self.worst_channel, "cpu_s": self.cpu_s, "start_error": self.start_error,
-               "replay_error": self.replay_error, "output_samples_error": self.output_error}
+               "replay_error": self.replay_error,
+               "output_samples_error": self.output_error if np.isfinite(self.output_error) else None}
         if self.difference is not None:
             out["difference_to_half_step"] = self.difference
         return out
