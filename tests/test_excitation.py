@@ -386,3 +386,41 @@ def test_the_compiled_update_is_the_vectorised_one(mesh):
 def _at(d, q):
     d.qpos[:] = q
     return d
+
+
+def test_an_edit_of_the_terms_after_the_first_update_raises_or_is_taken():
+    """The compiled update copies the terms' arrays at the first ``update``: an in-place edit after it would be ignored
+    by the kernel, so it raises; before it, and an array replaced after it (or a copy's), it is what the next
+    ``update`` writes (the vectorised formulas with the edited arrays)."""
+    import copy
+
+    from mjdrive.transient.excitation import _KERNEL_SOURCES
+
+    _dt, cdt, ex = pair({"stiffness": "iso6336", "variation": {"wave": "contact_ratio"}, "backlash_um": B_UM,
+                         "damping": 400.0})
+    m, d = cdt.model, mujoco.MjData(cdt.model)
+    d.qpos[:], d.qvel[:] = (0.3, -0.3 - 2 * B_UM * 1e-6 / rb(cdt)), (50.0, -50.0)  # in contact: the damping acts
+    mujoco.mj_forward(m, d)
+    t = ex.tendon
+
+    def written(ex):
+        ex.update(m, d, 0.0, 0.0)
+        k, band, c = _numpy_update(ex, m, d, 0.0, 0.0)
+        assert np.array_equal(m.tendon_stiffness[t], k) and np.array_equal(m.tendon_lengthspring[t], band)
+        assert np.array_equal(m.tendon_damping[t], c)
+        return k, c
+
+    ex.c[:] = 300.0  # before the first update: taken
+    k0, c0 = written(ex)
+    assert c0[0] == 300.0
+    for name in sorted(_KERNEL_SOURCES):
+        a = getattr(ex, name)
+        with pytest.raises(ValueError, match="read-only"):
+            a[...] = a
+    ex.k_mean = 2.0 * ex.k_mean  # replaced: the kernel's arrays built again from it
+    ex.c = ex.c + 100.0
+    k1, c1 = written(ex)
+    assert np.allclose(k1, 2.0 * k0, rtol=1e-15) and c1[0] == 400.0
+    twin = copy.deepcopy(ex)  # a copy's arrays are its own and writable again: copied afresh
+    twin.k_mean[:] = 0.5 * twin.k_mean
+    assert np.allclose(written(twin)[0], 0.5 * k1, rtol=1e-15)

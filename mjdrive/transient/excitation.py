@@ -147,11 +147,22 @@ def _harmonic_table(terms, field: str):
     return np.asarray(rows, int), A, B, np.arange(1, L + 1) * TWO_PI
 
 
+# The arrays of a ``MeshExcitation`` that its compiled update's ``_Terms`` copies (``_kernel_terms``, at the
+# first ``update``): read-only from then on, so an edit raises instead of being ignored by the compiled kernel; one
+# replaced (``ex.c = ...``) drops the copy, rebuilt from it at the next ``update``.
+_KERNEL_SOURCES = frozenset(("tendon", "ia", "ic", "va", "vc", "wa", "wc", "lag", "k_mean", "c", "lo", "hi", "w_rows",
+                             "w_tab", "h_rows", "hA", "hB", "h_l", "e_rows", "eA", "eB", "e_l", "gated", "_wraps",
+                             "_wstart", "_wq", "_wv"))
+
+
 class MeshExcitation:
     """Vectorised mesh excitation of a compiled drive train (call :meth:`update` before each step).
 
     Building it writes each backlash mesh's and each bearing clearance's dead band into
-    ``model.tendon_lengthspring`` (idempotent with a model whose tendons already carry it)."""
+    ``model.tendon_lengthspring`` (idempotent with a model whose tendons already carry it). Its term arrays (``c``,
+    ``k_mean``, ``lo``, ...) may be edited until the first :meth:`update`, which copies them into the compiled
+    update's arrays and makes them read-only (an edit after it raises ``ValueError``: read-only); an array replaced
+    by a new one is taken at the next :meth:`update`."""
 
     def __init__(self, cdt, dt):
         self.model = cdt.model
@@ -202,6 +213,18 @@ class MeshExcitation:
 
     def __len__(self) -> int:
         return len(self.terms)
+
+    def __setattr__(self, name, value) -> None:
+        if name in _KERNEL_SOURCES:
+            self.__dict__.pop("_kernel_arrays", None)  # built again from the new array at the next update
+        object.__setattr__(self, name, value)
+
+    def __getstate__(self) -> dict:
+        """Without the compiled update's arrays: a copy's or an unpickled excitation's arrays are writable again,
+        so they are copied afresh at its first ``update``."""
+        state = self.__dict__.copy()
+        state.pop("_kernel_arrays", None)
+        return state
 
     def angles(self, qpos: np.ndarray, qvel: np.ndarray | None = None, ahead: float = 0.0) -> np.ndarray:
         """Mesh angles theta (cycles), shape (n,); with ``qvel``, extrapolated ``ahead`` seconds (update: to
@@ -259,27 +282,7 @@ class MeshExcitation:
     def _kernel(self) -> "_Terms":
         k = getattr(self, "_kernel_arrays", None)
         if k is None:
-            c = np.ascontiguousarray
-            e_rows = self.e_rows.astype(np.int64)
-            wave = np.zeros((len(self.terms), 3))
-            wave[self.w_rows] = self.w_tab
-            hA = np.zeros((len(self.terms), self.hA.shape[1]))
-            hB = np.zeros_like(hA)
-            hA[self.h_rows], hB[self.h_rows] = self.hA, self.hB
-            eA = np.zeros((len(self.terms), self.eA.shape[1]))
-            eB = np.zeros_like(eA)
-            eA[e_rows], eB[e_rows] = self.eA, self.eB
-            kind = np.zeros(len(self.terms), np.int64)
-            kind[self.w_rows], kind[self.h_rows] = 1, 2
-            k = self._kernel_arrays = _Terms(
-                self.tendon.astype(np.int64), self.ia.astype(np.int64), self.ic.astype(np.int64),
-                self.va.astype(np.int64), self.vc.astype(np.int64), self.wa.astype(float), self.wc.astype(float),
-                self.lag.astype(float), self.k_mean.astype(float), self.c.astype(float), self.lo.astype(float),
-                self.hi.astype(float), kind, c(wave[:, 0]), c(wave[:, 1]), c(wave[:, 2]), c(hA), c(hB),
-                self.h_l.astype(float), bool(e_rows.size), c(eA), c(eB), self.e_l.astype(float),
-                self.gated.astype(np.int64), self._wraps.astype(np.int64), self._wstart.astype(np.int64),
-                self._wq.astype(np.int64), self._wv.astype(np.int64), np.empty(len(self.terms)),
-                np.empty(len(self.terms)))
+            k = self._kernel_arrays = _kernel_terms(self)
         return k
 
     def _gated_deflection(self, model, data, ahead: float) -> np.ndarray:
@@ -381,6 +384,32 @@ class _Terms(NamedTuple):
     wv: np.ndarray
     lo_e: np.ndarray
     hi_e: np.ndarray
+
+
+def _kernel_terms(ex: MeshExcitation) -> _Terms:
+    """The compiled update's arrays of ``ex`` (copies, padded per term), its source arrays made read-only
+    (``_KERNEL_SOURCES``: an edit from now on would not reach the kernel, so it raises)."""
+    c, n = np.ascontiguousarray, len(ex.terms)
+    e_rows = ex.e_rows.astype(np.int64)
+    wave = np.zeros((n, 3))
+    wave[ex.w_rows] = ex.w_tab
+    hA = np.zeros((n, ex.hA.shape[1]))
+    hB = np.zeros_like(hA)
+    hA[ex.h_rows], hB[ex.h_rows] = ex.hA, ex.hB
+    eA = np.zeros((n, ex.eA.shape[1]))
+    eB = np.zeros_like(eA)
+    eA[e_rows], eB[e_rows] = ex.eA, ex.eB
+    kind = np.zeros(n, np.int64)
+    kind[ex.w_rows], kind[ex.h_rows] = 1, 2
+    k = _Terms(ex.tendon.astype(np.int64), ex.ia.astype(np.int64), ex.ic.astype(np.int64), ex.va.astype(np.int64),
+               ex.vc.astype(np.int64), ex.wa.astype(float), ex.wc.astype(float), ex.lag.astype(float),
+               ex.k_mean.astype(float), ex.c.astype(float), ex.lo.astype(float), ex.hi.astype(float), kind,
+               c(wave[:, 0]), c(wave[:, 1]), c(wave[:, 2]), c(hA), c(hB), ex.h_l.astype(float), bool(e_rows.size),
+               c(eA), c(eB), ex.e_l.astype(float), ex.gated.astype(np.int64), ex._wraps.astype(np.int64),
+               ex._wstart.astype(np.int64), ex._wq.astype(np.int64), ex._wv.astype(np.int64), np.empty(n), np.empty(n))
+    for name in _KERNEL_SOURCES:
+        getattr(ex, name).setflags(write=False)
+    return k
 
 
 @numba.njit(cache=True)
