@@ -424,3 +424,76 @@ def test_an_edit_of_the_terms_after_the_first_update_raises_or_is_taken():
     twin = copy.deepcopy(ex)  # a copy's arrays are its own and writable again: copied afresh
     twin.k_mean[:] = 0.5 * twin.k_mean
     assert np.allclose(written(twin)[0], 0.5 * k1, rtol=1e-15)
+
+
+def _excited_nrel(mixed: bool):
+    """The excited NREL 5 MW model (13 meshes: the contact-ratio wave and 200 um backlash on each, a mesh damping
+    here); ``mixed``: the ims
+    stage's sun-planet meshes with a harmonic law and a transmission error, the hs pair with a transmission error and
+    no backlash (every law, gated and ungated terms in one model)."""
+    from mjdrive.description.loader import model_data
+
+    data = model_data(model_path("nrel_5mw_drivetrain_excited"))
+    for mesh in [s["mesh"] for s in data["parallel_stages"]] + [s[r] for s in data["planetary_stages"]
+                                                                for r in ("sun_planet", "ring_planet")]:
+        mesh["damping"] = 2e5  # the contact gate seen in the damping it writes
+    if mixed:
+        ims = next(s for s in data["planetary_stages"] if s["name"] == "ims")
+        ims["sun_planet"] |= {"variation": {"harmonics": [[0.15, 0.05], [0.03, -0.02]]},
+                              "transmission_error": {"harmonics_um": [[8.0, 3.0], [1.0, 0.0]]}}
+        hs = data["parallel_stages"][0]
+        hs["mesh"] = {k: v for k, v in hs["mesh"].items() if k != "backlash_um"} | {
+            "transmission_error": {"harmonics_um": [[5.0, -2.0]]}}
+    dt = parse_model(data)
+    cdt = build(dt)
+    return cdt, MeshExcitation(cdt, dt)
+
+
+def _gated_rows(ex, m) -> np.ndarray:
+    """(gated terms, nq): the backlash meshes' deflection per coordinate with the tendons' current coefficients."""
+    G = np.zeros((ex.gated.size, m.nq))
+    ends = np.append(ex._wstart[1:], ex._wraps.size)
+    for j, (a, b) in enumerate(zip(ex._wstart, ends)):
+        np.add.at(G[j], ex._wq[a:b], m.wrap_prm[ex._wraps[a:b]])
+    return G
+
+
+@pytest.mark.parametrize("mixed", [False, True], ids=["as_shipped", "mixed_laws"])
+def test_the_compiled_update_is_the_vectorised_one_on_a_multi_mesh_planetary_train(mixed):
+    """``test_the_compiled_update_is_the_vectorised_one`` on the excited NREL 5 MW gearbox (two planetary stages of
+    three planets and a parallel pair: the planets' mesh angles relative to their carrier, Parker's phases, the
+    backlash meshes' tendons turning with their carrier): at 40 random states (the spins over many mesh cycles along
+    motions that leave the backlash meshes' deflections alone, the translations setting each within +/- 2 backlashes
+    with the coefficients refreshed at the pose), steps 0 and 1e-5 s swept, the same tendon arrays to round-off."""
+    from scipy.linalg import null_space
+
+    cdt, ex = _excited_nrel(mixed)
+    m, d = cdt.model, mujoco.MjData(cdt.model)
+    kinds = (ex.w_rows.size, ex.h_rows.size, ex.e_rows.size, ex.gated.size)
+    assert len(ex) == 13 and kinds == ((10, 3, 4, 12) if mixed else (13, 0, 0, 13))
+    spin = np.array([i for i, lb in enumerate(cdt.dof_labels) if lb.endswith(":spin")])
+    other = np.setdiff1d(np.arange(m.nv), spin)
+    free = null_space(_gated_rows(ex, m)[:, spin])  # the spins' motions that keep the backlash meshes' deflections
+    rng, t, gated = np.random.default_rng(5), ex.tendon, []
+    half = 100e-6
+    for _ in range(40):
+        d.qpos[:] = 0.0
+        d.qpos[spin] = free @ rng.standard_normal(free.shape[1])
+        d.qpos[spin] *= 20.0 / np.abs(d.qpos[spin]).max()  # mesh angles over tens to hundreds of cycles
+        cdt.refresh(d)
+        G = _gated_rows(ex, m)
+        target = rng.uniform(-2.0, 2.0, len(G)) * 2 * half - G[:, spin] @ d.qpos[spin]
+        d.qpos[other] = np.linalg.lstsq(G[:, other], target, rcond=None)[0]
+        d.qvel[:] = 0.0
+        d.qvel[spin] = free @ rng.uniform(-30.0, 30.0, free.shape[1])
+        d.qvel[other] = np.linalg.lstsq(G[:, other], rng.uniform(-10.0, 10.0, len(G)), rcond=None)[0]  # 5e-6 s: +/-50 um
+        mujoco.mj_forward(m, d)
+        for ahead, span in ((0.0, 0.0), (5e-6, 1e-5)):
+            k, band, c = _numpy_update(ex, m, d, ahead, span)
+            ex.update(m, d, ahead, span)
+            assert np.allclose(m.tendon_stiffness[t], k, rtol=1e-12, atol=0)
+            assert np.allclose(m.tendon_lengthspring[t], band, rtol=1e-12, atol=1e-18)
+            assert np.array_equal(m.tendon_damping[t], c)
+            gated.append(c[ex.gated] > 0)
+    share = np.mean(gated, axis=0)
+    assert np.all((share > 0.1) & (share < 0.9)), share  # every backlash mesh both in contact and inside its band
