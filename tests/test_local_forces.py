@@ -181,7 +181,7 @@ def test_a_local_force_equal_to_the_bulks_leaves_the_followed_map_unchanged_on_a
     rows of J, (J(phi + h phi') - J(phi)) (q0 + e) off: 5.13e-4 (1.08e-3, 2.56e-4 at 4e-5, 1e-5 s, first order)."""
     from benchmarks.local_wave_order import stage
 
-    from mjdrive.transient.angle_follow import FollowingMap
+    from mjdrive.transient.angle_follow import LOCAL_ITERATIONS, FollowingMap
     from mjdrive.transient.linear_map import LinearEquations, LinearMap
     from mjdrive.transient.local_forces import LocalForces
 
@@ -199,8 +199,12 @@ def test_a_local_force_equal_to_the_bulks_leaves_the_followed_map_unchanged_on_a
     F = loads(t)
     Q = {}
     for name, eq in (("followed", lm.following()), ("local", lm.with_local(local))):
-        W, _ = FollowingMap(eq, h, LinearMap(eq, h)).run(eq.to_w(q0 + dq, v0, 0.0), F, np.arange(n + 1), t)
+        fm = FollowingMap(eq, h, LinearMap(eq, h))
+        W, _ = fm.run(eq.to_w(q0 + dq, v0, 0.0), F, np.arange(n + 1), t)
         Q[name] = eq.physical(W, t)[0]
+    steps, solves, events, _, in_events = fm.local.stats  # the local steps' count (_Local.stats)
+    assert steps == n and steps <= solves <= LOCAL_ITERATIONS * steps
+    assert 2 * events <= in_events <= solves - (steps - events), fm.local.stats  # an event step: its root settles
     scale = np.abs(Q["followed"] - q0 - np.outer(t, v0)).max()
     rel = np.abs(Q["local"] - Q["followed"]).max() / scale
     assert rel <= 5e-5, rel  # measured 1.28e-5 (before: 5.13e-4)

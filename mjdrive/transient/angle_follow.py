@@ -734,7 +734,9 @@ class _Local(NamedTuple):
     el), the mesh angle theta = th0 + thv t + Wth e (cycles) over the DOFs. ``_steps`` reads a step's start deflection
     and force with the start angle's rows of J (``Jla``, the last step's end): with the end angle's they were off by
     (J(phi + h phi') - J(phi)) (q0 + e), a first-order error in the start force where a tendon turns with a carrier
-    (tests/test_local_forces.py: 5.13e-4 -> 1.28e-5 on the toothed Lin & Parker stage)."""
+    (tests/test_local_forces.py: 5.13e-4 -> 1.28e-5 on the toothed Lin & Parker stage). ``stats`` counts the steps,
+    their solves (``LOCAL_ITERATIONS`` at most a step), the steps with a contact state changing inside them, the
+    steps whose state did not settle and the solves of the steps with a change (``_tally``)."""
 
     idx: np.ndarray
     kmean: np.ndarray
@@ -755,13 +757,14 @@ class _Local(NamedTuple):
     Wth: np.ndarray
     th0: np.ndarray
     thv: np.ndarray
+    stats: np.ndarray
 
 
 def no_local(nr: int) -> _Local:
     """The empty ``_Local`` (no excited mesh, no dead band)."""
     z, zi = np.zeros(0), np.zeros(0, np.int64)
     return _Local(zi, z, z, z, z, z, zi, z, z, z, np.zeros((0, 0)), np.zeros((0, 0)), z, np.zeros((0, 0)),
-                  np.zeros((0, 0)), z, np.zeros((0, nr)), z, z)
+                  np.zeros((0, 0)), z, np.zeros((0, nr)), z, z, np.zeros(5, np.int64))
 
 
 @numba.njit(cache=True)
@@ -948,6 +951,17 @@ def _settled(db, guess, da, lo, hi, events):
 
 
 @numba.njit(cache=True)
+def _tally(stats, solves, events, settled):
+    """``_Local.stats`` of one step: its solves, whether a contact state changed inside it (and its solves then),
+    whether it settled."""
+    stats[0] += 1
+    stats[1] += solves
+    stats[2] += 1 if events else 0
+    stats[3] += 0 if settled else 1
+    stats[4] += solves if events else 0
+
+
+@numba.njit(cache=True)
 def _predict(br, bi, wr, wi, R1, Rr, Ri, r, dr, di):
     """(br, bi) = the step's map of the state (the rigid block's R1, the roots' Rr + i Ri) plus the loads' drive."""
     if r:
@@ -1064,11 +1078,8 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
     if len(keep) and keep[0] == 0:
         out_re[0], out_im[0], G[0], Gs[0] = wr, wi, g, fs_prev
         j = 1
-    wsr, wsi = np.empty_like(wr), np.empty_like(wi)
-    br, bi = np.empty_like(wr), np.empty_like(wi)
-    gn = g.copy()
-    xs = x.copy()
-    events = 0
+    wsr, wsi, br, bi = np.empty_like(wr), np.empty_like(wi), np.empty_like(wr), np.empty_like(wi)
+    gn, xs, events = g.copy(), x.copy(), 0
     for s in range(len(t) - 1):
         phi = q0a + v0a * (t[s] + h) + x[2 * nr:2 * nr + na] + h * x[2 * nr + na:]
         _coefficients(J, phi, rows, cols, c0, cc, cs, which)
@@ -1083,6 +1094,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         _predict(br, bi, wr, wi, R1, Rr, Ri, r, dr[s], di[s])
         _spin_at(fs_now, spin, wr, wi, q0a + v0a * t[s] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[s])
         _spin_drive(br, bi, spin, fs_now, fs_prev, fs_end)  # -c_spin at the step's start, extrapolated to its end
+        settled = True
         for it in range(LOCAL_ITERATIONS if nl else 1):
             gst = g
             if nl:
@@ -1118,6 +1130,7 @@ def _steps(step, tendons, inertial, local, spin, laws, wr, wi, g, drive, keep, o
         if nl:
             s_prev[:] = kk[idx] * (Jl @ (q0R + x[:nr])) - off[idx] + bb[idx] * (Jl @ x[nr:2 * nr])
             Jla[:] = Jl
+            _tally(local.stats, it + 1, events, settled)
         if j < len(keep) and keep[j] == s + 1:
             out_re[j], out_im[j], G[j] = wr, wi, g
             _spin_at(Gs[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[s + 1])

@@ -82,7 +82,7 @@ class LocalForces:
         return _Local(idx.astype(np.int64), self.kmean, self.bmean, self.lo0.astype(float), self.hi0.astype(float),
                       self.gated, self.kind, c(self.wave[:, 0]), c(self.wave[:, 1]), c(self.wave[:, 2]), c(self.hA),
                       c(self.hB), self.hl, c(self.eA), c(self.eB), self.el, c(Wth), self.Wq @ self.q0 - self.lag,
-                      self.Wq @ self.v0)
+                      self.Wq @ self.v0, np.zeros(5, np.int64))
 
 
 __all__ = ["LocalForces"]
