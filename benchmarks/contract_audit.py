@@ -19,8 +19,9 @@ the run, divided by the element's in-band swing; worst channel, and the time of 
 reference's own error (H vs H/2), the ratio measured / stated and PASS when measured <= stated <= 1e-2. The measured
 error is the output files' (point samples): where the output rate folds the modes above the band into it (the
 variants with their own output rate), run.json states that comparison apart (``response_error.output_samples``,
-column "samples": the windows' output samples against their shadow's at the same instants), and the claim checked is
-the larger of the two (the in-band error, judged at rates that resolve the modes, still <= 1e-2). A summary table at
+column "samples": the windows' output samples against their shadow's at the same instants), and for those variants
+the claim checked is the larger of the two (the in-band error, judged at rates that resolve the modes, still <= 1e-2;
+every other variant: the in-band error alone). A summary table at
 the end. Exit status 1 when a variant fails.
 """
 
@@ -190,10 +191,10 @@ def audit(name: str, keep: Path | None, integrator: str | None = None) -> dict:
     row["worst_t"] = _worst_time(t, Y, tr, Yr, names, band) if row["worst"] else float("nan")
     row["ref_error"], row["ref_worst"] = element_error(tr, Yr, th, Yh, names, band)
     row["per_0.1s"] = _per_window(t, Y, tr, Yr, names, band)
-    # the measured error is the output files' (point samples, low-passed at the band edge): where they fold the modes
-    # above the band into it, run.json states that comparison apart (``response_error.output_samples``, the windows'
+    # the measured error is the output files' (point samples, low-passed at the band edge): where a variant's own
+    # output rate folds the modes above the band into it, run.json states that comparison apart (``response_error.output_samples``, the windows'
     # output samples against their shadow's at the same instants) beside the in-band error judged at resolving rates
-    claim = max(row["stated"], row["output_stated"])
+    claim = max(row["stated"], row["output_stated"]) if len(VARIANTS[name]) > 5 else row["stated"]
     row["ratio"] = row["measured"] / claim if claim else float("inf")
     row["pass"] = bool(row["status"] == "ok" and row["measured"] <= claim and row["stated"] <= BOUND
                        and row["ref_error"] < 0.1 * row["stated"])

@@ -379,9 +379,11 @@ def test_aliased_output_samples_do_not_inflate_the_swings(tmp_path):
     sampled = element_swings(lowpass(np.column_stack([ch_run[n] for n in names]), 500.0, 200.0)[5:-5], names)
     assert max(sampled[el] / true[el] for el in true if true[el] > 1e-3) > 30  # the folded ripple on the samples
     level = max(float(np.abs(ch_run[n]).max()) for n in names)
-    for el, d in v.swings.items():  # every swing the windows took is within the true in-band one (their RK4's own)
-        if true[el] > ZERO_SWING * level:  # the metric's numerical zeros (the balanced sun bearing: 4e-10 N) skipped
-            assert d["in_band"] <= 1.05 * true[el] + 1e-6 * d["output_samples"], el
+    judged = [el for el in v.swings if true[el] > ZERO_SWING * level]  # the metric's numerical zeros skipped (the
+    assert len(judged) >= 4, judged  # balanced sun bearing: 4e-10 N); the meshes and planet bearings judged
+    for el in judged:  # every swing the windows took is within the true in-band one (their RK4's own)
+        d = v.swings[el]
+        assert d["in_band"] <= 1.05 * true[el] + 1e-6 * d["output_samples"], el
     truly, before = (element_scaled(w.sides.dev, names, sw, level)[0] for sw in (true, sampled))
     # the old scale passed it (1.76e-3); now the run fails, stating the true error (0.1003; RK4's own step: 1e-3)
     assert before < 1e-2 < truly <= (w.error + v.accumulated) * (1 + 1e-3)
@@ -491,5 +493,5 @@ def test_the_windows_state_what_the_output_files_read_where_the_samples_fold(tmp
     (in_band, samples), (in_band_8k, _) = stated("run"), stated("run_8k")
     assert files > 2.5 * in_band  # the files fold: 3.8e-4 against 1.13e-4
     assert resolved <= 1.1 * in_band_8k  # in band the windows' claim holds (1.12e-4 against 1.11e-4)
-    assert 0.9 * files <= samples  # the files' figure, stated (3.78e-4)
+    assert 0.9 * files <= samples <= 1.1 * files  # the files' figure, stated (3.78e-4)
     assert any("fold modes above the band" in w for w in runs["run"].warnings), runs["run"].warnings

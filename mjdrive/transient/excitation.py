@@ -162,7 +162,10 @@ class MeshExcitation:
     ``model.tendon_lengthspring`` (idempotent with a model whose tendons already carry it). Its term arrays (``c``,
     ``k_mean``, ``lo``, ...) may be edited until the first :meth:`update`, which copies them into the compiled
     update's arrays and makes them read-only (an edit after it raises ``ValueError``: read-only); an array replaced
-    by a new one is taken at the next :meth:`update`."""
+    by a new one is taken by the compiled update at the next :meth:`update`. The dead bands (``lo``, ``hi``) are the
+    exception on the model's side: construction writes them into ``tendon_lengthspring`` (``install``) and derives
+    ``gated`` from them, and only a mesh with a transmission error has its band rewritten at each update; a changed
+    band needs a new ``MeshExcitation``."""
 
     def __init__(self, cdt, dt):
         self.model = cdt.model

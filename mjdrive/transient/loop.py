@@ -340,7 +340,9 @@ def named(cdt, element: str) -> str:
 def initial_state(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float) -> tuple[np.ndarray, np.ndarray]:
     """(qpos, qvel) of a run started at ``t``: the rigid spin ``qvel0`` deflected by the loads at t (inertia
     relief, centrifugal loads), the generator ``gen``'s speed torque and damper at that speed included; a
-    loaded spring with a dead band sits at its band edge plus the linear deflection (``band_load``)."""
+    loaded spring with a dead band sits at its band edge plus the linear deflection (``band_load``). Where no dead
+    band is loaded the state is then balanced on MuJoCo's own forces (``_balanced``), which also takes a mesh's
+    transmission error into the start (the statics leave it out); a loaded dead band keeps the statics' start."""
     f0 = loads(np.array([t]))[0]
     if gen is not None and gen.dof is not None:
         f0[gen.dof] += gen.speed_torque(qvel0[gen.dof]) + gen.damper_torque(qvel0[gen.dof])
@@ -355,7 +357,7 @@ def initial_state(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float) -> tuple[
             q = quasi_static_state(cdt, f0, qvel=qv)
         if cdt.nonlinear_bearings is not None:
             q = _with_bearing_laws(cdt, f0, q, qv)
-    if extra is None:  # a dead band's unloaded springs have no tangent the Newton step could take
+    if extra is None:  # no loaded dead band: its offset force would be the statics' band_load, not a Newton step's
         q = _balanced(cdt, gen, qvel0, loads, t, q)
     return q, qvel0.copy()
 
@@ -368,7 +370,8 @@ def _balanced(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float, q: np.ndarray
     ``mj_forward`` at (q, ``qvel0``) under the loads at ``t`` (the generator's speed torque as the steppers add it;
     the rolling bearings' laws installed), the carrier-dependent coefficients refreshed at q as the run and its shadow
     windows take them; each step the quasi-static deflection under r (its rigid-body part relieved,
-    ``quasi_static_state``), kept while it shrinks.
+    ``quasi_static_state``; on the rolling bearings' laws' tangent where the model has them, as
+    ``_with_bearing_laws``), taken while it shrinks: a step whose successor is no smaller is taken back.
 
     Why: the statics take the coefficients of the zero pose (``at_pose``); the run starts at the deflected pose, where
     the planetary meshes' lines of action have turned with the carriers' twist: NREL 5 MW at rated (12.1 rpm) was
@@ -383,21 +386,29 @@ def _balanced(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float, q: np.ndarray
     f = loads(np.array([t]))[0]
     if gen is not None and gen.dof is not None and gen.speed_dependent:
         f[gen.dof] += gen.speed_torque(qvel0[gen.dof])
-    last = float("inf")
+    nl = cdt.nonlinear_bearings
+    last, step, rigid = float("inf"), None, []  # the rigid basis found at the first pose, reused (a turned pose's)
     with at_pose(cdt), bearing_laws(cdt):  # the caller's coefficients restored on leaving
         integ, m.opt.integrator = m.opt.integrator, mujoco.mjtIntegrator.mjINT_EULER
         try:
-            for _ in range(POLISH_ITERATIONS):
+            for i in range(POLISH_ITERATIONS + 1):  # the last evaluation only judges the last step
                 d.qpos[:], d.qvel[:] = q, qvel0
                 if cdt.has_rotating_coefficients():
                     cdt.refresh(d)
                 d.qfrc_applied[:] = f
                 mujoco.mj_forward(m, d)
-                dq = quasi_static_state(cdt, computed_mass(m, d) @ d.qacc)
+                K = None
+                if nl is not None:  # the laws' tangent at q, as the laws' own start (``_with_bearing_laws``)
+                    K = analytic_matrices(cdt)[0] - nl.compiled_tangent() + nl.tangent(q)
+                dq = quasi_static_state(cdt, computed_mass(m, d) @ d.qacc, K=K, rigid=rigid)
                 size = float(np.abs(dq).max(initial=0.0))
                 if not np.all(np.isfinite(dq)) or not size < last:
+                    if step is not None:  # the last step left no less out of balance: taken back
+                        q = q - step
                     break
-                q, last = q + dq, size
+                if i == POLISH_ITERATIONS:
+                    break
+                q, last, step = q + dq, size, dq
         finally:
             m.opt.integrator = integ
     return q

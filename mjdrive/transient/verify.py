@@ -30,7 +30,8 @@ delay taken off), so that its memory stays bounded whatever its length; other wi
 (``probes.held_decimated``: sides at different rates are not decimated). Beside that, each window compares the run's
 output samples with its shadow's at the same instants, both low-passed at the band edge on the output grid
 (``Window.output_error``): what comparing the output files with MuJoCo's reads, the folded modes included; stated
-apart, not enforced, and warned about where it exceeds the in-band error (``Verification.folding``).
+apart, not enforced, and warned about where it exceeds the in-band error by ``FOLD_WARN_RATIO``
+(``Verification.folding``).
 
 A shadow window measures the error the run makes *inside* the window (both start from the run's state), not the
 drift a lightly damped mode accumulates over the run: that is bounded a priori by the step choice
