@@ -336,8 +336,10 @@ def test_ctrl_c_on_the_cli_leaves_valid_files(tmp_path):
     case = write_case(tmp_path, **data)
     out = tmp_path / "run"
     env = {**os.environ, "TTY_INTERACTIVE": "1", "FORCE_COLOR": "1"}  # the progress bar shows the time loop
+    # MuJoCo's RK4 named: the default choice, the exact linear map from the balanced start (``loop._balanced``),
+    # steps the 120 s in 0.36 s, before the Ctrl-C a second into the loop (it took generalized-alpha before, 200 s)
     proc = subprocess.Popen([sys.executable, "-m", "mjdrive.cli", "simulate", str(model_path("lin_parker_1999_n4")),
-                             "--case", str(case), "--out", str(out)], env=env,
+                             "--case", str(case), "--out", str(out), "--integrator", "rk4"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     buf = bytearray()
     reader = threading.Thread(target=lambda: [buf.extend(b) for b in iter(lambda: proc.stdout.read1(4096), b"")],
