@@ -497,3 +497,21 @@ def test_the_compiled_update_is_the_vectorised_one_on_a_multi_mesh_planetary_tra
             gated.append(c[ex.gated] > 0)
     share = np.mean(gated, axis=0)
     assert np.all((share > 0.1) & (share < 0.9)), share  # every backlash mesh both in contact and inside its band
+
+
+def test_a_mesh_with_a_transmission_error_starts_balanced_at_its_error():
+    """The statics leave the transmission error out (the linear deflection under no load is 0); the model's spring
+    carries it, k (delta - e): unloaded, the pair would start k e = 70 N out of balance and ring. The start's Newton
+    steps on MuJoCo's own forces (``loop._balanced``) put the mesh at delta = e(0) = 0.35 um, at rest to round-off."""
+    from mjdrive.transient.loop import initial_state
+
+    _dt, cdt, ex = pair({"stiffness": K0, "transmission_error": {"harmonics_um": [[TE_UM, 0]]}})
+    m, d = cdt.model, mujoco.MjData(cdt.model)
+    ex.update(m, d)  # k and e at the start's angles, as the run's start does (``TimeLoop.start``)
+    e0 = float(ex.transmission_error(np.array([0.0]))[0])
+    assert e0 == pytest.approx(TE_UM * 1e-6)
+    q, v = initial_state(cdt, None, np.zeros(m.nv), lambda t: np.zeros((len(t), m.nv)), 0.0)
+    d.qpos[:], d.qvel[:] = q, v
+    mujoco.mj_forward(m, d)
+    assert d.ten_length[0] == pytest.approx(e0, rel=1e-9)
+    assert np.abs(d.qacc).max() <= 1e-9 * K0 * e0 * rb(cdt) / J  # against k e's angular acceleration
