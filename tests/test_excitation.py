@@ -331,6 +331,20 @@ def test_a_recorded_bearing_force_has_the_clearance_in_it():
     assert np.allclose(wb, 0.0)
 
 
+def _compiled_equals_numpy(ex, m, d) -> list:
+    """At the state in ``d``, the compiled ``update`` writes what ``_numpy_update`` gives, held and averaged over a
+    step (ahead, span: 0 and 5e-6 s, 1e-5 s), to 1e-12; the dampings it wrote (the contact gate's), one a case."""
+    t, written = ex.tendon, []
+    for ahead, span in ((0.0, 0.0), (5e-6, 1e-5)):
+        k, band, c = _numpy_update(ex, m, d, ahead, span)
+        ex.update(m, d, ahead, span)
+        assert np.allclose(m.tendon_stiffness[t], k, rtol=1e-12, atol=0)
+        assert np.allclose(m.tendon_lengthspring[t], band, rtol=1e-12, atol=1e-18)
+        assert np.array_equal(m.tendon_damping[t], c)
+        written.append(c)
+    return written
+
+
 def _numpy_update(ex, m, d, ahead, span):
     """``MeshExcitation.update`` in its vectorised numpy form (as it was before it was compiled): (k, lengthspring,
     damping) of the terms' tendons."""
@@ -365,7 +379,6 @@ def test_the_compiled_update_is_the_vectorised_one(mesh):
     _dt, cdt, ex = pair(mesh | {"damping": 400.0})
     m, d = cdt.model, mujoco.MjData(cdt.model)
     rng = np.random.default_rng(3)
-    t = ex.tendon
     a, b = (ex._gated_deflection(m, _at(d, q), 0.0)[0] for q in ((1.0, 0.0), (0.0, 1.0)))  # deflection per angle
     gated = []
     for _ in range(40):
@@ -373,13 +386,7 @@ def test_the_compiled_update_is_the_vectorised_one(mesh):
         d.qpos[:] = q0, (rng.uniform(-2.0, 2.0) * B_UM * 1e-6 - a * q0) / b
         d.qvel[:] = rng.uniform(-300.0, 300.0, m.nv)
         mujoco.mj_forward(m, d)
-        for ahead, span in ((0.0, 0.0), (5e-6, 1e-5)):
-            k, band, c = _numpy_update(ex, m, d, ahead, span)
-            ex.update(m, d, ahead, span)
-            assert np.allclose(m.tendon_stiffness[t], k, rtol=1e-12, atol=0)
-            assert np.allclose(m.tendon_lengthspring[t], band, rtol=1e-12, atol=1e-18)
-            assert np.array_equal(m.tendon_damping[t], c)
-            gated.append(c[0] > 0)
+        gated += [c[0] > 0 for c in _compiled_equals_numpy(ex, m, d)]
     assert 10 < sum(gated) < 70  # both in contact and inside the dead band
 
 
@@ -474,7 +481,7 @@ def test_the_compiled_update_is_the_vectorised_one_on_a_multi_mesh_planetary_tra
     spin = np.array([i for i, lb in enumerate(cdt.dof_labels) if lb.endswith(":spin")])
     other = np.setdiff1d(np.arange(m.nv), spin)
     free = null_space(_gated_rows(ex, m)[:, spin])  # the spins' motions that keep the backlash meshes' deflections
-    rng, t, gated = np.random.default_rng(5), ex.tendon, []
+    rng, gated = np.random.default_rng(5), []
     half = 100e-6
     for _ in range(40):
         d.qpos[:] = 0.0
@@ -488,13 +495,7 @@ def test_the_compiled_update_is_the_vectorised_one_on_a_multi_mesh_planetary_tra
         d.qvel[spin] = free @ rng.uniform(-30.0, 30.0, free.shape[1])
         d.qvel[other] = np.linalg.lstsq(G[:, other], rng.uniform(-10.0, 10.0, len(G)), rcond=None)[0]  # 5e-6 s: +/-50 um
         mujoco.mj_forward(m, d)
-        for ahead, span in ((0.0, 0.0), (5e-6, 1e-5)):
-            k, band, c = _numpy_update(ex, m, d, ahead, span)
-            ex.update(m, d, ahead, span)
-            assert np.allclose(m.tendon_stiffness[t], k, rtol=1e-12, atol=0)
-            assert np.allclose(m.tendon_lengthspring[t], band, rtol=1e-12, atol=1e-18)
-            assert np.array_equal(m.tendon_damping[t], c)
-            gated.append(c[ex.gated] > 0)
+        gated += [c[ex.gated] > 0 for c in _compiled_equals_numpy(ex, m, d)]
     share = np.mean(gated, axis=0)
     assert np.all((share > 0.1) & (share < 0.9)), share  # every backlash mesh both in contact and inside its band
 

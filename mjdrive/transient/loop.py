@@ -384,8 +384,9 @@ def _balanced(cdt, gen, qvel0: np.ndarray, loads: Loads, t: float, q: np.ndarray
     m = cdt.model
     d = mujoco.MjData(m)
     f = loads(np.array([t]))[0]
-    if gen is not None and gen.dof is not None and gen.speed_dependent:
-        f[gen.dof] += gen.speed_torque(qvel0[gen.dof])
+    speed_torque = GeneratorTorques(gen, m.nv).step  # as the steppers add it (None: not speed-dependent)
+    if speed_torque is not None:
+        f += speed_torque(0, qvel0)
     nl = cdt.nonlinear_bearings
     last, step, rigid = float("inf"), None, []  # the rigid basis found at the first pose, reused (a turned pose's)
     with at_pose(cdt), bearing_laws(cdt):  # the caller's coefficients restored on leaving
