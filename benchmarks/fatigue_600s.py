@@ -9,8 +9,9 @@ preparation and probes, loop, shadow windows, output files) within ``TARGET_CPU_
 (status completed) and every shadow window's element-scaled in-band error, plus the a-priori accumulated phase the
 windows cannot see, within ``TARGET_ERROR`` = 1e-2 (run.json ``verification``; the windows include the grid fault and
 the end of the run). Printed: the scheme and step the chooser took and why (``step_choice``), the a-priori error
-(``phase_error_over_memory``: 2 pi f delta min(T, 1 / (2 pi f zeta)) of the worst in-band mode, plus the response
-probe's), every window, and where the CPU went (preparation, loop, verification, the rest: import and output).
+(``phase_error_over_memory``: 2 pi f delta max over t <= T of t exp(-2 pi f zeta t) of the worst in-band mode, plus
+the response probe's), every window, and where the CPU went (preparation, loop, verification, the rest: import and
+output).
 
 ``--predict``: only the step choice (``run.prepare``, in this process) and the loop's CPU predicted from 2000 steps
 of the chosen scheme: for a choice whose full run takes far longer than the target. ``--reference DIR``: a run of

@@ -145,30 +145,39 @@ def test_a_linear_local_redo_that_does_not_halve_the_error_moves_to_rk4(tmp_path
     """linear-local ``stalls`` (issue 24): a chosen run whose window fails is redone at a smaller step, and when that
     window's error is not below half the first one's, the run moves to MuJoCo's own RK4 of the excited model at its
     chosen step (on the excited NREL grid fault linear-local's windows over the run read 0.103 and 0.058 at 2.63e-5 and
-    5.68e-6 s; before, it stepped on down). The first three windows fail, made to by the test (8, 8 and 6 times the
-    bound): whichever scheme the chooser takes first (rk4 here: a failure moves it to linear-local), two linear-local
-    attempts fail in a row and the second moves the run to rk4, which passes."""
+    5.68e-6 s; before, it stepped on down). The first attempt's windows and every linear-local attempt's fail, made to
+    by the test (8 times the bound, then 6 for the second linear-local): whichever scheme the chooser takes first (rk4:
+    a failure moves it to linear-local; or linear-local itself), two linear-local attempts fail in a row and the second
+    moves the run to rk4, which passes. The redo's price against MuJoCo's converged stepping is left out
+    (``run._converged_redo``: on this pair it would take RK4 at once, before the stall the test is about)."""
     import importlib
 
     from mjdrive.transient.verify import VerificationError, Window
 
     run_mod = importlib.import_module("mjdrive.transient.run")  # the module (the package exports the function run)
-    check, calls = run_mod.check, {"n": 0}
+    check, verify, schemes_run = run_mod.check, run_mod._verify, []
 
-    def fails_thrice(v):
-        calls["n"] += 1
-        if calls["n"] <= 3:
-            w = Window(0.0, 0.08, "start", (6.0 if calls["n"] == 3 else 8.0) * v.bound, "mesh/pair/force_N", 0.0)
+    def spied(p, *args):  # which scheme each attempt ran
+        schemes_run.append(p.step.integrator)
+        return verify(p, *args)
+
+    def fails(v):
+        local = schemes_run.count("linear-local")
+        if len(schemes_run) == 1 or schemes_run[-1] == "linear-local":
+            w = Window(0.0, 0.08, "start", (6.0 if local == 2 else 8.0) * v.bound, "mesh/pair/force_N", 0.0)
             raise VerificationError("verification failed (made to fail by the test)", v, w)
         check(v)
 
-    monkeypatch.setattr(run_mod, "check", fails_thrice)
+    monkeypatch.setattr(run_mod, "_verify", spied)
+    monkeypatch.setattr(run_mod, "check", fails)
+    monkeypatch.setattr(run_mod, "_converged_redo", lambda choice, ratio: None)
     mesh = {"stiffness": K, "damping": C, "backlash_um": B_UM}
     _, _, _, rj = _run(tmp_path, "stall", mesh, initial={"component": "pinion", "speed_rpm": 0.0})
     redone = rj["verification"]["redone"]
     stalled = [b for a, b in zip(redone, redone[1:]) if a["scheme"] == b["scheme"] == "linear-local"]
-    assert stalled and stalled[0]["next"] == "rk4 at its chosen step", redone
-    assert rj["integrator"] == "rk4" and calls["n"] == 4 and rj["verification"]["max_error"] <= 1e-2, redone
+    assert stalled and stalled[0]["next"] == "rk4 at its chosen step", (redone, schemes_run)
+    assert schemes_run[-3:] == ["linear-local", "linear-local", "rk4"], schemes_run
+    assert rj["integrator"] == "rk4" and rj["verification"]["max_error"] <= 1e-2, redone
 
 
 def test_a_local_force_equal_to_the_bulks_leaves_the_followed_map_unchanged_on_a_turning_stage():

@@ -47,7 +47,12 @@ def test_a_torque_step_leaves_the_symmetric_stages_translational_modes_unexcited
 def test_accumulated_phase_takes_the_nearest_modes_weight():
     modes = [{"frequency_hz": 100.0, "damping_ratio": 1e-3, "frequency_error": 1e-4}]
     full = accumulated_phase(modes, 10.0)["phase_error_over_memory"]
-    assert abs(full - 1e-4 / 1e-3) < 1e-12  # delta / zeta: its memory 1.59 s is shorter than the run
+    # delta / (e zeta): its memory 1.59 s is shorter than the run, the ring's error peaks there at e^-1 of its start
+    assert abs(full - 1e-4 / 1e-3 / np.e) < 1e-12
+    short = accumulated_phase(modes, 0.5)  # the run ends before the memory: 2 pi f delta T exp(-T / tau)
+    assert abs(short["phase_error_over_memory"] - 2 * np.pi * 100 * 1e-4 * 0.5 * np.exp(-0.5 * 2 * np.pi * 0.1)) < 1e-12
+    undamped = accumulated_phase([dict(modes[0], damping_ratio=0.0)], 10.0)  # no decay: the whole run
+    assert abs(undamped["phase_error_over_memory"] - 2 * np.pi * 100 * 1e-4 * 10.0) < 1e-12
     half = accumulated_phase(modes, 10.0, (np.array([50.0, 101.0]), np.array([1.0, 0.5])))
     assert abs(half["phase_error_over_memory"] - 0.5 * full) < 1e-15 and half["phase_worst_weight"] == 0.5
     far = accumulated_phase(modes, 10.0, (np.array([50.0, 120.0]), np.array([0.0, 0.0])))  # none within 5 %: 1

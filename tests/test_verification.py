@@ -226,10 +226,10 @@ def _slow_carrier_case(tmp_path, rpm):
 
 def test_a_lightly_damped_modes_phase_drift_is_refused_a_priori(tmp_path):
     """The trapezoidal rule (the map with the angles followed) at the step the per-mode (0.5 %) and 20 ms response
-    bounds took before: the 1466 Hz mode's 0.44 % frequency error accumulates 2 pi f delta / (2 pi f zeta) = 4.5 rad
-    over its memory, and the run does drift: 1.9e-2 of an element's swing against RK4 over the run, while the response
-    probe read 7e-4. The step choice now refuses that step (given by the user: a named error) and takes one whose
-    accumulated phase is within the bound (1.1e-6 s; its run reads 5.2e-4 against the same RK4)."""
+    bounds took before: the 1466 Hz mode's 0.44 % frequency error reaches 2 pi f delta / (e 2 pi f zeta) = 1.65 of its
+    ring's amplitude at its memory's end, and the run does drift: 1.9e-2 of an element's swing against RK4 over the
+    run, while the response probe read 7e-4. The step choice now refuses that step (given by the user: a named error)
+    and takes one whose accumulated phase is within the bound; its run reads 5.2e-4 against the same RK4."""
     import pyarrow.parquet as pq
 
     from mjdrive.description.case import load_case
@@ -250,7 +250,7 @@ def test_a_lightly_damped_modes_phase_drift_is_refused_a_priori(tmp_path):
         prepare(load_model(MODEL), case.with_options(integrator="linear-followed", time_step=old), cdir)
     # the drift is real: the old step run unchecked against RK4 well inside its stability limit, over the whole run
     assert accumulated_phase([{"frequency_hz": 1465.8, "damping_ratio": 9.77e-4, "frequency_error": 4.38e-3}],
-                             case.duration)["phase_error_over_memory"] == pytest.approx(4.48, rel=1e-2)
+                             case.duration)["phase_error_over_memory"] == pytest.approx(4.48 / np.e, rel=1e-2)
     run(MODEL, path, tmp_path / "old", integrator="linear-followed", time_step=old, unchecked=True, verify=False)
     run(MODEL, path, tmp_path / "rk4", integrator="rk4", time_step=1e-5, unchecked=True, verify=False)
     a, b = (pq.read_table(tmp_path / d / "timeseries.parquet") for d in ("old", "rk4"))

@@ -359,31 +359,46 @@ def modal_participation(rest: StateLinearisation, ex: Excitation, duration: floa
 
 def accumulated_phase(modes: list[dict], duration: float,
                       participation: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
-    """The phase error an in-band mode accumulates over its memory, 2 pi f |delta| min(T, 1 / (2 pi f zeta))
-    (``delta``: the scheme's relative frequency error of that mode, ``frequency_error`` of ``modes``, the eigen
-    probe's; ``zeta`` its damping ratio; T the run's ``duration``): a relative frequency error of a lightly damped
-    mode turns into a phase error that grows until the mode has decayed (issue 24: on NREL after a grid fault,
-    zeta 1.6e-4 at 12 Hz, memory 80 s), times the share of an element's swing the case's loads can leave ringing
-    in that mode (``modal_participation``: the nearest elastic mode's weight, 1 when none lies within 5 % or the
-    loads are not known). The largest over the modes, the mode, its damping ratio, memory and weight."""
+    """The largest error a ring of an in-band mode reaches through its phase error, as a share of its starting
+    amplitude: 2 pi f |delta| max over t <= T of t exp(-t / tau) (``delta``: the scheme's relative frequency error of
+    that mode, ``frequency_error`` of ``modes``, the eigen probe's; tau = 1 / (2 pi f zeta) its memory, ``zeta`` its
+    damping ratio; T the run's ``duration``). A relative frequency error of a lightly damped mode turns into a phase
+    error that grows with time while the ring decays (issue 24: on NREL after a grid fault, zeta 1.6e-4 at 12 Hz,
+    memory 80 s): the ring A exp(-t / tau) cos(omega t) stepped at omega (1 + delta) is off by A exp(-t / tau) 2
+    |sin(omega delta t / 2)| <= A omega |delta| t exp(-t / tau), whose largest is at t = tau (tau / e) or at the run's
+    end (T exp(-T / tau)) when the memory outlasts the run (``envelope_s``; before, min(T, tau): e times more where the
+    memory ends within the run). Times the share of an element's swing the case's loads can leave ringing in that
+    mode (``modal_participation``: the nearest elastic mode's weight, 1 when none lies within 5 % or the loads are not
+    known). The largest over the modes, the mode, its damping ratio, memory min(T, tau) (the windows' length after a
+    load change, ``verify``), envelope time and weight."""
     out = {"phase_error_over_memory": 0.0, "phase_worst_mode_hz": 0.0, "phase_worst_damping_ratio": 0.0,
-           "phase_memory_s": 0.0, "phase_worst_weight": 0.0}
+           "phase_memory_s": 0.0, "phase_envelope_s": 0.0, "phase_worst_weight": 0.0}
     for x in modes:
         f = float(x.get("frequency_hz", 0.0))
         if not f > 0:
             continue
         w, z = 2 * np.pi * f, float(x.get("damping_ratio") or 0.0)
         memory = min(duration, 1.0 / (w * z)) if z > 0 else duration
+        envelope = envelope_s(w * z, duration)
         weight = 1.0
         if participation is not None and len(participation[0]):
             j = int(np.argmin(np.abs(participation[0] - f)))
             if abs(participation[0][j] - f) <= 0.05 * f:
                 weight = float(participation[1][j])
-        phase = w * abs(float(x.get("frequency_error", 0.0))) * memory * weight
+        phase = w * abs(float(x.get("frequency_error", 0.0))) * envelope * weight
         if phase > out["phase_error_over_memory"]:
             out = {"phase_error_over_memory": phase, "phase_worst_mode_hz": f, "phase_worst_damping_ratio": z,
-                   "phase_memory_s": memory, "phase_worst_weight": weight}
+                   "phase_memory_s": memory, "phase_envelope_s": envelope, "phase_worst_weight": weight}
     return out
+
+
+def envelope_s(decay_rate: float, duration: float) -> float:
+    """max over 0 <= t <= ``duration`` of t exp(-``decay_rate`` t) (``accumulated_phase``): 1 / (e rate) where the
+    ring has decayed within the run, else duration exp(-rate duration); the run's length when undamped."""
+    if not decay_rate > 0:
+        return float(duration)
+    t = min(float(duration), 1.0 / decay_rate)
+    return t * float(np.exp(-decay_rate * t))
 
 
 def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval: float,
