@@ -36,7 +36,14 @@ from typing import Mapping
 
 import numpy as np
 from scipy import signal
-from weio import fast_output_file as _weio
+
+
+def _weio():
+    """weio's OpenFAST output module, imported when a file is read or written: it imports pandas (0.35 s of the
+    2.7 s that ``import mjdrive`` takes, paid by every command and run that reads no OpenFAST file)."""
+    from weio import fast_output_file
+
+    return fast_output_file
 
 
 class OpenFASTError(ValueError):
@@ -193,10 +200,10 @@ def read_openfast(path: str | os.PathLike) -> AeroelasticRecord:
         if binary:
             file_id = _check_binary_header(p)
             # weio's unbuffered path breaks on FileID 3 (scales of shape (n, 1)); its buffered one works
-            data, info = _weio.load_binary_output(str(p), use_buffer=file_id == 3)
+            data, info = _weio().load_binary_output(str(p), use_buffer=file_id == 3)
         else:
             file_id = 0
-            data, info = _weio.load_ascii_output(str(p), encoding=_text_encoding(p))
+            data, info = _weio().load_ascii_output(str(p), encoding=_text_encoding(p))
     except OpenFASTError:
         raise
     except Exception as exc:  # weio raises bare Exception, struct.error, ValueError, ...
@@ -324,7 +331,7 @@ def write_openfast_binary(path: str | os.PathLike, *, time, channels: Mapping[st
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     os.close(fd)
     try:
-        _weio.writeBinary(tmp, np.column_stack(columns), labels, unit_labels, fileID=file_id, descStr=description)
+        _weio().writeBinary(tmp, np.column_stack(columns), labels, unit_labels, fileID=file_id, descStr=description)
         os.chmod(tmp, 0o644)
         os.replace(tmp, p)
     except Exception as exc:
