@@ -126,7 +126,11 @@ def at_pose(cdt: CompiledDriveTrain):
         yield
 
 
-RIGID_REUSE_RTOL = 1e-10  # a rigid-body basis of another pose is reused where |K Z| stays below this of |K| |Z|
+# a rigid-body basis of another pose is reused where |K Z| stays below this of |K| |Z|. NREL 5 MW's turned poses
+# read about 1.2e-9 (the 600 s fatigue case cut to 40 s: at 1e-10, 36 of its summary's 47 static solves fell back to the
+# eigenproblems, 1.92 CPU-s; at 1e-8 none, 0.52 CPU-s, every static reference within 8.6e-7 of its channel's largest
+# |x|, 1.2e-7 relative where the reference is above 1e-3 of it)
+RIGID_REUSE_RTOL = 1e-8
 
 
 class _StaticSolver:
