@@ -638,6 +638,57 @@ def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
 
 
 @numba.njit(cache=True)
+def _factor_ahead(step, tendons, inertia, phis, rate, Jf, cosd, sind, Dks):
+    """(inverse, angles) of the stage system factorised half a refactorisation ahead (``_factor``): at the stage
+    angles phis advanced at their rates until the fastest has turned ``refactor`` / 2, so that the steps it serves, until
+    the angles have moved that far past it, are at most ``refactor`` / 2 from it (the carriers turn steadily; from the
+    step's own angles the stale inverse's error grew to ``refactor``)."""
+    rows, cols, c0, cc, cs, which, k, b = tendons[:8]
+    ns, nr, hr = phis.shape[0], Jf.shape[2], inertia.rows
+    top = np.abs(rate).max() if len(rate) else 0.0
+    ahead = rate * (0.5 * step.refactor / top) if top > 0.0 and step.refactor > 0.0 else 0.0 * rate
+    for i in range(ns):
+        phi = phis[i] + ahead
+        _coefficients(Jf[i], phi, rows, cols, c0, cc, cs, which)
+        if len(hr):
+            cosd[i] = np.cos(phi - inertia.p0) - 1.0
+            sind[i] = np.sin(phi - inertia.p0)
+    return _factor(step, Jf, cosd, sind, k, b, hr, len(hr) > 0, ns, nr, Dks), phis[0] + ahead
+
+
+@numba.njit(cache=True)
+def _guess_weights(c):
+    """(s, s + 1) the weights of the stage forces' start guess (``_guess``): the polynomial through the last step's
+    stages (times c_j - 1) and the one before's last stage (c_s - 2), at this step's stages c_i."""
+    ns = len(c)
+    ts = np.empty(ns + 1)
+    ts[:ns], ts[ns] = c - 1.0, c[ns - 1] - 2.0
+    W = np.ones((ns, ns + 1))
+    for i in range(ns):
+        for j in range(ns + 1):
+            for m in range(ns + 1):
+                if m != j:
+                    W[i, j] *= (c[i] - ts[m]) / (ts[j] - ts[m])
+    return W
+
+
+@numba.njit(cache=True)
+def _guess(g, g_last, W, nr):
+    """The stage forces' start guess: the last step's stage forces g and the one before's last stage (of g_last)
+    extrapolated to this step's stages (``_guess_weights``; on the NREL 5 MW fatigue case 6.9e-6 of g's largest against
+    the last two steps' linear extrapolation's 5.4e-5, median)."""
+    ns = W.shape[0]
+    out = np.zeros(ns * nr)
+    last = g_last[(ns - 1) * nr:]
+    for i in range(ns):
+        o = out[i * nr:(i + 1) * nr]
+        for j in range(ns):
+            o += W[i, j] * g[j * nr:(j + 1) * nr]
+        o += W[i, ns] * last
+    return out
+
+
+@numba.njit(cache=True)
 def _law_refine(step, inv, gs, sy, laws, XE, g0):
     """(g, iterations) of the stage forces with the rolling bearings' laws beyond the bulk at each stage's displacement
     XE[i] + Z_i g (``bearing_forces.law_force``): Newton's iteration with the last factorisation's inverse (the laws'
@@ -738,22 +789,37 @@ def _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS):
 @numba.njit(cache=True)
 def _refine(step, inv, gs, sy, stats, g0):
     """g of (I + H P) g = g* with the last factorisation's inverse, refined with each stage's own coefficients from the
-    guess g0 (the last two steps' forces extrapolated) until the correction, or the next one its rate predicts, is below
-    ``refined`` of g (at most ``REFINEMENTS``). ``sy``: (Js, Hs, k, b, hr, turning, nr, hg) as ``_law_refine``'s."""
+    guess g0 (``_guess``) until the correction, or the next one its rate predicts, is below ``refined`` of g (at most
+    ``REFINEMENTS``). ``sy``: (Js, Hs, k, b, hr, turning, nr, hg) as ``_law_refine``'s."""
     Js, Hs, k, b, hr, turning, nr, hg = sy
-    ns = len(step.c)
-    g = g0.copy()
+    ns, n = len(step.c), len(g0)
+    g, f, r = g0.copy(), np.empty(n), np.empty(n)
     prev = 0.0  # the last correction (none yet)
     for _ in range(REFINEMENTS):
         _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
-        dg = inv @ (gs - g - hg)
-        g = g + dg
+        for i in range(n):
+            r[i] = gs[i] - g[i] - hg[i]
+        _matvec(inv, r, f)
         stats[0] += 1
-        d, top = np.abs(dg).max(), step.refined * np.abs(g).max()
+        d, top = 0.0, 0.0
+        for i in range(n):
+            g[i] += f[i]
+            d, top = max(d, abs(f[i])), max(top, abs(g[i]))
+        top *= step.refined
         if d <= top or d * d <= top * prev:
             break
         prev = d
     return g
+
+
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+def _matvec(A, x, y):
+    """y = A x (no temporaries)."""
+    for i in range(A.shape[0]):
+        s = 0.0
+        for j in range(A.shape[1]):
+            s += A[i, j] * x[j]
+        y[i] = s
 
 
 @numba.njit(cache=True)
@@ -823,7 +889,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     Hs = np.zeros((ns, inertia.H0.shape[0], inertia.H0.shape[1]))
     dcs = np.zeros((ns, len(hr)))
     H1, dc1 = np.empty_like(inertia.H0), np.empty(len(hr))
-    cosd, sind = np.zeros((ns, na)), np.zeros((ns, na))
+    cosd, sind, Jf, wx = np.zeros((ns, na)), np.zeros((ns, na)), np.zeros((ns, nt, nr)), _guess_weights(cn)
     Jk, wv = np.zeros((nt, nr)), np.empty(2 * nw)
     inv, at = np.eye(ns * nr), np.full(na, np.inf)
     gs, hg = np.empty(ns * nr), np.empty(ns * nr)
@@ -862,19 +928,14 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
                 _inertia_at(Hs[i], dcs[i], phis[i] - inertia.p0, inertia)
                 _add_rows(gi, hr, -(Hs[i] @ xi[yidx] + dcs[i]))
             gs[i * nr:(i + 1) * nr] = gi
-        guess = 2.0 * g - g_last if s > 1 else g
+        guess = _guess(g, g_last, wx, nr) if s > 1 else g
         fresh = nb > 0 and law_iters > LAW_REFACTOR
         for i in range(ns if nb else 0):  # the stages' displacements without g; the laws' tangent there when due
             XE[i] = XS[i, :nr] + XD[s, i, :nr]
             if fresh:
                 law_tangent(laws, XE[i] + step.Z[i, :nr] @ guess, Dks[i])
-        if s == 0 or fresh or (na > 0 and np.abs(phis[0] - at).max() > step.refactor):
-            if turning:
-                for i in range(ns):
-                    cosd[i] = np.cos(phis[i] - inertia.p0) - 1.0
-                    sind[i] = np.sin(phis[i] - inertia.p0)
-            inv = _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks)
-            at = phis[0].copy()
+        if s == 0 or fresh or (na > 0 and np.abs(phis[0] - at).max() > 0.5 * step.refactor):
+            inv, at = _factor_ahead(step, tendons, inertia, phis, v0a + xa[na:], Jf, cosd, sind, Dks)
             stats[1] += 1
         g_last = g
         if nb:
