@@ -119,6 +119,9 @@ class Turning:
         self.q0R, self.q0a, self.v0a = q0[self.dofs], q0[self.angles], v0[self.angles]
         J0 = self.J(self.q0a)
         self.Kv0, self.Cv0 = J0.T @ (self.k[:, None] * J0), J0.T @ (self.b[:, None] * J0)
+        self.J0v = np.array([self.c0[e] + self.cc[e] * np.cos(self.q0a[self.which[e]]) + self.cs[e] *  # J0's entries
+                             np.sin(self.q0a[self.which[e]]) if self.cc[e] or self.cs[e] else self.c0[e]
+                             for e in range(len(wraps))], float)
         self.f0 = J0.T @ (self.k * (J0 @ self.q0R - self.L0))
 
     def J(self, phi: np.ndarray) -> np.ndarray:

@@ -294,6 +294,18 @@ def held_rule_errors(lm, h: float, angles: np.ndarray, exponential: float, band_
     return (s, *held_root_errors(X, s, h), growth)
 
 
+def _sparse_parts(J0v: np.ndarray, inertia, yidx: np.ndarray) -> tuple:
+    """``_GaussStep``'s sparse parts: the tendons' coefficients' entries at the start pose (``Turning.J0v``: Kv0 =
+    J0^T k J0, Cv0 = J0^T b J0); the turning inertia's entries that are nonzero at some angle (hpr: their row among H's
+    rows, hpc: their column of y, hpx: that column's stage row, hv0, hvc, hvs: their H0, Hc, Hs). On the NREL 5 MW
+    gearbox J's 132 entries of 720, H's 425 of 4400."""
+    pat = (inertia.H0 != 0) | np.any(inertia.Hc != 0, axis=0) | np.any(inertia.Hs != 0, axis=0)
+    hpr, hpc = np.nonzero(pat)
+    c = np.ascontiguousarray
+    return (J0v, hpr.astype(np.int64), hpc.astype(np.int64),
+            c(yidx[hpc]).astype(np.int64), c(inertia.H0[hpr, hpc]), c(inertia.Hc[:, hpr, hpc]), c(inertia.Hs[:, hpr, hpc]))
+
+
 def _real(X: np.ndarray) -> np.ndarray:
     """Re(X w) = [Re X, -Im X] [Re w; Im w]."""
     return np.ascontiguousarray(np.hstack([X.real, -X.imag]))
@@ -399,9 +411,9 @@ class GaussFollowingMap:
             self.R.real.copy(), self.R.imag.copy(), c(self.R1), self.r, _real(self.Ox), c(self.Sd.real),
             c(self.Sd.imag), c(self.S1), c(self.Qd.real), c(self.Qd.imag), c(self.Q1), c(self.Ed.real), c(self.Ed.imag),
             c(self.E1), c(np.vstack([self.BR.real, self.BR.imag])), c(self.Z),
-            c(np.vstack([self.Z.reshape(-1, ns * nr), HP0.reshape(-1, ns * nr)])), c(HP0), c(HZ0), c(HZc), c(HZs), c(KC0), c(_real(self.O)), c(_real(lm.MA[tt.dofs][self.ac])),
-            self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
-            *XA)
+            c(self.Z.reshape(-1, ns * nr)), c(HP0), c(HZ0), c(HZc), c(HZs), c(KC0), c(_real(self.O)),
+            c(_real(lm.MA[tt.dofs][self.ac])), self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
+            *XA, *_sparse_parts(tt.J0v, inertia, self.yidx))
         self._inertia = inertia
         return self._step, inertia
 
@@ -518,10 +530,12 @@ class _GaussStep(NamedTuple):
     Im] (Ox: one pass for all stages, ``_stage_rows``); the rule's closed forms in the block
     coordinates, the roots' diagonal (real, imaginary parts) and the rigid block's: the stage state's map of w (Sr, Si,
     S1) and of B u_j (Qr, Qi, Q1), the end's of B u_j (Er, Ei, E1); g's B ([Re; Im], Bg); the stage
-    rows' response to (g_1 .. g_s) per stage (Z), and stacked with HP0 below (ZH: one product a refinement); the start pose's H Z (HP0), the turning inertia's H Z by harmonic
+    rows' response to (g_1 .. g_s) per stage (Z), all stages stacked (ZS: one product a refinement); the start pose's H Z
+    (HP0), the turning inertia's H Z by harmonic
     (HZ0, HZc, HZs: H(phi) Z without products per step), [Kv0 Cv0]; the outputs (Oe) and accelerations (AE) of a kept
     state; H's columns among the stage rows (yidx); the nodes c, the step, the refactorisation angle, the flush floor,
-    the refinement's tolerance; a kept state's H Minv by harmonic (XA0, XAc, XAs)."""
+    the refinement's tolerance; a kept state's H Minv by harmonic (XA0, XAc, XAs); the sparse [Kv0 Cv0] and turning
+    inertia, the tendons' start coefficients (``_sparse_parts``)."""
 
     Rr: np.ndarray
     Ri: np.ndarray
@@ -539,7 +553,7 @@ class _GaussStep(NamedTuple):
     E1: np.ndarray
     Bg: np.ndarray
     Z: np.ndarray
-    ZH: np.ndarray
+    ZS: np.ndarray
     HP0: np.ndarray
     HZ0: np.ndarray
     HZc: np.ndarray
@@ -556,22 +570,93 @@ class _GaussStep(NamedTuple):
     XA0: np.ndarray
     XAc: np.ndarray
     XAs: np.ndarray
+    J0v: np.ndarray
+    hpr: np.ndarray
+    hpc: np.ndarray
+    hpx: np.ndarray
+    hv0: np.ndarray
+    hvc: np.ndarray
+    hvs: np.ndarray
 
 
 @numba.njit(cache=True)
-def _tendon_force(J, e, de, k, b, L0, q0R, f0, Kv0, Cv0):
-    """The turning tendons' force at coefficients J minus the start pose's linearised one (``Turning.force``)."""
-    return f0 + Kv0 @ e + Cv0 @ de - J.T @ (k * (J @ (q0R + e) - L0) + b * (J @ de))
+def _entries(Jv, phi, c0, cc, cs, which):
+    """Jv = the tendons' coefficients' entries (``angle_follow._coefficients``' c0 + cc cos + cs sin of their angle, at
+    the rows ``rows`` and columns ``cols`` of J) at the angles phi, each angle's cosine and sine taken once."""
+    co, si = np.cos(phi), np.sin(phi)
+    for e in range(len(Jv)):
+        if cc[e] == 0.0 and cs[e] == 0.0:
+            Jv[e] = c0[e]
+        else:
+            Jv[e] = c0[e] + cc[e] * co[which[e]] + cs[e] * si[which[e]]
+
+
+@numba.njit(cache=True)
+def _tendon_force(out, Jv, x, tendons, step, tw):
+    """out = the turning tendons' force at coefficients' entries Jv (``_entries``) minus the start pose's linearised one
+    (``Turning.force``: f0 + Kv0 e + Cv0 e' - J^T (k (J (q0R + e) - L0) + b J e'), Kv0 e + Cv0 e' by J0's entries), x
+    the stage rows (e, e' first); tw (2, tendons) a buffer."""
+    rows, cols, k, b, L0, q0R, f0 = tendons[0], tendons[1], tendons[6], tendons[7], tendons[8], tendons[9], tendons[10]
+    nr = len(out)
+    tw[:] = 0.0
+    for e in range(len(Jv)):
+        j = cols[e]
+        tw[0, rows[e]] += Jv[e] * (q0R[j] + x[j])
+        tw[1, rows[e]] += Jv[e] * x[nr + j]
+    for t in range(tw.shape[1]):
+        tw[0, t] = k[t] * (tw[0, t] - L0[t]) + b[t] * tw[1, t]
+    out[:] = f0
+    _scatter(out, Jv, tw[0], rows, cols, -1.0)
+    _tendon_product(tw, step.J0v, x, rows, cols, k, b, nr)
+    _scatter(out, step.J0v, tw[0], rows, cols, 1.0)
+
+
+@numba.njit(cache=True)
+def _tendon_product(tw, Jv, x, rows, cols, k, b, nr):
+    """tw[0] = k J x[:nr] + b J x[nr:2 nr] of J's entries Jv (``_entries``)."""
+    tw[:] = 0.0
+    for e in range(len(Jv)):
+        j = cols[e]
+        tw[0, rows[e]] += Jv[e] * x[j]
+        tw[1, rows[e]] += Jv[e] * x[nr + j]
+    for t in range(tw.shape[1]):
+        tw[0, t] = k[t] * tw[0, t] + b[t] * tw[1, t]
+
+
+@numba.njit(cache=True)
+def _scatter(out, Jv, u, rows, cols, sign):
+    """out += sign J^T u of J's entries Jv."""
+    for e in range(len(Jv)):
+        out[cols[e]] += sign * Jv[e] * u[rows[e]]
+
+
+@numba.njit(cache=True)
+def _inertia_values(Hv, dc, delta, step, inertia):
+    """Hv (``_sparse_parts``' entries) and dc (rows,) of ``_Inertia`` at the angles turned by delta from the start (its
+    sums in ``_inertia_at``'s order)."""
+    na = len(delta)
+    c, s = np.cos(delta) - 1.0, np.sin(delta)
+    for i in range(len(dc)):
+        d = 0.0
+        for a in range(na):
+            d += c[a] * inertia.cc[a, i] + s[a] * inertia.cs[a, i]
+        dc[i] = d
+    for p in range(len(Hv)):
+        v = step.hv0[p]
+        for a in range(na):
+            v += c[a] * step.hvc[a, p] + s[a] * step.hvs[a, p]
+        Hv[p] = v
 
 
 @numba.njit(cache=True)
 def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, laws):
     """g at a state (outputs x, real state wv) at its own angle phi: the tendons' difference, the rolling bearings'
     laws beyond the bulk and, with the turning inertia, its part with the accelerations solved for ((I + H Minv) g =
-    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``; a solve on H's rows only)."""
-    rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
-    _coefficients(J, phi, rows, cols, c0, cc, cs, which)
-    g = _tendon_force(J, x[:nr], x[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
+    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``; a solve on H's rows only). J, H: buffers of
+    the coefficients' entries (``_entries``) and H's (``_sparse_parts``)."""
+    _entries(J, phi, tendons[2], tendons[3], tendons[4], tendons[5])
+    g = np.empty(nr)
+    _tendon_force(g, J, x, tendons, step, np.empty((2, int(tendons[0].max()) + 1)))
     if len(laws.d0):
         bl = np.empty(nr)
         law_force(laws, np.ascontiguousarray(x[:nr]), bl)
@@ -580,12 +665,15 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
     if len(hr) == 0:
         return g
     delta = phi - inertia.p0
-    _inertia_at(H, dc, delta, inertia)
+    _inertia_values(H, dc, delta, step, inertia)
     ned = int(np.sum(hc < 2 * nr))
     y = np.empty(len(hc))
     y[:ned] = x[hc[:ned]]
     y[ned:] = step.AE @ wv + acc_load
-    _add_rows(g, hr, -(H @ y + dc))
+    for p in range(len(H)):
+        g[hr[step.hpr[p]]] -= H[p] * y[step.hpc[p]]
+    for i in range(len(hr)):
+        g[hr[i]] -= dc[i]
     X = step.XA0.copy()
     for a in range(len(delta)):
         ca, sa, Xc, Xs = np.cos(delta[a]) - 1.0, np.sin(delta[a]), step.XAc[a], step.XAs[a]
@@ -601,18 +689,44 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
 
 
 @numba.njit(cache=True)
-def _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, out):
-    """out = (H P) g of the stage forces g with each stage's own coefficients Js and inertia Hs (``_gauss_steps``): every
-    stage's rows Z_i g and the start pose's part H P0_i g in one product (``_GaussStep.ZH``)."""
-    nx, yidx = step.Z.shape[1], step.yidx
-    zz = step.ZH @ g
+def _stage_forces(step, tendons, inertia, XS, XD, phis, Js, Hv, dcs, gs, xs, tw):
+    """gs = g* of each stage: the tendons' difference and the turning inertia's at the stage angles phis (their
+    coefficients' entries into Js, ``_entries``; Hv, dcs) of the stage rows without g (XS plus the loads' XD); xs, tw buffers."""
+    ns, nr, hr = phis.shape[0], len(gs) // phis.shape[0], inertia.rows
+    for i in range(ns):
+        _entries(Js[i], phis[i], tendons[2], tendons[3], tendons[4], tendons[5])
+        for m in range(len(xs)):
+            xs[m] = XS[i, m] + XD[i, m]
+        gi = gs[i * nr:(i + 1) * nr]
+        _tendon_force(gi, Js[i], xs, tendons, step, tw)
+        if len(hr):
+            _inertia_values(Hv[i], dcs[i], phis[i] - inertia.p0, step, inertia)
+            for p in range(Hv.shape[1]):
+                gi[hr[step.hpr[p]]] -= Hv[i, p] * xs[step.hpx[p]]
+            for m in range(len(hr)):
+                gi[hr[m]] -= dcs[i, m]
+
+
+@numba.njit(cache=True)
+def _stage_residual(g, step, Js, Hv, sy, out, zz, tw):
+    """out = (H P) g of the stage forces g with each stage's own coefficients' entries Js (``_entries``) and inertia
+    entries Hv (``_gauss_steps``): every stage's rows Z_i g in one product (``_GaussStep.ZS``, into zz), then per stage
+    the tendons' J^T (k J e + b J e') less the start pose's J0^T (k J0 e + b J0 e') (Kv0 e + Cv0 e') and the inertia's H
+    y, all by their entries; tw a buffer; ``sy``: (rows, cols, k, b, hr, turning)."""
+    rows, cols, k, b, hr, turning = sy
+    nx, ns, nr = step.Z.shape[1], Js.shape[0], len(out) // Js.shape[0]
+    _matvec(step.ZS, g, zz)
     for i in range(ns):
         zi = zz[i * nx:(i + 1) * nx]
-        J = Js[i]
-        o = J.T @ (k * (J @ zi[:nr]) + b * (J @ zi[nr:2 * nr])) - zz[ns * nx + i * nr:ns * nx + (i + 1) * nr]
+        o = out[i * nr:(i + 1) * nr]
+        o[:] = 0.0
+        _tendon_product(tw, Js[i], zi, rows, cols, k, b, nr)
+        _scatter(o, Js[i], tw[0], rows, cols, 1.0)
+        _tendon_product(tw, step.J0v, zi, rows, cols, k, b, nr)
+        _scatter(o, step.J0v, tw[0], rows, cols, -1.0)
         if turning:
-            _add_rows(o, hr, Hs[i] @ zi[yidx])
-        out[i * nr:(i + 1) * nr] = o
+            for p in range(Hv.shape[1]):
+                o[hr[step.hpr[p]]] += Hv[i, p] * zi[step.hpx[p]]
 
 
 @numba.njit(cache=True)
@@ -693,14 +807,14 @@ def _law_refine(step, inv, gs, sy, laws, XE, g0):
     """(g, iterations) of the stage forces with the rolling bearings' laws beyond the bulk at each stage's displacement
     XE[i] + Z_i g (``bearing_forces.law_force``): Newton's iteration with the last factorisation's inverse (the laws'
     tangent of its Dks) from g0, until the correction is below ``angle_follow.LAW_TOL`` of g (at most
-    ``LAW_ITERATIONS``; LAW_ITERATIONS + 1: not converged). ``sy``: (Js, Hs, k, b, hr, turning, nr, hg) as
-    ``_refine``'s."""
-    Js, Hs, k, b, hr, turning, nr, hg = sy
-    ns, Z = len(step.c), step.Z
+    ``LAW_ITERATIONS``; LAW_ITERATIONS + 1: not converged). ``sy``: (Js, Hs, (rows, cols, k, b, hr, turning), hg, zz,
+    tw) as ``_refine``'s (Js, Hs the coefficients' and the inertia's entries, ``_stage_residual``; hg, zz, tw buffers)."""
+    Js, Hs, rsy, hg, zz, tw = sy
+    ns, Z, nr = len(step.c), step.Z, len(g0) // len(step.c)
     bl, bi = np.empty(ns * nr), np.empty(nr)
     g = g0.copy()
     for it in range(LAW_ITERATIONS):
-        _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
+        _stage_residual(g, step, Js, Hs, rsy, hg, zz, tw)
         for i in range(ns):
             law_force(laws, XE[i] + Z[i, :nr] @ g, bi)
             bl[i * nr:(i + 1) * nr] = bi
@@ -790,13 +904,13 @@ def _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS):
 def _refine(step, inv, gs, sy, stats, g0):
     """g of (I + H P) g = g* with the last factorisation's inverse, refined with each stage's own coefficients from the
     guess g0 (``_guess``) until the correction, or the next one its rate predicts, is below ``refined`` of g (at most
-    ``REFINEMENTS``). ``sy``: (Js, Hs, k, b, hr, turning, nr, hg) as ``_law_refine``'s."""
-    Js, Hs, k, b, hr, turning, nr, hg = sy
-    ns, n = len(step.c), len(g0)
+    ``REFINEMENTS``). ``sy``: as ``_law_refine``'s."""
+    Js, Hs, rsy, hg, zz, tw = sy
+    n = len(g0)
     g, f, r = g0.copy(), np.empty(n), np.empty(n)
     prev = 0.0  # the last correction (none yet)
     for _ in range(REFINEMENTS):
-        _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
+        _stage_residual(g, step, Js, Hs, rsy, hg, zz, tw)
         for i in range(n):
             r[i] = gs[i] - g[i] - hg[i]
         _matvec(inv, r, f)
@@ -885,12 +999,14 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     hr = inertia.rows
     turning = len(hr) > 0
     nt = int(rows.max()) + 1 if len(rows) else 0
-    Js = np.zeros((ns, nt, nr))
-    Hs = np.zeros((ns, inertia.H0.shape[0], inertia.H0.shape[1]))
+    Js = np.zeros((ns, len(rows)))  # each stage's coefficients' entries (``_entries``)
+    Hs = np.zeros((ns, len(step.hv0)))  # the turning inertia's entries at each stage (``_sparse_parts``)
     dcs = np.zeros((ns, len(hr)))
-    H1, dc1 = np.empty_like(inertia.H0), np.empty(len(hr))
+    H1, dc1 = np.empty(len(step.hv0)), np.empty(len(hr))
+    xs, tw, zz = np.empty(step.Ox.shape[0]), np.empty((2, nt)), np.empty(step.ZS.shape[0])
+    rsy = (rows, cols, k, b, hr, turning)
     cosd, sind, Jf, wx = np.zeros((ns, na)), np.zeros((ns, na)), np.zeros((ns, nt, nr)), _guess_weights(cn)
-    Jk, wv = np.zeros((nt, nr)), np.empty(2 * nw)
+    Jk, wv = np.zeros(len(rows)), np.empty(2 * nw)
     inv, at = np.eye(ns * nr), np.full(na, np.inf)
     gs, hg = np.empty(ns * nr), np.empty(ns * nr)
     XS, SG, VR, VI = np.empty((ns, step.Ox.shape[0])), np.empty((ns, 2 * nw)), np.zeros((ns, nw)), np.zeros((ns, nw))
@@ -920,14 +1036,9 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS)
         for i in range(ns):
             ch = cn[i] * h
-            phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
-            _coefficients(Js[i], phis[i], rows, cols, c0, cc, cs, which)
-            xi = XS[i] + XD[s, i]
-            gi = _tendon_force(Js[i], xi[:nr], xi[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
-            if turning:
-                _inertia_at(Hs[i], dcs[i], phis[i] - inertia.p0, inertia)
-                _add_rows(gi, hr, -(Hs[i] @ xi[yidx] + dcs[i]))
-            gs[i * nr:(i + 1) * nr] = gi
+            for a in range(na):
+                phis[i, a] = q0a[a] + v0a[a] * (t[s] + ch) + xa[a] + ch * xa[na + a] + 0.5 * ch * ch * acc[a]
+        _stage_forces(step, tendons, inertia, XS, XD[s], phis, Js, Hs, dcs, gs, xs, tw)
         guess = _guess(g, g_last, wx, nr) if s > 1 else g
         fresh = nb > 0 and law_iters > LAW_REFACTOR
         for i in range(ns if nb else 0):  # the stages' displacements without g; the laws' tangent there when due
@@ -939,12 +1050,12 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
             stats[1] += 1
         g_last = g
         if nb:
-            g, law_iters = _law_refine(step, inv, gs, (Js, Hs, k, b, hr, turning, nr, hg), laws, XE,
+            g, law_iters = _law_refine(step, inv, gs, (Js, Hs, rsy, hg, zz, tw), laws, XE,
                                        guess if s else inv @ gs)
             if law_iters > LAW_ITERATIONS:
                 laws.stats[2] += 1
         else:
-            g = _refine(step, inv, gs, (Js, Hs, k, b, hr, turning, nr, hg), stats, guess if s > 1 else inv @ gs)
+            g = _refine(step, inv, gs, (Js, Hs, rsy, hg, zz, tw), stats, guess if s > 1 else inv @ gs)
         wr, wi = _end(step, wr, wi, g, VR, VI, Der[s], Dei[s])
         if s % 256 == 0:
             _flush(wr, wi, step.tiny)
