@@ -736,16 +736,30 @@ def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
     stiffness beyond the bulk's at each stage, Dks (``bearing_forces.law_tangent``; (0, 0, 0): none)."""
     n2 = ns * nr
     M = np.eye(n2)
-    Z = step.Z
+    Z, W = step.Z, np.empty((Js.shape[1], n2))
     for i in range(ns):
         J = Js[i]
-        blk = J.T @ (np.expand_dims(k, 1) * (J @ Z[i, :nr]) + np.expand_dims(b, 1) * (J @ Z[i, nr:2 * nr])) - step.HP0[i]
-        if turning:
-            Hz = step.HZ0[i].copy()
+        M[i * nr:(i + 1) * nr] -= step.HP0[i]
+        W[:] = 0.0  # k J Z_e + b J Z_e' then J^T of it, by J's nonzero entries along Z's rows
+        for t in range(J.shape[0]):
+            for j in range(nr):
+                if J[t, j] != 0.0:
+                    jk, jb, Ze, Zd, Wt = J[t, j] * k[t], J[t, j] * b[t], Z[i, j], Z[i, nr + j], W[t]
+                    for c in range(n2):
+                        Wt[c] += jk * Ze[c] + jb * Zd[c]
+        for t in range(J.shape[0]):
+            for j in range(nr):
+                if J[t, j] != 0.0:
+                    jt, Wt, Mj = J[t, j], W[t], M[i * nr + j]
+                    for c in range(n2):
+                        Mj[c] += jt * Wt[c]
+        for r in range(len(hr) if turning else 0):  # H Z by harmonic, in place
+            Mr = M[i * nr + hr[r]]
+            Mr += step.HZ0[i, r]
             for a in range(cosd.shape[1]):
-                Hz += cosd[i, a] * step.HZc[i, a] + sind[i, a] * step.HZs[i, a]
-            _add_rows(blk, hr, Hz)
-        M[i * nr:(i + 1) * nr] += blk
+                ca, sa, Hc, Hs = cosd[i, a], sind[i, a], step.HZc[i, a, r], step.HZs[i, a, r]
+                for c in range(n2):
+                    Mr[c] += ca * Hc[c] + sa * Hs[c]
         if Dks.shape[0]:
             M[i * nr:(i + 1) * nr] += Dks[i] @ Z[i, :nr]
     return np.ascontiguousarray(np.linalg.inv(M))
@@ -965,16 +979,20 @@ def _spin_step(spin, sdrive, wr, wi, delta, first, fresh, fs_now, fs_prev, work,
     """The spin speed terms' part of a step (``_SpinDrive``): -c_spin at the step's start state (wr, wi), its turning
     angles turned by delta (fs_now, unless not ``fresh``: already there from the kept state; the last step's fs_prev,
     held on the ``first`` step), extrapolated to the stages (U[j] = u_j); their block coordinates into (VR, VI) of
-    ``work`` (dvs, svals, V, VR, VI: the step loop's buffers); fs_prev moves on."""
+    ``work`` (dvs, svals, V, VR, VI, B2: the step loop's buffers) from those of f_now and f_prev (B2[0], B2[1]: one
+    product a step, f_prev's the last step's f_now's); fs_prev and B2[1] move on."""
     if fresh:
         _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1], t)
-    V, VR, VI = work[2], work[3], work[4]
+    V, VR, VI, B2 = work[2], work[3], work[4], work[5]
+    _products(sdrive.Bs, fs_now.reshape(1, -1), B2[:1])
     if first:
         fs_prev[:] = fs_now
+        B2[1] = B2[0]
     for j in range(U.shape[0]):
         U[j] = sdrive.now[j] * fs_now + sdrive.prev[j] * fs_prev
+        V[j] = sdrive.now[j] * B2[0] + sdrive.prev[j] * B2[1]
     fs_prev[:] = fs_now
-    _products(sdrive.Bs, U, V)
+    B2[1] = B2[0]
     VR[:], VI[:] = V[:, :len(wr)], V[:, len(wr):]
 
 
@@ -993,7 +1011,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     out_re, out_im, G, Gsp = out
     nsp, nsr = len(spin.value), sdrive.Bs.shape[1]
     fs_now, fs_prev, U, V = np.zeros(nsr), np.zeros(nsr), np.zeros((len(step.c), nsr)), np.empty((len(step.c), sdrive.Bs.shape[0]))
-    dvs, svals = np.empty(spin.Or.shape[0] + len(spin.ai)), np.empty(nsp)
+    dvs, svals, B2 = np.empty(spin.Or.shape[0] + len(spin.ai)), np.empty(nsp), np.empty((2, sdrive.Bs.shape[0]))
     cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows
@@ -1032,7 +1050,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
         if nsp:  # -c_spin at the step's start (a kept state's: already there), extrapolated to the stages from the
             _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0,  # last step's
-                       j == 0 or keep[j - 1] != s, fs_now, fs_prev, (dvs, svals, V, VR, VI), U, t[s])
+                       j == 0 or keep[j - 1] != s, fs_now, fs_prev, (dvs, svals, V, VR, VI, B2), U, t[s])
         _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS)
         for i in range(ns):
             ch = cn[i] * h
