@@ -731,9 +731,15 @@ def _stage_residual(g, step, Js, Hv, sy, out, zz, tw):
 
 @numba.njit(cache=True)
 def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
-    """(I + H P)^-1 of the stage system at the stages' coefficients Js and the inertia's harmonics cosd - 1, sind of
-    each stage's angles (H Z by harmonic, no product with Z per factorisation), and the rolling bearings' laws'
-    stiffness beyond the bulk's at each stage, Dks (``bearing_forces.law_tangent``; (0, 0, 0): none)."""
+    """(I + H P)^-1 (``_stage_matrix``)."""
+    return np.ascontiguousarray(np.linalg.inv(_stage_matrix(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks)))
+
+
+@numba.njit(cache=True)
+def _stage_matrix(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
+    """I + H P of the stage system at the stages' coefficients Js and the inertia's harmonics cosd - 1, sind of each
+    stage's angles (H Z by harmonic, no product with Z per factorisation), and the rolling bearings' laws' stiffness
+    beyond the bulk's at each stage, Dks (``bearing_forces.law_tangent``; (0, 0, 0): none)."""
     n2 = ns * nr
     M = np.eye(n2)
     Z, W = step.Z, np.empty((Js.shape[1], n2))
@@ -762,7 +768,7 @@ def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
                     Mr[c] += ca * Hc[c] + sa * Hs[c]
         if Dks.shape[0]:
             M[i * nr:(i + 1) * nr] += Dks[i] @ Z[i, :nr]
-    return np.ascontiguousarray(np.linalg.inv(M))
+    return M
 
 
 @numba.njit(cache=True)
@@ -770,7 +776,10 @@ def _factor_ahead(step, tendons, inertia, phis, rate, Jf, cosd, sind, Dks):
     """(inverse, angles) of the stage system factorised half a refactorisation ahead (``_factor``): at the stage
     angles phis advanced at their rates until the fastest has turned ``refactor`` / 2, so that the steps it serves, until
     the angles have moved that far past it, are at most ``refactor`` / 2 from it (the carriers turn steadily; from the
-    step's own angles the stale inverse's error grew to ``refactor``)."""
+    step's own angles the stale inverse's error grew to ``refactor``). The inverse in single precision: a
+    preconditioner only (the refinements' residual is double's), its rounding (1e-7 of the correction on the NREL 5 MW
+    gearbox, I + H P's condition 1.3) far below the stale angle's (1e-2 a refinement), at 0.74 of double's inverse
+    and half its memory a refinement."""
     rows, cols, c0, cc, cs, which, k, b = tendons[:8]
     ns, nr, hr = phis.shape[0], Jf.shape[2], inertia.rows
     top = np.abs(rate).max() if len(rate) else 0.0
@@ -781,7 +790,8 @@ def _factor_ahead(step, tendons, inertia, phis, rate, Jf, cosd, sind, Dks):
         if len(hr):
             cosd[i] = np.cos(phi - inertia.p0) - 1.0
             sind[i] = np.sin(phi - inertia.p0)
-    return _factor(step, Jf, cosd, sind, k, b, hr, len(hr) > 0, ns, nr, Dks), phis[0] + ahead
+    M = _stage_matrix(step, Jf, cosd, sind, k, b, hr, len(hr) > 0, ns, nr, Dks)
+    return np.ascontiguousarray(np.linalg.inv(M.astype(np.float32))), phis[0] + ahead
 
 
 @numba.njit(cache=True)
@@ -832,7 +842,8 @@ def _law_refine(step, inv, gs, sy, laws, XE, g0):
         for i in range(ns):
             law_force(laws, XE[i] + Z[i, :nr] @ g, bi)
             bl[i * nr:(i + 1) * nr] = bi
-        dg = inv @ (gs + bl - g - hg)
+        dg = np.empty(len(g))
+        _matvec(inv, gs + bl - g - hg, dg)
         g = g + dg
         if np.abs(dg).max() <= LAW_TOL * np.abs(g).max():
             return g, it + 1
@@ -940,9 +951,17 @@ def _refine(step, inv, gs, sy, stats, g0):
     return g
 
 
+@numba.njit(cache=True)
+def _solved(inv, x):
+    """inv x (inv single, ``_factor_ahead``)."""
+    y = np.empty(len(x))
+    _matvec(inv, x, y)
+    return y
+
+
 @numba.njit(cache=True, fastmath={"reassoc", "contract"})
 def _matvec(A, x, y):
-    """y = A x (no temporaries)."""
+    """y = A x (no temporaries; A single or double, the sums double's)."""
     for i in range(A.shape[0]):
         s = 0.0
         for j in range(A.shape[1]):
@@ -1025,7 +1044,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     rsy = (rows, cols, k, b, hr, turning)
     cosd, sind, Jf, wx = np.zeros((ns, na)), np.zeros((ns, na)), np.zeros((ns, nt, nr)), _guess_weights(cn)
     Jk, wv = np.zeros(len(rows)), np.empty(2 * nw)
-    inv, at = np.eye(ns * nr), np.full(na, np.inf)
+    inv, at = np.eye(ns * nr).astype(np.float32), np.full(na, np.inf)
     gs, hg = np.empty(ns * nr), np.empty(ns * nr)
     XS, SG, VR, VI = np.empty((ns, step.Ox.shape[0])), np.empty((ns, 2 * nw)), np.zeros((ns, nw)), np.zeros((ns, nw))
     phis = np.empty((ns, na))
@@ -1069,11 +1088,11 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         g_last = g
         if nb:
             g, law_iters = _law_refine(step, inv, gs, (Js, Hs, rsy, hg, zz, tw), laws, XE,
-                                       guess if s else inv @ gs)
+                                       guess if s else _solved(inv, gs))
             if law_iters > LAW_ITERATIONS:
                 laws.stats[2] += 1
         else:
-            g = _refine(step, inv, gs, (Js, Hs, rsy, hg, zz, tw), stats, guess if s > 1 else inv @ gs)
+            g = _refine(step, inv, gs, (Js, Hs, rsy, hg, zz, tw), stats, guess if s > 1 else _solved(inv, gs))
         wr, wi = _end(step, wr, wi, g, VR, VI, Der[s], Dei[s])
         if s % 256 == 0:
             _flush(wr, wi, step.tiny)
