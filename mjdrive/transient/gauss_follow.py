@@ -15,8 +15,9 @@ R the (s, s) Pade approximant of exp(z) (s = 2: (1 + z/2 + z^2/12) / (1 - z/2 + 
 stage forces g_i (nl the DOFs g acts on): g_i at the stage's angle depends on the stage's displacements, velocities and
 accelerations, which depend on every g_j through the constant matrices P_ij = Re(O h N A B) (of L, B and h only, like
 the trapezoidal map's P), so the solve is (I + H P) g = g* on s nl unknowns, H block-diagonal (each stage's stiffness,
-damping and inertia difference at its angle), factorised when the angles have moved ``REFACTOR_RAD`` and refined with
-the step's own H (``angle_follow.REFINED``) from the last two steps' forces extrapolated. The steady spin's force F0
+damping and inertia difference at its angle), factorised when the angles have moved ``REFACTOR_RAD`` (at the angles
+half of it ahead, the inverse in single precision: a preconditioner) and refined with the step's own H
+(``angle_follow.REFINED``) from the last step's stage forces extrapolated to the stages. The steady spin's force F0
 drives every step alike: its drive is taken once per map, the per-step products only over the loads' own columns. The loads are taken at the stage times from the case's inputs (no
 interpolation). The stage angles are predicted from the step's start (phi + phi' c h + phi'' (c h)^2 / 2, phi'' the
 backward difference of the angle rate: an O(h^3) angle, far below a micro-radian at the steps taken).
@@ -54,17 +55,21 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _add_rows, _coefficients,
+from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _coefficients,
                            _flush, _Inertia, _inertia_at, _Kept, _spin_at, no_spin, root_errors, spin_entries, spin_load,
                            spin_terms_of)
 from .bearing_forces import law_force, law_tangent, no_laws
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
-# the stage solve refactorised once the angles move this far: its 120 x 120 inverse on the NREL 5 MW gearbox costs about
-# 26 refinements; each step's refinement starts from the last two steps' forces extrapolated, which at 0.045 rad leaves
-# the stage forces 4.3e-9 of their largest from a solve factorised at every step (the first 1.6 s of the 600 s fatigue
-# case; 7.8e-10 at 0.03 rad; the refinement from inv g* at 0.03 rad: 9.3e-9, with 6 % more refinements)
-REFACTOR_RAD = 0.045
+# the stage solve refactorised once the angles move this far, factorised half of it ahead (``_factor_ahead``): its
+# 120 x 120 inverse (single precision) on the NREL 5 MW gearbox costs about 30 refinements (285 against 8.8 us); each
+# step's refinement starts from the last step's stage forces extrapolated to its stages (``_guess``). The 600 s fatigue
+# case's first 4 s at 1e-3 s (4000 steps) against the solve refactorised at 0.002 rad and refined to 1e-15: at 0.06 rad
+# 4.65 refinements a step (16 % of the steps at ``REFINEMENTS``), the kept states 1.3e-7 of their swing, the forces g
+# 7.2e-10 of their largest; 0.045 rad: 4.50 (8 %), 1.1e-7, 3.3e-10, 3 % more CPU; 0.08 rad: 4.94 (32 %), 2.1e-7,
+# 5.0e-10, no less CPU. (Factorised at the step's own angles at 0.045 rad and refined from the last two steps' forces
+# extrapolated: 5.24 (61 % at the cap), 4.1e-6, 1.15e-8.)
+REFACTOR_RAD = 0.06
 # the exponential collocation's roots: |s h| at most this (``_blocks``); the stiffer ones by the Gauss rule, quasi-static at
 # its stages. All roots exponential, the turning differences g couple the in-band modes to the stiff ones (mesh modes,
 # |s h| >> 1) and the in-band frequency errors grow to 1e-2 (order reduction, benchmarks/exp_collocation.py)
@@ -296,14 +301,15 @@ def held_rule_errors(lm, h: float, angles: np.ndarray, exponential: float, band_
 
 def _sparse_parts(J0v: np.ndarray, inertia, yidx: np.ndarray) -> tuple:
     """``_GaussStep``'s sparse parts: the tendons' coefficients' entries at the start pose (``Turning.J0v``: Kv0 =
-    J0^T k J0, Cv0 = J0^T b J0); the turning inertia's entries that are nonzero at some angle (hpr: their row among H's
+    J0^T k J0, Cv0 = J0^T b J0); the turning inertia's entries that are nonzero at some angle (hpr: their row of g,
+    ``inertia.rows`` of H's
     rows, hpc: their column of y, hpx: that column's stage row, hv0, hvc, hvs: their H0, Hc, Hs). On the NREL 5 MW
     gearbox J's 132 entries of 720, H's 425 of 4400."""
     pat = (inertia.H0 != 0) | np.any(inertia.Hc != 0, axis=0) | np.any(inertia.Hs != 0, axis=0)
     hpr, hpc = np.nonzero(pat)
     c = np.ascontiguousarray
-    return (J0v, hpr.astype(np.int64), hpc.astype(np.int64),
-            c(yidx[hpc]).astype(np.int64), c(inertia.H0[hpr, hpc]), c(inertia.Hc[:, hpr, hpc]), c(inertia.Hs[:, hpr, hpc]))
+    return (J0v, c(inertia.rows[hpr]).astype(np.int64), hpc.astype(np.int64), c(yidx[hpc]).astype(np.int64),
+            c(inertia.H0[hpr, hpc]), c(inertia.Hc[:, hpr, hpc]), c(inertia.Hs[:, hpr, hpc]))
 
 
 def _real(X: np.ndarray) -> np.ndarray:
@@ -530,8 +536,8 @@ class _GaussStep(NamedTuple):
     Im] (Ox: one pass for all stages, ``_stage_rows``); the rule's closed forms in the block
     coordinates, the roots' diagonal (real, imaginary parts) and the rigid block's: the stage state's map of w (Sr, Si,
     S1) and of B u_j (Qr, Qi, Q1), the end's of B u_j (Er, Ei, E1); g's B ([Re; Im], Bg); the stage
-    rows' response to (g_1 .. g_s) per stage (Z), all stages stacked (ZS: one product a refinement); the start pose's H Z
-    (HP0), the turning inertia's H Z by harmonic
+    rows' response to (g_1 .. g_s) per stage (Z), all stages stacked (ZS: one product a refinement); the start pose's
+    H Z (HP0), the turning inertia's H Z by harmonic
     (HZ0, HZc, HZs: H(phi) Z without products per step), [Kv0 Cv0]; the outputs (Oe) and accelerations (AE) of a kept
     state; H's columns among the stage rows (yidx); the nodes c, the step, the refactorisation angle, the flush floor,
     the refinement's tolerance; a kept state's H Minv by harmonic (XA0, XAc, XAs); the sparse [Kv0 Cv0] and turning
@@ -595,7 +601,7 @@ def _entries(Jv, phi, c0, cc, cs, which):
 def _tendon_force(out, Jv, x, tendons, step, tw):
     """out = the turning tendons' force at coefficients' entries Jv (``_entries``) minus the start pose's linearised one
     (``Turning.force``: f0 + Kv0 e + Cv0 e' - J^T (k (J (q0R + e) - L0) + b J e'), Kv0 e + Cv0 e' by J0's entries), x
-    the stage rows (e, e' first); tw (2, tendons) a buffer."""
+    the stage rows (e, e' first); tw (2 rows or more, tendons) a buffer."""
     rows, cols, k, b, L0, q0R, f0 = tendons[0], tendons[1], tendons[6], tendons[7], tendons[8], tendons[9], tendons[10]
     nr = len(out)
     tw[:] = 0.0
@@ -621,6 +627,27 @@ def _tendon_product(tw, Jv, x, rows, cols, k, b, nr):
         tw[1, rows[e]] += Jv[e] * x[nr + j]
     for t in range(tw.shape[1]):
         tw[0, t] = k[t] * tw[0, t] + b[t] * tw[1, t]
+
+
+@numba.njit(cache=True)
+def _tendon_difference(o, Jv, J0v, z, rows, cols, k, b, tw):
+    """o += J^T (k J z_e + b J z_e') - J0^T (k J0 z_e + b J0 z_e') of the entries Jv, J0v (one pass each way; z_e =
+    z[:nr], z_e' = z[nr:2 nr]); tw (4, tendons) a buffer."""
+    nr = len(o)
+    tw[:] = 0.0
+    for e in range(len(Jv)):
+        j, t = cols[e], rows[e]
+        ze, zd = z[j], z[nr + j]
+        tw[0, t] += Jv[e] * ze
+        tw[1, t] += Jv[e] * zd
+        tw[2, t] += J0v[e] * ze
+        tw[3, t] += J0v[e] * zd
+    for t in range(tw.shape[1]):
+        tw[0, t] = k[t] * tw[0, t] + b[t] * tw[1, t]
+        tw[2, t] = k[t] * tw[2, t] + b[t] * tw[3, t]
+    for e in range(len(Jv)):
+        t = rows[e]
+        o[cols[e]] += Jv[e] * tw[0, t] - J0v[e] * tw[2, t]
 
 
 @numba.njit(cache=True)
@@ -671,7 +698,7 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
     y[:ned] = x[hc[:ned]]
     y[ned:] = step.AE @ wv + acc_load
     for p in range(len(H)):
-        g[hr[step.hpr[p]]] -= H[p] * y[step.hpc[p]]
+        g[step.hpr[p]] -= H[p] * y[step.hpc[p]]
     for i in range(len(hr)):
         g[hr[i]] -= dc[i]
     X = step.XA0.copy()
@@ -691,7 +718,8 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
 @numba.njit(cache=True)
 def _stage_forces(step, tendons, inertia, XS, XD, phis, Js, Hv, dcs, gs, xs, tw):
     """gs = g* of each stage: the tendons' difference and the turning inertia's at the stage angles phis (their
-    coefficients' entries into Js, ``_entries``; Hv, dcs) of the stage rows without g (XS plus the loads' XD); xs, tw buffers."""
+    coefficients' entries into Js, ``_entries``; Hv, dcs) of the stage rows without g (XS plus the loads' XD); xs, tw
+    buffers."""
     ns, nr, hr = phis.shape[0], len(gs) // phis.shape[0], inertia.rows
     for i in range(ns):
         _entries(Js[i], phis[i], tendons[2], tendons[3], tendons[4], tendons[5])
@@ -702,7 +730,7 @@ def _stage_forces(step, tendons, inertia, XS, XD, phis, Js, Hv, dcs, gs, xs, tw)
         if len(hr):
             _inertia_values(Hv[i], dcs[i], phis[i] - inertia.p0, step, inertia)
             for p in range(Hv.shape[1]):
-                gi[hr[step.hpr[p]]] -= Hv[i, p] * xs[step.hpx[p]]
+                gi[step.hpr[p]] -= Hv[i, p] * xs[step.hpx[p]]
             for m in range(len(hr)):
                 gi[hr[m]] -= dcs[i, m]
 
@@ -720,13 +748,10 @@ def _stage_residual(g, step, Js, Hv, sy, out, zz, tw):
         zi = zz[i * nx:(i + 1) * nx]
         o = out[i * nr:(i + 1) * nr]
         o[:] = 0.0
-        _tendon_product(tw, Js[i], zi, rows, cols, k, b, nr)
-        _scatter(o, Js[i], tw[0], rows, cols, 1.0)
-        _tendon_product(tw, step.J0v, zi, rows, cols, k, b, nr)
-        _scatter(o, step.J0v, tw[0], rows, cols, -1.0)
+        _tendon_difference(o, Js[i], step.J0v, zi, rows, cols, k, b, tw)
         if turning:
             for p in range(Hv.shape[1]):
-                o[hr[step.hpr[p]]] += Hv[i, p] * zi[step.hpx[p]]
+                o[step.hpr[p]] += Hv[i, p] * zi[step.hpx[p]]
 
 
 @numba.njit(cache=True)
@@ -773,10 +798,10 @@ def _stage_matrix(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
 
 @numba.njit(cache=True)
 def _factor_ahead(step, tendons, inertia, phis, rate, Jf, cosd, sind, Dks):
-    """(inverse, angles) of the stage system factorised half a refactorisation ahead (``_factor``): at the stage
-    angles phis advanced at their rates until the fastest has turned ``refactor`` / 2, so that the steps it serves, until
-    the angles have moved that far past it, are at most ``refactor`` / 2 from it (the carriers turn steadily; from the
-    step's own angles the stale inverse's error grew to ``refactor``). The inverse in single precision: a
+    """(inverse, angles) of the stage system (``_stage_matrix``) factorised half a refactorisation ahead: at the stage
+    angles phis advanced at their rates until the fastest has turned ``refactor`` / 2, so that the steps it serves,
+    until the angles have moved that far past it, are at most ``refactor`` / 2 from it (the carriers turn steadily;
+    from the step's own angles the stale inverse's error grew to ``refactor``). The inverse in single precision: a
     preconditioner only (the refinements' residual is double's), its rounding (1e-7 of the correction on the NREL 5 MW
     gearbox, I + H P's condition 1.3) far below the stale angle's (1e-2 a refinement), at 0.74 of double's inverse
     and half its memory a refinement."""
@@ -832,7 +857,8 @@ def _law_refine(step, inv, gs, sy, laws, XE, g0):
     XE[i] + Z_i g (``bearing_forces.law_force``): Newton's iteration with the last factorisation's inverse (the laws'
     tangent of its Dks) from g0, until the correction is below ``angle_follow.LAW_TOL`` of g (at most
     ``LAW_ITERATIONS``; LAW_ITERATIONS + 1: not converged). ``sy``: (Js, Hs, (rows, cols, k, b, hr, turning), hg, zz,
-    tw) as ``_refine``'s (Js, Hs the coefficients' and the inertia's entries, ``_stage_residual``; hg, zz, tw buffers)."""
+    tw) as ``_refine``'s (Js, Hs the coefficients' and the inertia's entries, ``_stage_residual``; hg, zz, tw
+    buffers)."""
     Js, Hs, rsy, hg, zz, tw = sy
     ns, Z, nr = len(step.c), step.Z, len(g0) // len(step.c)
     bl, bi = np.empty(ns * nr), np.empty(nr)
@@ -900,14 +926,14 @@ def _stage_states(step, wr, wi, VR, VI, SG):
     elementwise, the rigid block (real) by its (r, r) maps; the stage rows are then one pass over Ox (``_stage_rows``)."""
     r, nw, ns = step.r, len(wr), SG.shape[0]
     for i in range(ns):
-        SG[i, :r] = step.S1[i] @ wr[:r]
+        _small(SG[i, :r], step.S1[i], wr, False)
         SG[i, nw:nw + r] = 0.0
         sr, si = step.Sr[i], step.Si[i]
         for d in range(nw - r):
             SG[i, r + d] = sr[d] * wr[r + d] - si[d] * wi[r + d]
             SG[i, nw + r + d] = sr[d] * wi[r + d] + si[d] * wr[r + d]
         for j in range(ns):
-            SG[i, :r] += step.Q1[i, j] @ VR[j, :r]
+            _small(SG[i, :r], step.Q1[i, j], VR[j], True)
             qr, qi = step.Qr[i, j], step.Qi[i, j]
             for d in range(nw - r):
                 SG[i, r + d] += qr[d] * VR[j, r + d] - qi[d] * VI[j, r + d]
@@ -970,18 +996,31 @@ def _matvec(A, x, y):
 
 
 @numba.njit(cache=True)
+def _small(y, A, x, add):
+    """y = A x[:len(y)], or y += it (``add``), of a small square A (the rigid block's; loops, no temporaries)."""
+    for i in range(len(y)):
+        v = y[i] if add else 0.0
+        for j in range(len(y)):
+            v += A[i, j] * x[j]
+        y[i] = v
+
+
+@numba.njit(cache=True)
 def _end(step, wr, wi, g, VR, VI, der, dei):
     """The step's end: R w + the loads' drive (der + i dei) + sum_j E_j (V_j + B g_j), V_j = VR[j] + i VI[j] the
     explicit forces' block coordinates (``_stage_states``), E_j's roots elementwise and its rigid block (real)."""
     r, nw, ns = step.r, len(wr), VR.shape[0]
     UB = np.empty((ns, 2 * nw))  # [Re; Im] B g_j of each stage, plus V_j
     _products(step.Bg, g.reshape(ns, -1), UB)
-    UR, UI = VR + UB[:, :nw], VI + UB[:, nw:]
+    UR, UI = UB[:, :nw], UB[:, nw:]
+    UR += VR
+    UI += VI
     nwr, nwi = np.empty(nw), np.zeros(nw)
     if r:
-        nwr[:r] = step.R1 @ wr[:r] + der[:r]
+        nwr[:r] = der[:r]
+        _small(nwr[:r], step.R1, wr, True)
         for j in range(ns):
-            nwr[:r] += step.E1[j] @ UR[j, :r]
+            _small(nwr[:r], step.E1[j], UR[j], True)
     Rr, Ri = step.Rr, step.Ri
     for d in range(nw - r):
         x, y = Rr[d] * wr[r + d] - Ri[d] * wi[r + d] + der[r + d], Rr[d] * wi[r + d] + Ri[d] * wr[r + d] + dei[r + d]
@@ -1031,7 +1070,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     nsp, nsr = len(spin.value), sdrive.Bs.shape[1]
     fs_now, fs_prev, U, V = np.zeros(nsr), np.zeros(nsr), np.zeros((len(step.c), nsr)), np.empty((len(step.c), sdrive.Bs.shape[0]))
     dvs, svals, B2 = np.empty(spin.Or.shape[0] + len(spin.ai)), np.empty(nsp), np.empty((2, sdrive.Bs.shape[0]))
-    cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
+    cn, h, Oe = step.c, step.h, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows
     turning = len(hr) > 0
@@ -1040,7 +1079,7 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     Hs = np.zeros((ns, len(step.hv0)))  # the turning inertia's entries at each stage (``_sparse_parts``)
     dcs = np.zeros((ns, len(hr)))
     H1, dc1 = np.empty(len(step.hv0)), np.empty(len(hr))
-    xs, tw, zz = np.empty(step.Ox.shape[0]), np.empty((2, nt)), np.empty(step.ZS.shape[0])
+    xs, tw, zz = np.empty(step.Ox.shape[0]), np.empty((4, nt)), np.empty(step.ZS.shape[0])
     rsy = (rows, cols, k, b, hr, turning)
     cosd, sind, Jf, wx = np.zeros((ns, na)), np.zeros((ns, na)), np.zeros((ns, nt, nr)), _guess_weights(cn)
     Jk, wv = np.zeros(len(rows)), np.empty(2 * nw)

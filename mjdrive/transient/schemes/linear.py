@@ -20,6 +20,8 @@ from .linear_probes import _trapezoid_mode_errors
 LINEAR_COST, FOLLOWED_COST = 0.2, 0.75
 # the 2-stage Gauss followed map: 300-370 us a step on NREL 5 MW against the trapezoidal map's 100-130 in the same
 # processes, 96 against 30 us on Lin & Parker (its solve 2 x 36 of 43 block coordinates): about 3x the trapezoidal's
+# (since cut: the fatigue case's kernel at 1e-3 s 206-210 -> 156-160 us a step, the stage solve's refinements and
+# factorisations, gauss_follow.REFACTOR_RAD; the ratio not re-measured against the trapezoidal map)
 GAUSS_COST = 2.2
 
 
