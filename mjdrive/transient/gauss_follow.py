@@ -683,7 +683,7 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
     the coefficients' entries (``_entries``) and H's (``_sparse_parts``)."""
     _entries(J, phi, tendons[2], tendons[3], tendons[4], tendons[5])
     g = np.empty(nr)
-    _tendon_force(g, J, x, tendons, step, np.empty((2, int(tendons[0].max()) + 1)))
+    _tendon_force(g, J, x, tendons, step, np.empty((2, int(tendons[0].max()) + 1 if len(tendons[0]) else 0)))
     if len(laws.d0):
         bl = np.empty(nr)
         law_force(laws, np.ascontiguousarray(x[:nr]), bl)
