@@ -15,8 +15,9 @@ R the (s, s) Pade approximant of exp(z) (s = 2: (1 + z/2 + z^2/12) / (1 - z/2 + 
 stage forces g_i (nl the DOFs g acts on): g_i at the stage's angle depends on the stage's displacements, velocities and
 accelerations, which depend on every g_j through the constant matrices P_ij = Re(O h N A B) (of L, B and h only, like
 the trapezoidal map's P), so the solve is (I + H P) g = g* on s nl unknowns, H block-diagonal (each stage's stiffness,
-damping and inertia difference at its angle), factorised when the angles have moved ``REFACTOR_RAD`` and refined with
-the step's own H (``angle_follow.REFINED``) from the last two steps' forces extrapolated. The steady spin's force F0
+damping and inertia difference at its angle), factorised when the angles have moved ``REFACTOR_RAD`` (at the angles
+half of it ahead, the inverse in single precision: a preconditioner) and refined with the step's own H
+(``angle_follow.REFINED``) from the last step's stage forces extrapolated to the stages. The steady spin's force F0
 drives every step alike: its drive is taken once per map, the per-step products only over the loads' own columns. The loads are taken at the stage times from the case's inputs (no
 interpolation). The stage angles are predicted from the step's start (phi + phi' c h + phi'' (c h)^2 / 2, phi'' the
 backward difference of the angle rate: an O(h^3) angle, far below a micro-radian at the steps taken).
@@ -54,17 +55,21 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _add_rows, _coefficients,
+from .angle_follow import (LAW_ITERATIONS, LAW_REFACTOR, LAW_TOL, REFINED, REFINEMENTS, TINY, _coefficients,
                            _flush, _Inertia, _inertia_at, _Kept, _spin_at, no_spin, root_errors, spin_entries, spin_load,
                            spin_terms_of)
 from .bearing_forces import law_force, law_tangent, no_laws
 
 STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
-# the stage solve refactorised once the angles move this far: its 120 x 120 inverse on the NREL 5 MW gearbox costs about
-# 26 refinements; each step's refinement starts from the last two steps' forces extrapolated, which at 0.045 rad leaves
-# the stage forces 4.3e-9 of their largest from a solve factorised at every step (the first 1.6 s of the 600 s fatigue
-# case; 7.8e-10 at 0.03 rad; the refinement from inv g* at 0.03 rad: 9.3e-9, with 6 % more refinements)
-REFACTOR_RAD = 0.045
+# the stage solve refactorised once the angles move this far, factorised half of it ahead (``_factor_ahead``): its
+# 120 x 120 inverse (single precision) on the NREL 5 MW gearbox costs about 30 refinements (285 against 8.8 us); each
+# step's refinement starts from the last step's stage forces extrapolated to its stages (``_guess``). The 600 s fatigue
+# case's first 4 s at 1e-3 s (4000 steps) against the solve refactorised at 0.002 rad and refined to 1e-15: at 0.06 rad
+# 4.65 refinements a step (16 % of the steps at ``REFINEMENTS``), the kept states 1.3e-7 of their swing, the forces g
+# 7.2e-10 of their largest; 0.045 rad: 4.50 (8 %), 1.1e-7, 3.3e-10, 3 % more CPU; 0.08 rad: 4.94 (32 %), 2.1e-7,
+# 5.0e-10, no less CPU. (Factorised at the step's own angles at 0.045 rad and refined from the last two steps' forces
+# extrapolated: 5.24 (61 % at the cap), 4.1e-6, 1.15e-8.)
+REFACTOR_RAD = 0.06
 # the exponential collocation's roots: |s h| at most this (``_blocks``); the stiffer ones by the Gauss rule, quasi-static at
 # its stages. All roots exponential, the turning differences g couple the in-band modes to the stiff ones (mesh modes,
 # |s h| >> 1) and the in-band frequency errors grow to 1e-2 (order reduction, benchmarks/exp_collocation.py)
@@ -294,6 +299,19 @@ def held_rule_errors(lm, h: float, angles: np.ndarray, exponential: float, band_
     return (s, *held_root_errors(X, s, h), growth)
 
 
+def _sparse_parts(J0v: np.ndarray, inertia, yidx: np.ndarray) -> tuple:
+    """``_GaussStep``'s sparse parts: the tendons' coefficients' entries at the start pose (``Turning.J0v``: Kv0 =
+    J0^T k J0, Cv0 = J0^T b J0); the turning inertia's entries that are nonzero at some angle (hpr: their row of g,
+    ``inertia.rows`` of H's
+    rows, hpc: their column of y, hpx: that column's stage row, hv0, hvc, hvs: their H0, Hc, Hs). On the NREL 5 MW
+    gearbox J's 132 entries of 720, H's 425 of 4400."""
+    pat = (inertia.H0 != 0) | np.any(inertia.Hc != 0, axis=0) | np.any(inertia.Hs != 0, axis=0)
+    hpr, hpc = np.nonzero(pat)
+    c = np.ascontiguousarray
+    return (J0v, c(inertia.rows[hpr]).astype(np.int64), hpc.astype(np.int64), c(yidx[hpc]).astype(np.int64),
+            c(inertia.H0[hpr, hpc]), c(inertia.Hc[:, hpr, hpc]), c(inertia.Hs[:, hpr, hpc]))
+
+
 def _real(X: np.ndarray) -> np.ndarray:
     """Re(X w) = [Re X, -Im X] [Re w; Im w]."""
     return np.ascontiguousarray(np.hstack([X.real, -X.imag]))
@@ -399,9 +417,9 @@ class GaussFollowingMap:
             self.R.real.copy(), self.R.imag.copy(), c(self.R1), self.r, _real(self.Ox), c(self.Sd.real),
             c(self.Sd.imag), c(self.S1), c(self.Qd.real), c(self.Qd.imag), c(self.Q1), c(self.Ed.real), c(self.Ed.imag),
             c(self.E1), c(np.vstack([self.BR.real, self.BR.imag])), c(self.Z),
-            c(np.vstack([self.Z.reshape(-1, ns * nr), HP0.reshape(-1, ns * nr)])), c(HP0), c(HZ0), c(HZc), c(HZs), c(KC0), c(_real(self.O)), c(_real(lm.MA[tt.dofs][self.ac])),
-            self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
-            *XA)
+            c(self.Z.reshape(-1, ns * nr)), c(HP0), c(HZ0), c(HZc), c(HZs), c(KC0), c(_real(self.O)),
+            c(_real(lm.MA[tt.dofs][self.ac])), self.yidx, c(self.c), self.h, self.refactor, TINY, self.refined,
+            *XA, *_sparse_parts(tt.J0v, inertia, self.yidx))
         self._inertia = inertia
         return self._step, inertia
 
@@ -518,10 +536,12 @@ class _GaussStep(NamedTuple):
     Im] (Ox: one pass for all stages, ``_stage_rows``); the rule's closed forms in the block
     coordinates, the roots' diagonal (real, imaginary parts) and the rigid block's: the stage state's map of w (Sr, Si,
     S1) and of B u_j (Qr, Qi, Q1), the end's of B u_j (Er, Ei, E1); g's B ([Re; Im], Bg); the stage
-    rows' response to (g_1 .. g_s) per stage (Z), and stacked with HP0 below (ZH: one product a refinement); the start pose's H Z (HP0), the turning inertia's H Z by harmonic
+    rows' response to (g_1 .. g_s) per stage (Z), all stages stacked (ZS: one product a refinement); the start pose's
+    H Z (HP0), the turning inertia's H Z by harmonic
     (HZ0, HZc, HZs: H(phi) Z without products per step), [Kv0 Cv0]; the outputs (Oe) and accelerations (AE) of a kept
     state; H's columns among the stage rows (yidx); the nodes c, the step, the refactorisation angle, the flush floor,
-    the refinement's tolerance; a kept state's H Minv by harmonic (XA0, XAc, XAs)."""
+    the refinement's tolerance; a kept state's H Minv by harmonic (XA0, XAc, XAs); the sparse [Kv0 Cv0] and turning
+    inertia, the tendons' start coefficients (``_sparse_parts``)."""
 
     Rr: np.ndarray
     Ri: np.ndarray
@@ -539,7 +559,7 @@ class _GaussStep(NamedTuple):
     E1: np.ndarray
     Bg: np.ndarray
     Z: np.ndarray
-    ZH: np.ndarray
+    ZS: np.ndarray
     HP0: np.ndarray
     HZ0: np.ndarray
     HZc: np.ndarray
@@ -556,22 +576,114 @@ class _GaussStep(NamedTuple):
     XA0: np.ndarray
     XAc: np.ndarray
     XAs: np.ndarray
+    J0v: np.ndarray
+    hpr: np.ndarray
+    hpc: np.ndarray
+    hpx: np.ndarray
+    hv0: np.ndarray
+    hvc: np.ndarray
+    hvs: np.ndarray
 
 
 @numba.njit(cache=True)
-def _tendon_force(J, e, de, k, b, L0, q0R, f0, Kv0, Cv0):
-    """The turning tendons' force at coefficients J minus the start pose's linearised one (``Turning.force``)."""
-    return f0 + Kv0 @ e + Cv0 @ de - J.T @ (k * (J @ (q0R + e) - L0) + b * (J @ de))
+def _entries(Jv, phi, c0, cc, cs, which):
+    """Jv = the tendons' coefficients' entries (``angle_follow._coefficients``' c0 + cc cos + cs sin of their angle, at
+    the rows ``rows`` and columns ``cols`` of J) at the angles phi, each angle's cosine and sine taken once."""
+    co, si = np.cos(phi), np.sin(phi)
+    for e in range(len(Jv)):
+        if cc[e] == 0.0 and cs[e] == 0.0:
+            Jv[e] = c0[e]
+        else:
+            Jv[e] = c0[e] + cc[e] * co[which[e]] + cs[e] * si[which[e]]
+
+
+@numba.njit(cache=True)
+def _tendon_force(out, Jv, x, tendons, step, tw):
+    """out = the turning tendons' force at coefficients' entries Jv (``_entries``) minus the start pose's linearised one
+    (``Turning.force``: f0 + Kv0 e + Cv0 e' - J^T (k (J (q0R + e) - L0) + b J e'), Kv0 e + Cv0 e' by J0's entries), x
+    the stage rows (e, e' first); tw (2 rows or more, tendons) a buffer."""
+    rows, cols, k, b, L0, q0R, f0 = tendons[0], tendons[1], tendons[6], tendons[7], tendons[8], tendons[9], tendons[10]
+    nr = len(out)
+    tw[:] = 0.0
+    for e in range(len(Jv)):
+        j = cols[e]
+        tw[0, rows[e]] += Jv[e] * (q0R[j] + x[j])
+        tw[1, rows[e]] += Jv[e] * x[nr + j]
+    for t in range(tw.shape[1]):
+        tw[0, t] = k[t] * (tw[0, t] - L0[t]) + b[t] * tw[1, t]
+    out[:] = f0
+    _scatter(out, Jv, tw[0], rows, cols, -1.0)
+    _tendon_product(tw, step.J0v, x, rows, cols, k, b, nr)
+    _scatter(out, step.J0v, tw[0], rows, cols, 1.0)
+
+
+@numba.njit(cache=True)
+def _tendon_product(tw, Jv, x, rows, cols, k, b, nr):
+    """tw[0] = k J x[:nr] + b J x[nr:2 nr] of J's entries Jv (``_entries``)."""
+    tw[:] = 0.0
+    for e in range(len(Jv)):
+        j = cols[e]
+        tw[0, rows[e]] += Jv[e] * x[j]
+        tw[1, rows[e]] += Jv[e] * x[nr + j]
+    for t in range(tw.shape[1]):
+        tw[0, t] = k[t] * tw[0, t] + b[t] * tw[1, t]
+
+
+@numba.njit(cache=True)
+def _tendon_difference(o, Jv, J0v, z, rows, cols, k, b, tw):
+    """o += J^T (k J z_e + b J z_e') - J0^T (k J0 z_e + b J0 z_e') of the entries Jv, J0v (one pass each way; z_e =
+    z[:nr], z_e' = z[nr:2 nr]); tw (4, tendons) a buffer."""
+    nr = len(o)
+    tw[:] = 0.0
+    for e in range(len(Jv)):
+        j, t = cols[e], rows[e]
+        ze, zd = z[j], z[nr + j]
+        tw[0, t] += Jv[e] * ze
+        tw[1, t] += Jv[e] * zd
+        tw[2, t] += J0v[e] * ze
+        tw[3, t] += J0v[e] * zd
+    for t in range(tw.shape[1]):
+        tw[0, t] = k[t] * tw[0, t] + b[t] * tw[1, t]
+        tw[2, t] = k[t] * tw[2, t] + b[t] * tw[3, t]
+    for e in range(len(Jv)):
+        t = rows[e]
+        o[cols[e]] += Jv[e] * tw[0, t] - J0v[e] * tw[2, t]
+
+
+@numba.njit(cache=True)
+def _scatter(out, Jv, u, rows, cols, sign):
+    """out += sign J^T u of J's entries Jv."""
+    for e in range(len(Jv)):
+        out[cols[e]] += sign * Jv[e] * u[rows[e]]
+
+
+@numba.njit(cache=True)
+def _inertia_values(Hv, dc, delta, step, inertia):
+    """Hv (``_sparse_parts``' entries) and dc (rows,) of ``_Inertia`` at the angles turned by delta from the start (its
+    sums in ``_inertia_at``'s order)."""
+    na = len(delta)
+    c, s = np.cos(delta) - 1.0, np.sin(delta)
+    for i in range(len(dc)):
+        d = 0.0
+        for a in range(na):
+            d += c[a] * inertia.cc[a, i] + s[a] * inertia.cs[a, i]
+        dc[i] = d
+    for p in range(len(Hv)):
+        v = step.hv0[p]
+        for a in range(na):
+            v += c[a] * step.hvc[a, p] + s[a] * step.hvs[a, p]
+        Hv[p] = v
 
 
 @numba.njit(cache=True)
 def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, laws):
     """g at a state (outputs x, real state wv) at its own angle phi: the tendons' difference, the rolling bearings'
     laws beyond the bulk and, with the turning inertia, its part with the accelerations solved for ((I + H Minv) g =
-    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``; a solve on H's rows only)."""
-    rows, cols, c0, cc, cs, which, k, b, L0, q0R, f0, Kv0, Cv0, q0a, v0a = tendons
-    _coefficients(J, phi, rows, cols, c0, cc, cs, which)
-    g = _tendon_force(J, x[:nr], x[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
+    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``; a solve on H's rows only). J, H: buffers of
+    the coefficients' entries (``_entries``) and H's (``_sparse_parts``)."""
+    _entries(J, phi, tendons[2], tendons[3], tendons[4], tendons[5])
+    g = np.empty(nr)
+    _tendon_force(g, J, x, tendons, step, np.empty((2, int(tendons[0].max()) + 1 if len(tendons[0]) else 0)))
     if len(laws.d0):
         bl = np.empty(nr)
         law_force(laws, np.ascontiguousarray(x[:nr]), bl)
@@ -580,12 +692,15 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
     if len(hr) == 0:
         return g
     delta = phi - inertia.p0
-    _inertia_at(H, dc, delta, inertia)
+    _inertia_values(H, dc, delta, step, inertia)
     ned = int(np.sum(hc < 2 * nr))
     y = np.empty(len(hc))
     y[:ned] = x[hc[:ned]]
     y[ned:] = step.AE @ wv + acc_load
-    _add_rows(g, hr, -(H @ y + dc))
+    for p in range(len(H)):
+        g[step.hpr[p]] -= H[p] * y[step.hpc[p]]
+    for i in range(len(hr)):
+        g[hr[i]] -= dc[i]
     X = step.XA0.copy()
     for a in range(len(delta)):
         ca, sa, Xc, Xs = np.cos(delta[a]) - 1.0, np.sin(delta[a]), step.XAc[a], step.XAs[a]
@@ -601,40 +716,139 @@ def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, law
 
 
 @numba.njit(cache=True)
-def _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, out):
-    """out = (H P) g of the stage forces g with each stage's own coefficients Js and inertia Hs (``_gauss_steps``): every
-    stage's rows Z_i g and the start pose's part H P0_i g in one product (``_GaussStep.ZH``)."""
-    nx, yidx = step.Z.shape[1], step.yidx
-    zz = step.ZH @ g
+def _stage_forces(step, tendons, inertia, XS, XD, phis, Js, Hv, dcs, gs, xs, tw):
+    """gs = g* of each stage: the tendons' difference and the turning inertia's at the stage angles phis (their
+    coefficients' entries into Js, ``_entries``; Hv, dcs) of the stage rows without g (XS plus the loads' XD); xs, tw
+    buffers."""
+    ns, nr, hr = phis.shape[0], len(gs) // phis.shape[0], inertia.rows
+    for i in range(ns):
+        _entries(Js[i], phis[i], tendons[2], tendons[3], tendons[4], tendons[5])
+        for m in range(len(xs)):
+            xs[m] = XS[i, m] + XD[i, m]
+        gi = gs[i * nr:(i + 1) * nr]
+        _tendon_force(gi, Js[i], xs, tendons, step, tw)
+        if len(hr):
+            _inertia_values(Hv[i], dcs[i], phis[i] - inertia.p0, step, inertia)
+            for p in range(Hv.shape[1]):
+                gi[step.hpr[p]] -= Hv[i, p] * xs[step.hpx[p]]
+            for m in range(len(hr)):
+                gi[hr[m]] -= dcs[i, m]
+
+
+@numba.njit(cache=True)
+def _stage_residual(g, step, Js, Hv, sy, out, zz, tw):
+    """out = (H P) g of the stage forces g with each stage's own coefficients' entries Js (``_entries``) and inertia
+    entries Hv (``_gauss_steps``): every stage's rows Z_i g in one product (``_GaussStep.ZS``, into zz), then per stage
+    the tendons' J^T (k J e + b J e') less the start pose's J0^T (k J0 e + b J0 e') (Kv0 e + Cv0 e') and the inertia's H
+    y, all by their entries; tw a buffer; ``sy``: (rows, cols, k, b, hr, turning)."""
+    rows, cols, k, b, hr, turning = sy
+    nx, ns, nr = step.Z.shape[1], Js.shape[0], len(out) // Js.shape[0]
+    _matvec(step.ZS, g, zz)
     for i in range(ns):
         zi = zz[i * nx:(i + 1) * nx]
-        J = Js[i]
-        o = J.T @ (k * (J @ zi[:nr]) + b * (J @ zi[nr:2 * nr])) - zz[ns * nx + i * nr:ns * nx + (i + 1) * nr]
+        o = out[i * nr:(i + 1) * nr]
+        o[:] = 0.0
+        _tendon_difference(o, Js[i], step.J0v, zi, rows, cols, k, b, tw)
         if turning:
-            _add_rows(o, hr, Hs[i] @ zi[yidx])
-        out[i * nr:(i + 1) * nr] = o
+            for p in range(Hv.shape[1]):
+                o[step.hpr[p]] += Hv[i, p] * zi[step.hpx[p]]
 
 
 @numba.njit(cache=True)
 def _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
-    """(I + H P)^-1 of the stage system at the stages' coefficients Js and the inertia's harmonics cosd - 1, sind of
-    each stage's angles (H Z by harmonic, no product with Z per factorisation), and the rolling bearings' laws'
-    stiffness beyond the bulk's at each stage, Dks (``bearing_forces.law_tangent``; (0, 0, 0): none)."""
+    """(I + H P)^-1 (``_stage_matrix``)."""
+    return np.ascontiguousarray(np.linalg.inv(_stage_matrix(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks)))
+
+
+@numba.njit(cache=True)
+def _stage_matrix(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks):
+    """I + H P of the stage system at the stages' coefficients Js and the inertia's harmonics cosd - 1, sind of each
+    stage's angles (H Z by harmonic, no product with Z per factorisation), and the rolling bearings' laws' stiffness
+    beyond the bulk's at each stage, Dks (``bearing_forces.law_tangent``; (0, 0, 0): none)."""
     n2 = ns * nr
     M = np.eye(n2)
-    Z = step.Z
+    Z, W = step.Z, np.empty((Js.shape[1], n2))
     for i in range(ns):
         J = Js[i]
-        blk = J.T @ (np.expand_dims(k, 1) * (J @ Z[i, :nr]) + np.expand_dims(b, 1) * (J @ Z[i, nr:2 * nr])) - step.HP0[i]
-        if turning:
-            Hz = step.HZ0[i].copy()
+        M[i * nr:(i + 1) * nr] -= step.HP0[i]
+        W[:] = 0.0  # k J Z_e + b J Z_e' then J^T of it, by J's nonzero entries along Z's rows
+        for t in range(J.shape[0]):
+            for j in range(nr):
+                if J[t, j] != 0.0:
+                    jk, jb, Ze, Zd, Wt = J[t, j] * k[t], J[t, j] * b[t], Z[i, j], Z[i, nr + j], W[t]
+                    for c in range(n2):
+                        Wt[c] += jk * Ze[c] + jb * Zd[c]
+        for t in range(J.shape[0]):
+            for j in range(nr):
+                if J[t, j] != 0.0:
+                    jt, Wt, Mj = J[t, j], W[t], M[i * nr + j]
+                    for c in range(n2):
+                        Mj[c] += jt * Wt[c]
+        for r in range(len(hr) if turning else 0):  # H Z by harmonic, in place
+            Mr = M[i * nr + hr[r]]
+            Mr += step.HZ0[i, r]
             for a in range(cosd.shape[1]):
-                Hz += cosd[i, a] * step.HZc[i, a] + sind[i, a] * step.HZs[i, a]
-            _add_rows(blk, hr, Hz)
-        M[i * nr:(i + 1) * nr] += blk
+                ca, sa, Hc, Hs = cosd[i, a], sind[i, a], step.HZc[i, a, r], step.HZs[i, a, r]
+                for c in range(n2):
+                    Mr[c] += ca * Hc[c] + sa * Hs[c]
         if Dks.shape[0]:
             M[i * nr:(i + 1) * nr] += Dks[i] @ Z[i, :nr]
-    return np.ascontiguousarray(np.linalg.inv(M))
+    return M
+
+
+@numba.njit(cache=True)
+def _factor_ahead(step, tendons, inertia, phis, rate, Jf, cosd, sind, Dks):
+    """(inverse, angles) of the stage system (``_stage_matrix``) factorised half a refactorisation ahead: at the stage
+    angles phis advanced at their rates until the fastest has turned ``refactor`` / 2, so that the steps it serves,
+    until the angles have moved that far past it, are at most ``refactor`` / 2 from it (the carriers turn steadily;
+    from the step's own angles the stale inverse's error grew to ``refactor``). The inverse in single precision: a
+    preconditioner only (the refinements' residual is double's), its rounding (1e-7 of the correction on the NREL 5 MW
+    gearbox, I + H P's condition 1.3) far below the stale angle's (1e-2 a refinement), at 0.74 of double's inverse
+    and half its memory a refinement."""
+    rows, cols, c0, cc, cs, which, k, b = tendons[:8]
+    ns, nr, hr = phis.shape[0], Jf.shape[2], inertia.rows
+    top = np.abs(rate).max() if len(rate) else 0.0
+    ahead = rate * (0.5 * step.refactor / top) if top > 0.0 and step.refactor > 0.0 else 0.0 * rate
+    for i in range(ns):
+        phi = phis[i] + ahead
+        _coefficients(Jf[i], phi, rows, cols, c0, cc, cs, which)
+        if len(hr):
+            cosd[i] = np.cos(phi - inertia.p0) - 1.0
+            sind[i] = np.sin(phi - inertia.p0)
+    M = _stage_matrix(step, Jf, cosd, sind, k, b, hr, len(hr) > 0, ns, nr, Dks)
+    return np.ascontiguousarray(np.linalg.inv(M.astype(np.float32))), phis[0] + ahead
+
+
+@numba.njit(cache=True)
+def _guess_weights(c):
+    """(s, s + 1) the weights of the stage forces' start guess (``_guess``): the polynomial through the last step's
+    stages (times c_j - 1) and the one before's last stage (c_s - 2), at this step's stages c_i."""
+    ns = len(c)
+    ts = np.empty(ns + 1)
+    ts[:ns], ts[ns] = c - 1.0, c[ns - 1] - 2.0
+    W = np.ones((ns, ns + 1))
+    for i in range(ns):
+        for j in range(ns + 1):
+            for m in range(ns + 1):
+                if m != j:
+                    W[i, j] *= (c[i] - ts[m]) / (ts[j] - ts[m])
+    return W
+
+
+@numba.njit(cache=True)
+def _guess(g, g_last, W, nr):
+    """The stage forces' start guess: the last step's stage forces g and the one before's last stage (of g_last)
+    extrapolated to this step's stages (``_guess_weights``; on the NREL 5 MW fatigue case 6.9e-6 of g's largest against
+    the last two steps' linear extrapolation's 5.4e-5, median)."""
+    ns = W.shape[0]
+    out = np.zeros(ns * nr)
+    last = g_last[(ns - 1) * nr:]
+    for i in range(ns):
+        o = out[i * nr:(i + 1) * nr]
+        for j in range(ns):
+            o += W[i, j] * g[j * nr:(j + 1) * nr]
+        o += W[i, ns] * last
+    return out
 
 
 @numba.njit(cache=True)
@@ -642,18 +856,20 @@ def _law_refine(step, inv, gs, sy, laws, XE, g0):
     """(g, iterations) of the stage forces with the rolling bearings' laws beyond the bulk at each stage's displacement
     XE[i] + Z_i g (``bearing_forces.law_force``): Newton's iteration with the last factorisation's inverse (the laws'
     tangent of its Dks) from g0, until the correction is below ``angle_follow.LAW_TOL`` of g (at most
-    ``LAW_ITERATIONS``; LAW_ITERATIONS + 1: not converged). ``sy``: (Js, Hs, k, b, hr, turning, nr, hg) as
-    ``_refine``'s."""
-    Js, Hs, k, b, hr, turning, nr, hg = sy
-    ns, Z = len(step.c), step.Z
+    ``LAW_ITERATIONS``; LAW_ITERATIONS + 1: not converged). ``sy``: (Js, Hs, (rows, cols, k, b, hr, turning), hg, zz,
+    tw) as ``_refine``'s (Js, Hs the coefficients' and the inertia's entries, ``_stage_residual``; hg, zz, tw
+    buffers)."""
+    Js, Hs, rsy, hg, zz, tw = sy
+    ns, Z, nr = len(step.c), step.Z, len(g0) // len(step.c)
     bl, bi = np.empty(ns * nr), np.empty(nr)
     g = g0.copy()
     for it in range(LAW_ITERATIONS):
-        _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
+        _stage_residual(g, step, Js, Hs, rsy, hg, zz, tw)
         for i in range(ns):
             law_force(laws, XE[i] + Z[i, :nr] @ g, bi)
             bl[i * nr:(i + 1) * nr] = bi
-        dg = inv @ (gs + bl - g - hg)
+        dg = np.empty(len(g))
+        _matvec(inv, gs + bl - g - hg, dg)
         g = g + dg
         if np.abs(dg).max() <= LAW_TOL * np.abs(g).max():
             return g, it + 1
@@ -710,14 +926,14 @@ def _stage_states(step, wr, wi, VR, VI, SG):
     elementwise, the rigid block (real) by its (r, r) maps; the stage rows are then one pass over Ox (``_stage_rows``)."""
     r, nw, ns = step.r, len(wr), SG.shape[0]
     for i in range(ns):
-        SG[i, :r] = step.S1[i] @ wr[:r]
+        _small(SG[i, :r], step.S1[i], wr, False)
         SG[i, nw:nw + r] = 0.0
         sr, si = step.Sr[i], step.Si[i]
         for d in range(nw - r):
             SG[i, r + d] = sr[d] * wr[r + d] - si[d] * wi[r + d]
             SG[i, nw + r + d] = sr[d] * wi[r + d] + si[d] * wr[r + d]
         for j in range(ns):
-            SG[i, :r] += step.Q1[i, j] @ VR[j, :r]
+            _small(SG[i, :r], step.Q1[i, j], VR[j], True)
             qr, qi = step.Qr[i, j], step.Qi[i, j]
             for d in range(nw - r):
                 SG[i, r + d] += qr[d] * VR[j, r + d] - qi[d] * VI[j, r + d]
@@ -738,22 +954,55 @@ def _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS):
 @numba.njit(cache=True)
 def _refine(step, inv, gs, sy, stats, g0):
     """g of (I + H P) g = g* with the last factorisation's inverse, refined with each stage's own coefficients from the
-    guess g0 (the last two steps' forces extrapolated) until the correction, or the next one its rate predicts, is below
-    ``refined`` of g (at most ``REFINEMENTS``). ``sy``: (Js, Hs, k, b, hr, turning, nr, hg) as ``_law_refine``'s."""
-    Js, Hs, k, b, hr, turning, nr, hg = sy
-    ns = len(step.c)
-    g = g0.copy()
+    guess g0 (``_guess``) until the correction, or the next one its rate predicts, is below ``refined`` of g (at most
+    ``REFINEMENTS``). ``sy``: as ``_law_refine``'s."""
+    Js, Hs, rsy, hg, zz, tw = sy
+    n = len(g0)
+    g, f, r = g0.copy(), np.empty(n), np.empty(n)
     prev = 0.0  # the last correction (none yet)
     for _ in range(REFINEMENTS):
-        _stage_residual(g, step, Js, Hs, k, b, hr, turning, ns, nr, hg)
-        dg = inv @ (gs - g - hg)
-        g = g + dg
+        _stage_residual(g, step, Js, Hs, rsy, hg, zz, tw)
+        for i in range(n):
+            r[i] = gs[i] - g[i] - hg[i]
+        _matvec(inv, r, f)
         stats[0] += 1
-        d, top = np.abs(dg).max(), step.refined * np.abs(g).max()
+        d, top = 0.0, 0.0
+        for i in range(n):
+            g[i] += f[i]
+            d, top = max(d, abs(f[i])), max(top, abs(g[i]))
+        top *= step.refined
         if d <= top or d * d <= top * prev:
             break
         prev = d
     return g
+
+
+@numba.njit(cache=True)
+def _solved(inv, x):
+    """inv x (inv single, ``_factor_ahead``)."""
+    y = np.empty(len(x))
+    _matvec(inv, x, y)
+    return y
+
+
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+def _matvec(A, x, y):
+    """y = A x (no temporaries; A single or double, the sums double's)."""
+    for i in range(A.shape[0]):
+        s = 0.0
+        for j in range(A.shape[1]):
+            s += A[i, j] * x[j]
+        y[i] = s
+
+
+@numba.njit(cache=True)
+def _small(y, A, x, add):
+    """y = A x[:len(y)], or y += it (``add``), of a small square A (the rigid block's; loops, no temporaries)."""
+    for i in range(len(y)):
+        v = y[i] if add else 0.0
+        for j in range(len(y)):
+            v += A[i, j] * x[j]
+        y[i] = v
 
 
 @numba.njit(cache=True)
@@ -763,12 +1012,15 @@ def _end(step, wr, wi, g, VR, VI, der, dei):
     r, nw, ns = step.r, len(wr), VR.shape[0]
     UB = np.empty((ns, 2 * nw))  # [Re; Im] B g_j of each stage, plus V_j
     _products(step.Bg, g.reshape(ns, -1), UB)
-    UR, UI = VR + UB[:, :nw], VI + UB[:, nw:]
+    UR, UI = UB[:, :nw], UB[:, nw:]
+    UR += VR
+    UI += VI
     nwr, nwi = np.empty(nw), np.zeros(nw)
     if r:
-        nwr[:r] = step.R1 @ wr[:r] + der[:r]
+        nwr[:r] = der[:r]
+        _small(nwr[:r], step.R1, wr, True)
         for j in range(ns):
-            nwr[:r] += step.E1[j] @ UR[j, :r]
+            _small(nwr[:r], step.E1[j], UR[j], True)
     Rr, Ri = step.Rr, step.Ri
     for d in range(nw - r):
         x, y = Rr[d] * wr[r + d] - Ri[d] * wi[r + d] + der[r + d], Rr[d] * wi[r + d] + Ri[d] * wr[r + d] + dei[r + d]
@@ -785,16 +1037,20 @@ def _spin_step(spin, sdrive, wr, wi, delta, first, fresh, fs_now, fs_prev, work,
     """The spin speed terms' part of a step (``_SpinDrive``): -c_spin at the step's start state (wr, wi), its turning
     angles turned by delta (fs_now, unless not ``fresh``: already there from the kept state; the last step's fs_prev,
     held on the ``first`` step), extrapolated to the stages (U[j] = u_j); their block coordinates into (VR, VI) of
-    ``work`` (dvs, svals, V, VR, VI: the step loop's buffers); fs_prev moves on."""
+    ``work`` (dvs, svals, V, VR, VI, B2: the step loop's buffers) from those of f_now and f_prev (B2[0], B2[1]: one
+    product a step, f_prev's the last step's f_now's); fs_prev and B2[1] move on."""
     if fresh:
         _spin_at(fs_now, spin, wr, wi, delta, work[0], work[1], t)
-    V, VR, VI = work[2], work[3], work[4]
+    V, VR, VI, B2 = work[2], work[3], work[4], work[5]
+    _products(sdrive.Bs, fs_now.reshape(1, -1), B2[:1])
     if first:
         fs_prev[:] = fs_now
+        B2[1] = B2[0]
     for j in range(U.shape[0]):
         U[j] = sdrive.now[j] * fs_now + sdrive.prev[j] * fs_prev
+        V[j] = sdrive.now[j] * B2[0] + sdrive.prev[j] * B2[1]
     fs_prev[:] = fs_now
-    _products(sdrive.Bs, U, V)
+    B2[1] = B2[0]
     VR[:], VI[:] = V[:, :len(wr)], V[:, len(wr):]
 
 
@@ -813,19 +1069,21 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
     out_re, out_im, G, Gsp = out
     nsp, nsr = len(spin.value), sdrive.Bs.shape[1]
     fs_now, fs_prev, U, V = np.zeros(nsr), np.zeros(nsr), np.zeros((len(step.c), nsr)), np.empty((len(step.c), sdrive.Bs.shape[0]))
-    dvs, svals = np.empty(spin.Or.shape[0] + len(spin.ai)), np.empty(nsp)
-    cn, h, yidx, Oe = step.c, step.h, step.yidx, step.Oe
+    dvs, svals, B2 = np.empty(spin.Or.shape[0] + len(spin.ai)), np.empty(nsp), np.empty((2, sdrive.Bs.shape[0]))
+    cn, h, Oe = step.c, step.h, step.Oe
     ns, nr, na, nw = len(cn), len(q0R), len(q0a), len(wr)
     hr = inertia.rows
     turning = len(hr) > 0
     nt = int(rows.max()) + 1 if len(rows) else 0
-    Js = np.zeros((ns, nt, nr))
-    Hs = np.zeros((ns, inertia.H0.shape[0], inertia.H0.shape[1]))
+    Js = np.zeros((ns, len(rows)))  # each stage's coefficients' entries (``_entries``)
+    Hs = np.zeros((ns, len(step.hv0)))  # the turning inertia's entries at each stage (``_sparse_parts``)
     dcs = np.zeros((ns, len(hr)))
-    H1, dc1 = np.empty_like(inertia.H0), np.empty(len(hr))
-    cosd, sind = np.zeros((ns, na)), np.zeros((ns, na))
-    Jk, wv = np.zeros((nt, nr)), np.empty(2 * nw)
-    inv, at = np.eye(ns * nr), np.full(na, np.inf)
+    H1, dc1 = np.empty(len(step.hv0)), np.empty(len(hr))
+    xs, tw, zz = np.empty(step.Ox.shape[0]), np.empty((4, nt)), np.empty(step.ZS.shape[0])
+    rsy = (rows, cols, k, b, hr, turning)
+    cosd, sind, Jf, wx = np.zeros((ns, na)), np.zeros((ns, na)), np.zeros((ns, nt, nr)), _guess_weights(cn)
+    Jk, wv = np.zeros(len(rows)), np.empty(2 * nw)
+    inv, at = np.eye(ns * nr).astype(np.float32), np.full(na, np.inf)
     gs, hg = np.empty(ns * nr), np.empty(ns * nr)
     XS, SG, VR, VI = np.empty((ns, step.Ox.shape[0])), np.empty((ns, 2 * nw)), np.zeros((ns, nw)), np.zeros((ns, nw))
     phis = np.empty((ns, na))
@@ -850,40 +1108,30 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         acc = (xa[na:] - rate_prev) / h if s > 0 else np.zeros(na)
         if nsp:  # -c_spin at the step's start (a kept state's: already there), extrapolated to the stages from the
             _spin_step(spin, sdrive, wr, wi, q0a + v0a * t[s] + xa[:na] - spin.p0, s == 0,  # last step's
-                       j == 0 or keep[j - 1] != s, fs_now, fs_prev, (dvs, svals, V, VR, VI), U, t[s])
+                       j == 0 or keep[j - 1] != s, fs_now, fs_prev, (dvs, svals, V, VR, VI, B2), U, t[s])
         _stage_rows(step, sdrive, wr, wi, VR, VI, U, SG, XS)
         for i in range(ns):
             ch = cn[i] * h
-            phis[i] = q0a + v0a * (t[s] + ch) + xa[:na] + ch * xa[na:] + 0.5 * ch * ch * acc
-            _coefficients(Js[i], phis[i], rows, cols, c0, cc, cs, which)
-            xi = XS[i] + XD[s, i]
-            gi = _tendon_force(Js[i], xi[:nr], xi[nr:2 * nr], k, b, L0, q0R, f0, Kv0, Cv0)
-            if turning:
-                _inertia_at(Hs[i], dcs[i], phis[i] - inertia.p0, inertia)
-                _add_rows(gi, hr, -(Hs[i] @ xi[yidx] + dcs[i]))
-            gs[i * nr:(i + 1) * nr] = gi
-        guess = 2.0 * g - g_last if s > 1 else g
+            for a in range(na):
+                phis[i, a] = q0a[a] + v0a[a] * (t[s] + ch) + xa[a] + ch * xa[na + a] + 0.5 * ch * ch * acc[a]
+        _stage_forces(step, tendons, inertia, XS, XD[s], phis, Js, Hs, dcs, gs, xs, tw)
+        guess = _guess(g, g_last, wx, nr) if s > 1 else g
         fresh = nb > 0 and law_iters > LAW_REFACTOR
         for i in range(ns if nb else 0):  # the stages' displacements without g; the laws' tangent there when due
             XE[i] = XS[i, :nr] + XD[s, i, :nr]
             if fresh:
                 law_tangent(laws, XE[i] + step.Z[i, :nr] @ guess, Dks[i])
-        if s == 0 or fresh or (na > 0 and np.abs(phis[0] - at).max() > step.refactor):
-            if turning:
-                for i in range(ns):
-                    cosd[i] = np.cos(phis[i] - inertia.p0) - 1.0
-                    sind[i] = np.sin(phis[i] - inertia.p0)
-            inv = _factor(step, Js, cosd, sind, k, b, hr, turning, ns, nr, Dks)
-            at = phis[0].copy()
+        if s == 0 or fresh or (na > 0 and np.abs(phis[0] - at).max() > 0.5 * step.refactor):
+            inv, at = _factor_ahead(step, tendons, inertia, phis, v0a + xa[na:], Jf, cosd, sind, Dks)
             stats[1] += 1
         g_last = g
         if nb:
-            g, law_iters = _law_refine(step, inv, gs, (Js, Hs, k, b, hr, turning, nr, hg), laws, XE,
-                                       guess if s else inv @ gs)
+            g, law_iters = _law_refine(step, inv, gs, (Js, Hs, rsy, hg, zz, tw), laws, XE,
+                                       guess if s else _solved(inv, gs))
             if law_iters > LAW_ITERATIONS:
                 laws.stats[2] += 1
         else:
-            g = _refine(step, inv, gs, (Js, Hs, k, b, hr, turning, nr, hg), stats, guess if s > 1 else inv @ gs)
+            g = _refine(step, inv, gs, (Js, Hs, rsy, hg, zz, tw), stats, guess if s > 1 else _solved(inv, gs))
         wr, wi = _end(step, wr, wi, g, VR, VI, Der[s], Dei[s])
         if s % 256 == 0:
             _flush(wr, wi, step.tiny)
