@@ -196,14 +196,15 @@ def read_openfast(path: str | os.PathLike) -> AeroelasticRecord:
     if not p.is_file():
         raise OpenFASTFormatError(f"{p}: no such file")
     binary = _looks_binary(p)
+    weio = _weio()  # before the try: a broken install is not a bad file
     try:
         if binary:
             file_id = _check_binary_header(p)
             # weio's unbuffered path breaks on FileID 3 (scales of shape (n, 1)); its buffered one works
-            data, info = _weio().load_binary_output(str(p), use_buffer=file_id == 3)
+            data, info = weio.load_binary_output(str(p), use_buffer=file_id == 3)
         else:
             file_id = 0
-            data, info = _weio().load_ascii_output(str(p), encoding=_text_encoding(p))
+            data, info = weio.load_ascii_output(str(p), encoding=_text_encoding(p))
     except OpenFASTError:
         raise
     except Exception as exc:  # weio raises bare Exception, struct.error, ValueError, ...
@@ -328,10 +329,11 @@ def write_openfast_binary(path: str | os.PathLike, *, time, channels: Mapping[st
         raise OpenFASTError(f"{p}: {too_long} longer than the 10 characters of FileID 2; use file_id=4")
     if not p.parent.is_dir():
         raise OpenFASTError(f"{p}: folder {p.parent} does not exist")
+    weio = _weio()  # before the temporary file and the try: a broken install is not a failed write
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     os.close(fd)
     try:
-        _weio().writeBinary(tmp, np.column_stack(columns), labels, unit_labels, fileID=file_id, descStr=description)
+        weio.writeBinary(tmp, np.column_stack(columns), labels, unit_labels, fileID=file_id, descStr=description)
         os.chmod(tmp, 0o644)
         os.replace(tmp, p)
     except Exception as exc:

@@ -70,6 +70,7 @@ STAGES = 2  # the default rule: 2-stage Gauss-Legendre, order 4
 # 5.0e-10, no less CPU. (Factorised at the step's own angles at 0.045 rad and refined from the last two steps' forces
 # extrapolated: 5.24 (61 % at the cap), 4.1e-6, 1.15e-8.)
 REFACTOR_RAD = 0.06
+AHEAD_STEPS = 16  # the factorisation's look-ahead covers at most this many steps of the angles' rate (``_factor_ahead``)
 # the exponential collocation's roots: |s h| at most this (``_blocks``); the stiffer ones by the Gauss rule, quasi-static at
 # its stages. All roots exponential, the turning differences g couple the in-band modes to the stiff ones (mesh modes,
 # |s h| >> 1) and the in-band frequency errors grow to 1e-2 (order reduction, benchmarks/exp_collocation.py)
@@ -808,7 +809,11 @@ def _factor_ahead(step, tendons, inertia, phis, rate, Jf, cosd, sind, Dks):
     rows, cols, c0, cc, cs, which, k, b = tendons[:8]
     ns, nr, hr = phis.shape[0], Jf.shape[2], inertia.rows
     top = np.abs(rate).max() if len(rate) else 0.0
-    ahead = rate * (0.5 * step.refactor / top) if top > 0.0 and step.refactor > 0.0 else 0.0 * rate
+    # at most AHEAD_STEPS steps ahead: an angle that barely turns (a start from rest, a vibration about a parked
+    # carrier, whose rate's sign flips) is factorised about where it is, not refactor / 2 off it, which would refactor
+    # it whenever the rate turned; the min also keeps a subnormal top from making 0 * inf
+    ahead = (rate * min(0.5 * step.refactor / top, AHEAD_STEPS * step.h) if top > 0.0 and step.refactor > 0.0
+             else 0.0 * rate)
     for i in range(ns):
         phi = phis[i] + ahead
         _coefficients(Jf[i], phi, rows, cols, c0, cc, cs, which)

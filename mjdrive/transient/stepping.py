@@ -370,7 +370,10 @@ def accumulated_phase(modes: list[dict], duration: float,
     memory ends within the run). Times the share of an element's swing the case's loads can leave ringing in that
     mode (``modal_participation``: the nearest elastic mode's weight, 1 when none lies within 5 % or the loads are not
     known). The largest over the modes, the mode, its damping ratio, memory min(T, tau) (the windows' length after a
-    load change, ``verify``), envelope time and weight."""
+    load change, ``verify``), envelope time and weight. A free ring's bound, as the weight is a free ring's: a mode
+    the loads keep driving at its own frequency settles at about |delta| / zeta of its forced amplitude, e times this
+    (the former min(T, tau) figure); the gear-excited runs' windows last the modes' memory for that (``verify``), and a
+    periodic load near an in-band mode is verified by the windows only, not bounded here."""
     out = {"phase_error_over_memory": 0.0, "phase_worst_mode_hz": 0.0, "phase_worst_damping_ratio": 0.0,
            "phase_memory_s": 0.0, "phase_envelope_s": 0.0, "phase_worst_weight": 0.0}
     for x in modes:
@@ -755,6 +758,7 @@ __all__ = [
     "StepChoice",
     "choose_step",
     "accumulated_phase",
+    "envelope_s",
     "choose_time_step",
     "probe_step",
     "rest_eigenvalues",
