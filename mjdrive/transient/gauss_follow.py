@@ -303,9 +303,8 @@ def held_rule_errors(lm, h: float, angles: np.ndarray, exponential: float, band_
 def _sparse_parts(J0v: np.ndarray, inertia, yidx: np.ndarray) -> tuple:
     """``_GaussStep``'s sparse parts: the tendons' coefficients' entries at the start pose (``Turning.J0v``: Kv0 =
     J0^T k J0, Cv0 = J0^T b J0); the turning inertia's entries that are nonzero at some angle (hpr: their row of g,
-    ``inertia.rows`` of H's
-    rows, hpc: their column of y, hpx: that column's stage row, hv0, hvc, hvs: their H0, Hc, Hs). On the NREL 5 MW
-    gearbox J's 132 entries of 720, H's 425 of 4400."""
+    ``inertia.rows`` of H's rows, hpc: their column of y, hpx: that column's stage row, hv0, hvc, hvs: their H0, Hc,
+    Hs). On the NREL 5 MW gearbox J's 132 entries of 720, H's 425 of 4400."""
     pat = (inertia.H0 != 0) | np.any(inertia.Hc != 0, axis=0) | np.any(inertia.Hs != 0, axis=0)
     hpr, hpc = np.nonzero(pat)
     c = np.ascontiguousarray
@@ -677,14 +676,16 @@ def _inertia_values(Hv, dc, delta, step, inertia):
 
 
 @numba.njit(cache=True)
-def _state_force(x, wv, acc_load, phi, J, H, dc, tendons, inertia, step, nr, laws):
+def _state_force(x, wv, acc_load, phi, bufs, tendons, inertia, step, nr, laws):
     """g at a state (outputs x, real state wv) at its own angle phi: the tendons' difference, the rolling bearings'
     laws beyond the bulk and, with the turning inertia, its part with the accelerations solved for ((I + H Minv) g =
-    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``; a solve on H's rows only). J, H: buffers of
-    the coefficients' entries (``_entries``) and H's (``_sparse_parts``)."""
+    g*, ``FollowingMap.first``; H Minv by harmonic, ``_GaussStep.XA0``; a solve on H's rows only). bufs: (J, H, dc, tw)
+    buffers of the coefficients' entries (``_entries``), H's (``_sparse_parts``), dc and
+    the step loop's tendon buffer."""
+    J, H, dc, tw = bufs
     _entries(J, phi, tendons[2], tendons[3], tendons[4], tendons[5])
     g = np.empty(nr)
-    _tendon_force(g, J, x, tendons, step, np.empty((2, int(tendons[0].max()) + 1 if len(tendons[0]) else 0)))
+    _tendon_force(g, J, x, tendons, step, tw)
     if len(laws.d0):
         bl = np.empty(nr)
         law_force(laws, np.ascontiguousarray(x[:nr]), bl)
@@ -1105,8 +1106,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
         if nsp:  # the spin force first: the accelerations the turning inertia takes there feel it as the step's did
             _spin_at(Gsp[0], spin, wr, wi, q0a + v0a * t[0] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[0])
             fs_now[:] = Gsp[0]  # the first step's start
-        G[0] = _state_force(x, wv, ADk[0] + sdrive.Mk @ Gsp[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na], Jk, H1, dc1,
-                            tendons, inertia, step, nr, laws)
+        G[0] = _state_force(x, wv, ADk[0] + sdrive.Mk @ Gsp[0], q0a + v0a * t[0] + x[2 * nr:2 * nr + na],
+                            (Jk, H1, dc1, tw), tendons, inertia, step, nr, laws)
         out_re[0], out_im[0] = wr, wi
         j = 1
     for s in range(len(t) - 1):
@@ -1148,8 +1149,8 @@ def _gauss_steps(step, tendons, inertia, wr, wi, drive, keep, out, stats, laws, 
             if nsp:
                 _spin_at(Gsp[j], spin, wr, wi, q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na] - spin.p0, dvs, svals, t[s + 1])
                 fs_now[:] = Gsp[j]  # the next step's start
-            G[j] = _state_force(x, wv, ADk[j] + sdrive.Mk @ Gsp[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na], Jk,
-                                H1, dc1, tendons, inertia, step, nr, laws)
+            G[j] = _state_force(x, wv, ADk[j] + sdrive.Mk @ Gsp[j], q0a + v0a * t[s + 1] + x[2 * nr:2 * nr + na],
+                                (Jk, H1, dc1, tw), tendons, inertia, step, nr, laws)
             out_re[j], out_im[j] = wr, wi
             j += 1
 
