@@ -217,3 +217,31 @@ def test_a_local_force_equal_to_the_bulks_leaves_the_followed_map_unchanged_on_a
     scale = np.abs(Q["followed"] - q0 - np.outer(t, v0)).max()
     rel = np.abs(Q["local"] - Q["followed"]).max() / scale
     assert rel <= 5e-5, rel  # measured 1.28e-5 (before: 5.13e-4)
+
+
+def test_a_gear_run_chooses_among_the_schemes_whose_probes_see_its_excitation(tmp_path, monkeypatch):
+    """A gear run's default candidates (``stepping.gear_candidates``): the linear map, whose dead band brings in
+    ``linear-local``, and MuJoCo's RK4; not midpoint, generalized-alpha, implicitfast or euler, whose response probe
+    steps the model without its excitation (on the excited NREL grid fault generalized-alpha at 5e-5 s passed those
+    probes, was chosen, read 0.302 in its window, and the run ended unverified after its redos). A run without gear
+    excitation keeps every default."""
+    import importlib
+
+    stepping = importlib.import_module("mjdrive.transient.stepping")
+    search, queued = stepping._search, []
+
+    def spied(queue, *args, **kw):
+        queued.append(sorted(c.name for c in queue))
+        return search(queue, *args, **kw)
+
+    monkeypatch.setattr(stepping, "_search", spied)
+    monkeypatch.setattr(stepping, "WHOLE_PROCESS", False)  # the search itself (the converged stepping aside)
+    mesh = {"stiffness": K, "damping": C, "backlash_um": B_UM}
+    _, _, _, rj = _run(tmp_path, "gears", mesh, verify=False, initial={"component": "pinion", "speed_rpm": 0.0})
+    assert queued[0] == ["linear", "rk4"], queued
+    assert {x["scheme"] for x in rj["step_choice"]["tried"]} <= {"linear", "linear-local", "rk4"}, rj["step_choice"]
+    assert rj["integrator"] in ("linear-local", "rk4")
+    assert stepping.gear_candidates(["linear", "midpoint", "implicitfast", "euler", "rk4"]) == ["linear", "rk4"]
+    assert stepping.gear_candidates(["linear", "generalized-alpha", "rk4"], 0.8) == ["linear", "rk4"]
+    _, _, _, plain = _run(tmp_path, "plain", {"stiffness": K, "damping": C}, verify=False)
+    assert "midpoint" in queued[-1] and "implicitfast" in queued[-1], queued

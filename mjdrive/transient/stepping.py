@@ -395,6 +395,18 @@ def accumulated_phase(modes: list[dict], duration: float,
     return out
 
 
+def gear_candidates(names: list[str], rho_inf: float = 1.0) -> list[str]:
+    """The default schemes a gear run (excited meshes, dead bands: ``Excitation.gears``) chooses from: those whose
+    probes see its excitation or bring in the scheme that does (the linear map, whose dead band brings in
+    ``linear-local``), and MuJoCo's RK4 (the response probe's reference, the last resort). The other MuJoCo-stepped
+    schemes' response probe steps the model without its excitation (no ``MeshExcitation`` hook), so it is no evidence
+    for the run: on the excited NREL grid fault generalized-alpha at 5e-5 s passed its probes, was chosen as the
+    cheapest, and read 0.302 in its window; the redo then moved to linear-local, whose escalation, named, was no
+    longer priced against MuJoCo's converged stepping, and its three redos ran out (686 CPU-s, unverified)."""
+    ref = schemes.reference().name
+    return [n for n in names if n == ref or schemes.get(n, rho_inf).linear]
+
+
 def envelope_s(decay_rate: float, duration: float) -> float:
     """max over 0 <= t <= ``duration`` of t exp(-``decay_rate`` t) (``accumulated_phase``): 1 / (e rate) where the
     ring has decayed within the run, else duration exp(-rate duration); the run's length when undamped."""
@@ -420,6 +432,8 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     (``rest_linearisation``; None: taken here). ``converged``: (step, why): MuJoCo's converged stepping at that step,
     no search (the redo of a chosen run whose window failed, ``run.run_case``)."""
     names = [integrator] if integrator else list(candidates or schemes.default_names(rho_inf))
+    if not integrator and candidates is None and excitation is not None and excitation.gears is not None:
+        names = gear_candidates(names, rho_inf)
     chosen = [schemes.get(n, rho_inf) for n in names]
     if nonlinear and integrator and chosen[0].linear:
         raise RunError(f"integrator {integrator}: {nonlinear}")
@@ -759,6 +773,7 @@ __all__ = [
     "choose_step",
     "accumulated_phase",
     "envelope_s",
+    "gear_candidates",
     "choose_time_step",
     "probe_step",
     "rest_eigenvalues",
