@@ -224,7 +224,7 @@ def test_a_gear_run_chooses_among_the_schemes_whose_probes_see_its_excitation(tm
     ``linear-local``, and MuJoCo's RK4; not midpoint, generalized-alpha, implicitfast or euler, whose response probe
     steps the model without its excitation (on the excited NREL grid fault generalized-alpha at 5e-5 s passed those
     probes, was chosen, read 0.302 in its window, and the run ended unverified after its redos). A run without gear
-    excitation keeps every default."""
+    excitation keeps every default (so does a gear run with a step given, ``choose_step``)."""
     import importlib
 
     stepping = importlib.import_module("mjdrive.transient.stepping")
@@ -238,10 +238,11 @@ def test_a_gear_run_chooses_among_the_schemes_whose_probes_see_its_excitation(tm
     monkeypatch.setattr(stepping, "WHOLE_PROCESS", False)  # the search itself (the converged stepping aside)
     mesh = {"stiffness": K, "damping": C, "backlash_um": B_UM}
     _, _, _, rj = _run(tmp_path, "gears", mesh, verify=False, initial={"component": "pinion", "speed_rpm": 0.0})
-    assert queued[0] == ["linear", "rk4"], queued
+    assert len(queued) == 1 and queued[0] == ["linear", "rk4"], queued
     assert {x["scheme"] for x in rj["step_choice"]["tried"]} <= {"linear", "linear-local", "rk4"}, rj["step_choice"]
     assert rj["integrator"] in ("linear-local", "rk4")
     assert stepping.gear_candidates(["linear", "midpoint", "implicitfast", "euler", "rk4"]) == ["linear", "rk4"]
     assert stepping.gear_candidates(["linear", "generalized-alpha", "rk4"], 0.8) == ["linear", "rk4"]
-    _, _, _, plain = _run(tmp_path, "plain", {"stiffness": K, "damping": C}, verify=False)
-    assert "midpoint" in queued[-1] and "implicitfast" in queued[-1], queued
+    assert stepping.gear_candidates(["linear-local", "midpoint"]) == ["linear-local"]
+    _run(tmp_path, "plain", {"stiffness": K, "damping": C}, verify=False)
+    assert len(queued) == 2 and queued[1] == sorted(stepping.schemes.default_names()), queued

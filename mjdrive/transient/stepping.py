@@ -396,15 +396,25 @@ def accumulated_phase(modes: list[dict], duration: float,
 
 
 def gear_candidates(names: list[str], rho_inf: float = 1.0) -> list[str]:
-    """The default schemes a gear run (excited meshes, dead bands: ``Excitation.gears``) chooses from: those whose
-    probes see its excitation or bring in the scheme that does (the linear map, whose dead band brings in
-    ``linear-local``), and MuJoCo's RK4 (the response probe's reference, the last resort). The other MuJoCo-stepped
-    schemes' response probe steps the model without its excitation (no ``MeshExcitation`` hook), so it is no evidence
-    for the run: on the excited NREL grid fault generalized-alpha at 5e-5 s passed its probes, was chosen as the
-    cheapest, and read 0.302 in its window; the redo then moved to linear-local, whose escalation, named, was no
-    longer priced against MuJoCo's converged stepping, and its three redos ran out (686 CPU-s, unverified)."""
+    """The default schemes a gear run (excited meshes, dead bands: ``Excitation.gears``; no step given) chooses from:
+    those whose probes see its excitation (``excited_gears``: linear-local) or bring in the one that does (the linear
+    maps: the frozen map's dead band brings in linear-local), and MuJoCo's RK4, the last resort: its response probe is
+    as blind to the excitation as the others', but its run and its windows step MuJoCo's excited model (a failed
+    window moves it to linear-local by name, ``run.run_case``: that redo has no whole-process prediction, so its
+    smaller steps are not priced against MuJoCo's converged stepping; not mended). Left out: midpoint, generalized-alpha (so a
+    case's ``rho_inf`` and the spin ladder apply to a gear run only with the integrator named), implicitfast and
+    euler, whose response probe steps the model without its excitation (no ``MeshExcitation`` hook) and is no
+    evidence for the run: on the excited NREL grid fault generalized-alpha at 5e-5 s passed those probes, was chosen
+    as the cheapest, and read 0.302 in its window; the redo then named linear-local, whose choice so had no
+    whole-process prediction to price MuJoCo's converged stepping against, and its three redos ran out (686 CPU-s,
+    unverified)."""
     ref = schemes.reference().name
-    return [n for n in names if n == ref or schemes.get(n, rho_inf).linear]
+    kept = []
+    for n in names:
+        s = schemes.get(n, rho_inf)
+        if n == ref or s.linear or s.excited_gears:
+            kept.append(n)
+    return kept
 
 
 def envelope_s(decay_rate: float, duration: float) -> float:
@@ -432,7 +442,8 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     (``rest_linearisation``; None: taken here). ``converged``: (step, why): MuJoCo's converged stepping at that step,
     no search (the redo of a chosen run whose window failed, ``run.run_case``)."""
     names = [integrator] if integrator else list(candidates or schemes.default_names(rho_inf))
-    if not integrator and candidates is None and excitation is not None and excitation.gears is not None:
+    if (not integrator and candidates is None and time_step is None and excitation is not None
+            and excitation.gears is not None):
         names = gear_candidates(names, rho_inf)
     chosen = [schemes.get(n, rho_inf) for n in names]
     if nonlinear and integrator and chosen[0].linear:
