@@ -76,7 +76,13 @@ VARIANTS = {
     "b1500_o3k": (0.3, 1500.0, {"start": 0.15}, 1.0, "1.5 kHz band, 3 kHz output, fault at 0.15 s", 3000.0),
     "b1500_o2k": (0.3, 1500.0, {"start": 0.15}, 1.0, "1.5 kHz band, the shipped case's 2 kHz output (below twice the "
                   "band: the samples hold it only to 1 kHz)", 2000.0),
+    # a load that keeps driving an in-band mode at its own frequency: the accumulated-phase bound is a free ring's
+    # (``stepping.accumulated_phase``), a forced one settles at e times it; the windows must catch the rest
+    "resonant82": (3.0, 100.0, {}, 1.0, "the fault plus a 2 kN m generator torque at the 82.74 Hz mode (zeta 0.00112, "
+                   "memory 1.72 s) over 3 s, 250 Hz output", 250.0),
 }
+# further generator torque terms of a variant (added to the case's sum)
+EXTRA_TERMS = {"resonant82": [{"sine": {"amplitude": 2000.0, "frequency_hz": 82.74}}]}
 
 
 def case_of(name: str) -> LoadCase:
@@ -94,6 +100,7 @@ def case_of(name: str) -> LoadCase:
             base = dict(term["grid_fault"])
             term["grid_fault"].update(faults[0])
             terms.extend({"grid_fault": base | f} for f in faults[1:])
+    terms.extend(EXTRA_TERMS.get(name, []))
     return LoadCase.model_validate(data)
 
 
