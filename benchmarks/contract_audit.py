@@ -80,9 +80,13 @@ VARIANTS = {
     # (``stepping.accumulated_phase``), a forced one settles at e times it; the windows must catch the rest
     "resonant82": (3.0, 100.0, {}, 1.0, "the fault plus a 2 kN m generator torque at the 82.74 Hz mode (zeta 0.00112, "
                    "memory 1.72 s) over 3 s, 250 Hz output", 250.0),
+    # a sweep through that mode after the start's memory window: the crossing lies beside the load changes' windows
+    "chirp82": (6.0, 100.0, {}, 1.0, "the fault plus a 2 kN m generator torque sweeping 78 -> 88 Hz over [3, 5] s "
+                "through the 82.74 Hz mode, 250 Hz output", 250.0),
 }
 # further generator torque terms of a variant (added to the case's sum)
-EXTRA_TERMS = {"resonant82": [{"sine": {"amplitude": 2000.0, "frequency_hz": 82.74}}]}
+EXTRA_TERMS = {"resonant82": [{"sine": {"amplitude": 2000.0, "frequency_hz": 82.74}}],
+               "chirp82": [{"chirp": {"amplitude": 2000.0, "f0_hz": 78.0, "f1_hz": 88.0, "start": 3.0, "end": 5.0}}]}
 
 
 def case_of(name: str) -> LoadCase:
