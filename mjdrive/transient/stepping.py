@@ -401,13 +401,13 @@ def gear_candidates(names: list[str], rho_inf: float = 1.0) -> list[str]:
     maps: the frozen map's dead band brings in linear-local), and MuJoCo's RK4, the last resort: its response probe is
     as blind to the excitation as the others', but its run and its windows step MuJoCo's excited model (a failed
     window moves it to linear-local by name, ``run.run_case``: that redo has no whole-process prediction, so its
-    smaller steps are not priced against MuJoCo's converged stepping; not mended). Left out: midpoint, generalized-alpha (so a
-    case's ``rho_inf`` and the spin ladder apply to a gear run only with the integrator named), implicitfast and
-    euler, whose response probe steps the model without its excitation (no ``MeshExcitation`` hook) and is no
-    evidence for the run: on the excited NREL grid fault generalized-alpha at 5e-5 s passed those probes, was chosen
-    as the cheapest, and read 0.302 in its window; the redo then named linear-local, whose choice so had no
-    whole-process prediction to price MuJoCo's converged stepping against, and its three redos ran out (686 CPU-s,
-    unverified)."""
+    smaller steps are not priced against MuJoCo's converged stepping; not mended). Left out: midpoint,
+    generalized-alpha (so a case's ``rho_inf`` and the spin ladder apply to a gear run only with the integrator
+    named), implicitfast and euler, whose response probe steps the model without its excitation (no
+    ``MeshExcitation`` hook) and is no evidence for the run: on the excited NREL grid fault generalized-alpha at
+    5e-5 s passed those probes, was chosen as the cheapest, and read 0.302 in its window; the redo then named
+    linear-local, whose choice so had no whole-process prediction to price MuJoCo's converged stepping against, and
+    its three redos ran out (686 CPU-s, unverified)."""
     ref = schemes.reference().name
     kept = []
     for n in names:
