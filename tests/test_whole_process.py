@@ -299,3 +299,44 @@ def test_a_gear_runs_converged_stepping_stays_where_its_half_step_check_holds():
     assert wp.converged_step(fine) == pytest.approx(interval / 76)
     wp.long = False
     assert wp.converged_step(coarse) == wp.converged_step(None) == wp.h_ref
+
+
+def test_a_redo_carries_its_whole_process_prediction_so_that_its_next_failure_is_priced(tmp_path, monkeypatch):
+    """A redo's scheme or step, named by ``run.run_case`` (``prepare(..., priced=True)``), keeps its choice and records
+    its whole-process prediction against MuJoCo's converged stepping, so that a failed window of it weighs that
+    stepping against its next smaller step (``run._converged_redo``). Before, only the first choice had one: on the
+    excited NREL grid fault linear-local, named after generalized-alpha's failed window, stepped down to 1.152e-6 s
+    until the redos ran out (686 CPU-s, unverified). A scheme the user names records none, as before."""
+    import importlib
+
+    from mjdrive.transient.run import prepare, run_case
+    from mjdrive.transient.verify import VerificationError, Window
+
+    model, case, cdir = _backlash_pair(tmp_path)
+    named = case.with_options(integrator="linear-local")
+    p = prepare(model, named, cdir, priced=True)
+    wp = p.step.whole_process
+    assert p.step.integrator == "linear-local" and not p.step.reference_run
+    assert wp["chosen"] == "linear-local" and wp["why"].startswith("a redo's, named: predicted")
+    assert wp["mujoco_converged"] > 0 and wp["loop"] > 0 and "window_rk4" in wp
+    assert prepare(model, named, cdir).step.whole_process == {}
+    # the wiring: the first attempt's window made to fail, the redo's preparation is priced and records it
+    run_mod = importlib.import_module("mjdrive.transient.run")
+    check, prepared, seen = run_mod.check, run_mod.prepare, []
+
+    def spied(*args, **kw):
+        seen.append(kw.get("priced"))
+        return prepared(*args, **kw)
+
+    def fails_first(v):
+        if len(seen) == 1:
+            raise VerificationError("made to fail by the test", v, Window(0.0, 0.08, "start", 4.0 * v.bound, "x", 0.0))
+        check(v)
+
+    monkeypatch.setattr(run_mod, "prepare", spied)
+    monkeypatch.setattr(run_mod, "check", fails_first)
+    monkeypatch.setattr(run_mod, "_converged_redo", lambda choice, ratio: None)  # the same scheme's smaller step
+    run_case(model, case, case_dir=cdir, out_dir=tmp_path / "redo")
+    rec = json.loads((tmp_path / "redo" / "run.json").read_text())
+    assert seen == [False, True], seen
+    assert len(rec["verification"]["redone"]) == 1 and rec["step_choice"]["whole_process"]["chosen"] == rec["integrator"]

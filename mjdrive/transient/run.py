@@ -247,11 +247,12 @@ def _check_loads(cdt: CompiledDriveTrain, case: LoadCase, loads: Loads) -> None:
 def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_step: float | None = None,
             bandwidth_hz: float | None = None, integrator: str | None = None, unchecked: bool = False,
             rho_inf: float | None = None, converged: tuple[float, str] | None = None,
-            candidates: tuple[str, ...] | None = None) -> Prepared:
+            candidates: tuple[str, ...] | None = None, priced: bool = False) -> Prepared:
     """Build the model for the case (generator lock, flywheel, mesh damping) and choose the step.
     ``case_dir``: where the case's table signals are read; ``converged``: (step, why): MuJoCo's converged stepping
     at that step (``stepping.choose_step``: a redo, ``run_case``); ``candidates``: the schemes the step choice takes
-    the cheapest of (a redo's escalation to several, ``Scheme.escalation``; None: the defaults)."""
+    the cheapest of (a redo's escalation to several, ``Scheme.escalation``; None: the defaults); ``priced``: a redo's
+    scheme or step, its whole-process prediction recorded (``stepping.choose_step``)."""
     check_signals(case, case_dir)  # files, channels, units and windows fail before the build
     gen, rot = case.generator, case.rotor
     gen_name = _resolve(gen.component, drive_train, "generator.component") if gen else None
@@ -292,7 +293,7 @@ def prepare(drive_train: DriveTrain, case: LoadCase, case_dir: Path, *, time_ste
                        rho_inf=case.rho_inf if rho_inf is None else rho_inf,
                        excitation=excitation, nonlinear=_nonlinear(cdt, drive_train, generator),
                        bounds=AccuracyBounds(**case.accuracy.model_dump()), rest=rest, converged=converged,
-                       candidates=candidates)
+                       candidates=candidates, priced=priced)
     f, z = modal_damping_ratios(rest.symmetric())  # the rest linearisation the probes used: no second one
     operating_point(cdt)  # the run starts from the carrier-dependent coefficients of the reference pose, refreshed
     damping_report = [{"frequency_hz": float(a), "damping_ratio": (None if np.isnan(b) else float(b))}
@@ -356,7 +357,7 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                                  bandwidth_hz=bandwidth_hz, integrator=integrator, progress=progress,
                                  stop_after_s=stop_after_s, refresh_every=refresh_every, unchecked=unchecked,
                                  sources=sources, rho_inf=rho_inf, verify=verify, redone=redone, converged=converged,
-                                 candidates=candidates)
+                                 candidates=candidates, priced=bool(redone))
             except VerificationError as e:
                 if not chosen or len(redone) >= REDOS:
                     raise
@@ -449,12 +450,13 @@ def _converged_redo(choice: dict, ratio: float) -> tuple[float, str] | None:
 
 def _run_case(drive_train, case, *, case_dir, out_dir, csv, time_step, bandwidth_hz, integrator, progress,
               stop_after_s, refresh_every, unchecked, sources, rho_inf, verify, redone=(), converged=None,
-              candidates=None) -> RunResult:
+              candidates=None, priced=False) -> RunResult:
     out_dir = Path(out_dir)
     sources = sources if sources is not None else memory_sources(drive_train, case)
     case = case.with_options(time_step=time_step, bandwidth_hz=bandwidth_hz, integrator=integrator, rho_inf=rho_inf)
     prep0 = time.process_time()
-    p = prepare(drive_train, case, Path(case_dir), unchecked=unchecked, converged=converged, candidates=candidates)
+    p = prepare(drive_train, case, Path(case_dir), unchecked=unchecked, converged=converged, candidates=candidates,
+                priced=priced)
     prep_cpu = time.process_time() - prep0
     cdt, m = p.cdt, p.cdt.model
     set_method(m, p.step.dt, p.step.scheme)

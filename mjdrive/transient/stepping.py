@@ -400,14 +400,14 @@ def gear_candidates(names: list[str], rho_inf: float = 1.0) -> list[str]:
     those whose probes see its excitation (``excited_gears``: linear-local) or bring in the one that does (the linear
     maps: the frozen map's dead band brings in linear-local), and MuJoCo's RK4, the last resort: its response probe is
     as blind to the excitation as the others', but its run and its windows step MuJoCo's excited model (a failed
-    window moves it to linear-local by name, ``run.run_case``: that redo has no whole-process prediction, so its
-    smaller steps are not priced against MuJoCo's converged stepping; not mended). Left out: midpoint,
+    window moves it to linear-local by name, ``run.run_case``, whose redos are priced: ``WholeProcess.priced``). Left
+    out: midpoint,
     generalized-alpha (so a case's ``rho_inf`` and the spin ladder apply to a gear run only with the integrator
     named), implicitfast and euler, whose response probe steps the model without its excitation (no
     ``MeshExcitation`` hook) and is no evidence for the run: on the excited NREL grid fault generalized-alpha at
     5e-5 s passed those probes, was chosen as the cheapest, and read 0.302 in its window; the redo then named
-    linear-local, whose choice so had no whole-process prediction to price MuJoCo's converged stepping against, and
-    its three redos ran out (686 CPU-s, unverified)."""
+    linear-local, whose choice then had no whole-process prediction to price MuJoCo's converged stepping against,
+    and its three redos ran out (686 CPU-s, unverified)."""
     ref = schemes.reference().name
     kept = []
     for n in names:
@@ -431,7 +431,8 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
                 qvel0: np.ndarray | None = None, duration: float = 1.0, rho_inf: float = 1.0,
                 excitation: Excitation | None = None, bounds: AccuracyBounds = AccuracyBounds(),
                 candidates: tuple[str, ...] | None = None, nonlinear: str | None = None,
-                rest: StateLinearisation | None = None, converged: tuple[float, str] | None = None) -> StepChoice:
+                rest: StateLinearisation | None = None, converged: tuple[float, str] | None = None,
+                priced: bool = False) -> StepChoice:
     """The cheapest scheme and whole-number-of-steps-per-sample step that pass the probes (module docstring).
     ``time_step`` given: probed, not chosen (MuJoCo's integrators also checked against their stability
     limit); ``unchecked``: taken as given. ``qvel0``: the run's initial spin; ``excitation``: the response
@@ -440,7 +441,9 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
     ``schemes.default_names``); ``nonlinear``: why the run is not linear (a speed-dependent generator, excited
     meshes; None: it may be), so that the linear schemes are not candidates; ``rest``: the run's linearisation at rest
     (``rest_linearisation``; None: taken here). ``converged``: (step, why): MuJoCo's converged stepping at that step,
-    no search (the redo of a chosen run whose window failed, ``run.run_case``)."""
+    no search (the redo of a chosen run whose window failed, ``run.run_case``). ``priced``: a redo's scheme or step,
+    named by ``run.run_case``: the choice is kept, its whole-process prediction against MuJoCo's converged stepping
+    recorded (``WholeProcess.priced``), so that a failed window of it prices its next step (``run._converged_redo``)."""
     names = [integrator] if integrator else list(candidates or schemes.default_names(rho_inf))
     if (not integrator and candidates is None and time_step is None and excitation is not None
             and excitation.gears is not None):
@@ -495,7 +498,11 @@ def choose_step(cdt: CompiledDriveTrain, *, bandwidth_hz: float, output_interval
             if ref is not None:
                 return ref
     choice = _search([s.candidate(band) for s in chosen], prover, band, duration=duration, switch=not integrator)
-    return judge.decide(choice) if judge is not None else choice
+    if judge is not None:
+        return judge.decide(choice)
+    if priced and WHOLE_PROCESS and excitation is not None:
+        return WholeProcess(prover, band, duration).priced(choice)
+    return choice
 
 
 class ConvergedRefused(RunError):
@@ -689,13 +696,23 @@ class WholeProcess:
         pred = self.prediction(searched)
         if pred["mujoco_converged"] < pred["total"] and (ref := self.choice(searched)) is not None:
             return ref
-        pred["chosen"] = searched.integrator
-        pred["why"] = (f"predicted {pred['total']:.3g} implicitfast steps ({pred['loop']:.3g} loop + "
+        return self._kept(searched, pred, "")
+
+    def priced(self, named: StepChoice) -> StepChoice:
+        """``named`` (a redo's scheme or step, ``run.run_case``) as it is, its prediction recorded: MuJoCo's converged
+        stepping is not chosen here (a redo's next failure weighs it, ``run._converged_redo``). Before, a named redo
+        carried none, and on the excited NREL grid fault linear-local, named after generalized-alpha's failed window,
+        stepped down to 1.152e-6 s until the redos ran out (686 CPU-s, unverified)."""
+        return self._kept(named, self.prediction(named), "a redo's, named: ")
+
+    def _kept(self, choice: StepChoice, pred: dict, prefix: str) -> StepChoice:
+        pred["chosen"] = choice.integrator
+        pred["why"] = (f"{prefix}predicted {pred['total']:.3g} implicitfast steps ({pred['loop']:.3g} loop + "
                        f"{pred['verification']:.3g} mandatory shadow windows) against {pred['mujoco_converged']:.3g} "
-                       f"for MuJoCo's converged stepping (RK4 at {pred['mujoco_converged_s']:.3g} s) over the whole run with its "
-                       f"own windows ({pred['mujoco_converged_verification']:.3g})"
+                       f"for MuJoCo's converged stepping (RK4 at {pred['mujoco_converged_s']:.3g} s) over the whole run "
+                       f"with its own windows ({pred['mujoco_converged_verification']:.3g})"
                        + (f", which its own probe refused ({self.refused})" if self.refused else ""))
-        return dataclasses.replace(searched, whole_process=pred)
+        return dataclasses.replace(choice, whole_process=pred)
 
 
 def redo_cost(pred: dict, ratio: float) -> float | None:
