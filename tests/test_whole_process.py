@@ -304,9 +304,10 @@ def test_a_gear_runs_converged_stepping_stays_where_its_half_step_check_holds():
 def test_a_redo_carries_its_whole_process_prediction_so_that_its_next_failure_is_priced(tmp_path, monkeypatch):
     """A redo's scheme or step, named by ``run.run_case`` (``prepare(..., priced=True)``), keeps its choice and records
     its whole-process prediction against MuJoCo's converged stepping, so that a failed window of it weighs that
-    stepping against its next smaller step (``run._converged_redo``). Before, only the first choice had one: on the
-    excited NREL grid fault linear-local, named after generalized-alpha's failed window, stepped down to 1.152e-6 s
-    until the redos ran out (686 CPU-s, unverified). A scheme the user names records none, as before."""
+    stepping against its next smaller step (``run._converged_redo``, stubbed here: the flag's wiring is what is
+    tested, on the smaller-step redo this pair takes). Before, only the first choice had one: on the excited NREL grid
+    fault linear-local, named after generalized-alpha's failed window, stepped down to 1.152e-6 s until the redos ran
+    out (686 CPU-s, unverified). ``prepare`` without the flag (a scheme the user names) records none, as before."""
     import importlib
 
     from mjdrive.transient.run import prepare, run_case
@@ -317,7 +318,8 @@ def test_a_redo_carries_its_whole_process_prediction_so_that_its_next_failure_is
     p = prepare(model, named, cdir, priced=True)
     wp = p.step.whole_process
     assert p.step.integrator == "linear-local" and not p.step.reference_run
-    assert wp["chosen"] == "linear-local" and wp["why"].startswith("a redo's, named: predicted")
+    assert wp["chosen"] == "linear-local" and wp["compared"] is False
+    assert wp["why"].startswith("a redo's scheme and step, kept as named (its next failed window weighs them): predicted")
     assert wp["mujoco_converged"] > 0 and wp["loop"] > 0 and "window_rk4" in wp
     assert prepare(model, named, cdir).step.whole_process == {}
     # the wiring: the first attempt's window made to fail, the redo's preparation is priced and records it
@@ -336,7 +338,15 @@ def test_a_redo_carries_its_whole_process_prediction_so_that_its_next_failure_is
     monkeypatch.setattr(run_mod, "prepare", spied)
     monkeypatch.setattr(run_mod, "check", fails_first)
     monkeypatch.setattr(run_mod, "_converged_redo", lambda choice, ratio: None)  # the same scheme's smaller step
-    run_case(model, case, case_dir=cdir, out_dir=tmp_path / "redo")
+    r = run_case(model, case, case_dir=cdir, out_dir=tmp_path / "redo")
     rec = json.loads((tmp_path / "redo" / "run.json").read_text())
+    redone = rec["verification"]["redone"]
     assert seen == [False, True], seen
-    assert len(rec["verification"]["redone"]) == 1 and rec["step_choice"]["whole_process"]["chosen"] == rec["integrator"]
+    assert len(redone) == 1 and rec["step_choice"]["whole_process"]["chosen"] == rec["integrator"], redone
+    # the path this pair takes: linear-local first, its smaller step redone (a named escalation passes the same flag)
+    assert redone[0]["scheme"] == rec["integrator"] == "linear-local" and "x the step" in redone[0]["next"], redone
+    assert "chosen over" not in r.verification.summary()  # a redo kept as named was not compared
+    # a converged redo is not offered at a step whose RK4 run already failed its window
+    assert run_mod._stepped_finer(1e-5, [{"scheme": "rk4", "time_step_s": 1e-5}])
+    assert not run_mod._stepped_finer(1e-5, [{"scheme": "rk4", "time_step_s": 2e-5}, {"scheme": "linear-local",
+                                                                                    "time_step_s": 5e-6}])

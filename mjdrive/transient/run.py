@@ -388,6 +388,9 @@ def run_case(drive_train: DriveTrain, case: LoadCase, *, case_dir: str | Path, o
                 if move and nxt is None:
                     raise
                 converged = None if nxt else _converged_redo(choice, ratio)
+                if converged is not None and _stepped_finer(converged[0], [*redone, {"scheme": scheme,
+                                                                         "time_step_s": choice["time_step_s"]}]):
+                    converged = None  # MuJoCo's RK4 at that step or finer has failed its window already
                 smaller = (scheme, choice["rho_inf"], choice["time_step_s"] * ratio)  # if its own probe refuses it
                 redone.append({"scheme": scheme, "rho_inf": choice["rho_inf"], "time_step_s": choice["time_step_s"],
                                "window_start_s": w.start_s, "why": w.why, "error": w.error,
@@ -432,6 +435,15 @@ def _named(nxt: str | tuple[str, ...]) -> str:
 
 
 REDOS = 3  # redos of a chosen run whose shadow window failed (``run_case``) before its VerificationError stands
+
+
+def _stepped_finer(h: float, attempts: list[dict]) -> bool:
+    """Whether one of ``attempts`` (``run_case``'s failed ones) was MuJoCo's RK4 at ``h`` or finer: a redo priced
+    against the converged stepping (``_converged_redo``) is not sent back to a step whose window has failed (a
+    converged run at 2/omega_max that failed, then RK4 at a smaller step, priced: its converged stepping is the first
+    attempt again)."""
+    ref = schemes.reference().name
+    return any(x.get("scheme") == ref and x.get("time_step_s") and x["time_step_s"] <= h * (1 + 1e-9) for x in attempts)
 
 
 def _converged_redo(choice: dict, ratio: float) -> tuple[float, str] | None:
@@ -530,7 +542,7 @@ def _verify(p: Prepared, loop: TimeLoop, status: str, k_done: int, cpu: float, v
     if own:
         v.by_construction = (f"the run is MuJoCo's converged stepping itself (rk4 at {p.step.dt:.4g} s, the shadow "
                              f"windows' reference); chosen because {p.step.whole_process.get('why', '')}")
-    else:
+    elif p.step.whole_process.get("compared", True):  # a redo kept as named was not chosen over it (``priced``)
         v.choice = p.step.whole_process.get("why", "")
     return v
 

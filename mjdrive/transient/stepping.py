@@ -401,9 +401,8 @@ def gear_candidates(names: list[str], rho_inf: float = 1.0) -> list[str]:
     maps: the frozen map's dead band brings in linear-local), and MuJoCo's RK4, the last resort: its response probe is
     as blind to the excitation as the others', but its run and its windows step MuJoCo's excited model (a failed
     window moves it to linear-local by name, ``run.run_case``, whose redos are priced: ``WholeProcess.priced``). Left
-    out: midpoint,
-    generalized-alpha (so a case's ``rho_inf`` and the spin ladder apply to a gear run only with the integrator
-    named), implicitfast and euler, whose response probe steps the model without its excitation (no
+    out: midpoint, generalized-alpha (so a case's ``rho_inf`` and the spin ladder apply to a gear run only with the
+    integrator named), implicitfast and euler, whose response probe steps the model without its excitation (no
     ``MeshExcitation`` hook) and is no evidence for the run: on the excited NREL grid fault generalized-alpha at
     5e-5 s passed those probes, was chosen as the cheapest, and read 0.302 in its window; the redo then named
     linear-local, whose choice then had no whole-process prediction to price MuJoCo's converged stepping against,
@@ -703,7 +702,9 @@ class WholeProcess:
         stepping is not chosen here (a redo's next failure weighs it, ``run._converged_redo``). Before, a named redo
         carried none, and on the excited NREL grid fault linear-local, named after generalized-alpha's failed window,
         stepped down to 1.152e-6 s until the redos ran out (686 CPU-s, unverified)."""
-        return self._kept(named, self.prediction(named), "a redo's, named: ")
+        pred = self.prediction(named)
+        pred["compared"] = False  # kept as named: not "chosen over" the converged stepping (``run._verify``)
+        return self._kept(named, pred, "a redo's scheme and step, kept as named (its next failed window weighs them): ")
 
     def _kept(self, choice: StepChoice, pred: dict, prefix: str) -> StepChoice:
         pred["chosen"] = choice.integrator
