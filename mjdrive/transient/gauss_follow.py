@@ -604,29 +604,24 @@ def _tendon_force(out, Jv, x, tendons, step, tw):
     the stage rows (e, e' first); tw (2 rows or more, tendons) a buffer."""
     rows, cols, k, b, L0, q0R, f0 = tendons[0], tendons[1], tendons[6], tendons[7], tendons[8], tendons[9], tendons[10]
     nr = len(out)
-    tw[:] = 0.0
-    for e in range(len(Jv)):
-        j = cols[e]
-        tw[0, rows[e]] += Jv[e] * (q0R[j] + x[j])
-        tw[1, rows[e]] += Jv[e] * x[nr + j]
-    for t in range(tw.shape[1]):
-        tw[0, t] = k[t] * (tw[0, t] - L0[t]) + b[t] * tw[1, t]
+    _tendon_product(tw, Jv, x, rows, cols, k, b, nr, q0R, L0, True)
     out[:] = f0
     _scatter(out, Jv, tw[0], rows, cols, -1.0)
-    _tendon_product(tw, step.J0v, x, rows, cols, k, b, nr)
+    _tendon_product(tw, step.J0v, x, rows, cols, k, b, nr, q0R, L0, False)
     _scatter(out, step.J0v, tw[0], rows, cols, 1.0)
 
 
 @numba.njit(cache=True)
-def _tendon_product(tw, Jv, x, rows, cols, k, b, nr):
-    """tw[0] = k J x[:nr] + b J x[nr:2 nr] of J's entries Jv (``_entries``)."""
+def _tendon_product(tw, Jv, x, rows, cols, k, b, nr, q0R, L0, shifted):
+    """tw[0] = k J e + b J e' of J's entries Jv (``_entries``; e = x[:nr], e' = x[nr:2 nr]), or, ``shifted``, the
+    tendons' forces at the deflection, k (J (q0R + e) - L0) + b J e'."""
     tw[:] = 0.0
     for e in range(len(Jv)):
         j = cols[e]
-        tw[0, rows[e]] += Jv[e] * x[j]
+        tw[0, rows[e]] += Jv[e] * (q0R[j] + x[j] if shifted else x[j])
         tw[1, rows[e]] += Jv[e] * x[nr + j]
     for t in range(tw.shape[1]):
-        tw[0, t] = k[t] * tw[0, t] + b[t] * tw[1, t]
+        tw[0, t] = k[t] * (tw[0, t] - L0[t] if shifted else tw[0, t]) + b[t] * tw[1, t]
 
 
 @numba.njit(cache=True)

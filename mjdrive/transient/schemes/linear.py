@@ -21,7 +21,9 @@ LINEAR_COST, FOLLOWED_COST = 0.2, 0.75
 # the 2-stage Gauss followed map: 300-370 us a step on NREL 5 MW against the trapezoidal map's 100-130 in the same
 # processes, 96 against 30 us on Lin & Parker (its solve 2 x 36 of 43 block coordinates): about 3x the trapezoidal's
 # (since cut: the fatigue case's kernel at 1e-3 s 206-210 -> 156-160 us a step, the stage solve's refinements and
-# factorisations, gauss_follow.REFACTOR_RAD; the ratio not re-measured against the trapezoidal map)
+# factorisations, gauss_follow.REFACTOR_RAD; re-measured 2026-12-23 on the fatigue case cut to 20 s, whole loops: 175
+# against the trapezoidal map's 154 us a step and implicitfast's 42.7, i.e. 4.1 and 3.6 here against 2.2 and 0.75,
+# left as they are: docs/transient.md, Limits)
 GAUSS_COST = 2.2
 
 
