@@ -71,6 +71,46 @@ def _backlash_pair(tmp_path):
     return parse_model(pair_data({"stiffness": 2.0e6, "damping": 50.0, "backlash_um": 100.0})), c, d
 
 
+def test_a_named_escalation_is_priced_like_a_smaller_step(tmp_path, monkeypatch):
+    """The other redo ``run.run_case`` names: the exact linear map has no step error, so its failed window moves to its
+    escalation (``Scheme.escalation``: the cheaper of the followed maps that passes its probes), whose preparation is
+    priced too (``prepare(..., priced=True)``): the escalated choice records its whole-process prediction, marked not
+    compared, and the summary does not say it was chosen over MuJoCo's converged stepping. On the short seed grid fault
+    (the linear map chosen at 5e-4 s), its start window made to fail."""
+    import importlib
+
+    from mjdrive.description.case import load_case
+    from mjdrive.description.loader import load_model
+    from mjdrive.transient.verify import VerificationError, Window
+
+    run_mod = importlib.import_module("mjdrive.transient.run")
+    check, prepared, seen = run_mod.check, run_mod.prepare, []
+
+    def spied(*args, **kw):
+        seen.append(kw.get("priced"))
+        return prepared(*args, **kw)
+
+    def fails_first(v):
+        if len(seen) == 1:
+            raise VerificationError("made to fail by the test", v, Window(0.0, 0.03, "start", 4.0 * v.bound, "x", 0.0))
+        check(v)
+
+    monkeypatch.setattr(run_mod, "prepare", spied)
+    monkeypatch.setattr(run_mod, "check", fails_first)
+    case, cdir = load_case(_short(tmp_path))
+    r = run_mod.run_case(load_model(MODEL), case, case_dir=cdir, out_dir=tmp_path / "escalated")
+    rec = json.loads((tmp_path / "escalated" / "run.json").read_text())
+    redone, wp = rec["verification"]["redone"], rec["step_choice"]["whole_process"]
+    assert seen == [False, True], seen
+    assert len(redone) == 1 and redone[0]["scheme"] == "linear", redone
+    assert redone[0]["next"] == "the cheaper of linear-followed and linear-gauss at its chosen step", redone
+    assert rec["integrator"] in ("linear-followed", "linear-gauss") and r.status == "completed"
+    assert wp["chosen"] == rec["integrator"] and wp["compared"] is False
+    assert wp["why"].startswith("a redo's scheme and step, kept as named (its next failed window weighs them)")
+    assert wp["mujoco_converged"] > 0 and wp["loop"] > 0
+    assert "chosen over" not in r.verification.summary()
+
+
 def _forced_converged(monkeypatch):
     """The whole-process choice made to take MuJoCo's converged stepping after the search."""
     import importlib
@@ -343,7 +383,7 @@ def test_a_redo_carries_its_whole_process_prediction_so_that_its_next_failure_is
     redone = rec["verification"]["redone"]
     assert seen == [False, True], seen
     assert len(redone) == 1 and rec["step_choice"]["whole_process"]["chosen"] == rec["integrator"], redone
-    # the path this pair takes: linear-local first, its smaller step redone (a named escalation passes the same flag)
+    # the path this pair takes: linear-local first, its smaller step redone (a named escalation: the next test)
     assert redone[0]["scheme"] == rec["integrator"] == "linear-local" and "x the step" in redone[0]["next"], redone
     assert "chosen over" not in r.verification.summary()  # a redo kept as named was not compared
     # a converged redo is not offered at a step whose RK4 run already failed its window
