@@ -46,6 +46,27 @@ def test_a_table_written_in_row_groups_reads_back(tmp_path, monkeypatch):
     assert np.array_equal(np.column_stack([table.column(n).to_numpy() for n in "abc"]), v)
 
 
+def test_a_table_is_written_from_its_buffers_without_pandas(tmp_path):
+    """The columns go to Arrow as their buffers (``io.files._float_array``): pa.array of a numpy array imported pandas
+    on its first call (0.39 CPU-s of every run's files). A fresh process writes a table, strided and non-finite values
+    among its columns, and has not imported pandas; the file reads back the same."""
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np; from mjdrive.io.files import write_table\n"
+            "v = np.arange(60.0).reshape(20, 3) ** 1.5; v[4, 1] = np.nan; v[7, 2] = -np.inf\n"
+            f"write_table({str(tmp_path / 't.parquet')!r}, np.arange(20) * 0.5, ['a', 'b', 'c'], v[:, ::-1])\n"
+            "print('pandas' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False"]
+    table = pq.read_table(tmp_path / "t.parquet")
+    v = np.arange(60.0).reshape(20, 3) ** 1.5
+    v[4, 1], v[7, 2] = np.nan, -np.inf
+    got = np.column_stack([table.column(n).to_numpy() for n in "abc"])
+    assert np.array_equal(got, v[:, ::-1], equal_nan=True)
+    assert np.array_equal(table.column("time_s").to_numpy(), np.arange(20) * 0.5)
+
+
 def test_a_run_on_memory_mapped_buffers_writes_the_same_files(tmp_path, monkeypatch):
     case = MODELS / "cases" / "seed_grid_fault.yaml"
     model = model_path("seed_appendix_a_two_mass")

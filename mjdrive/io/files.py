@@ -72,20 +72,40 @@ def write_table(path, times, names, values) -> Path:
     import pyarrow.parquet as pq
 
     path = Path(path)
-    times = np.asarray(times, float)
+    times = np.ascontiguousarray(times, float)
     schema = pa.schema([("time_s", pa.float64())] + [(n, pa.float64()) for n in names])
     tmp = temporary_beside(path)
     try:
         # no dictionary encoding: a float channel's values are nearly all distinct, and trying a dictionary per column
-        # was two thirds of the writing (150001 x 589 samples: 11.1 CPU-s and 874 MB against 3.3 CPU-s and 708 MB)
+        # was two thirds of the writing (150001 x 589 samples: 11.1 CPU-s and 874 MB against 3.3 CPU-s and 708 MB).
+        # The columns are handed to Arrow as the buffers they are (``_columns``, ``_float_array``): pa.array of a
+        # numpy array imports pandas on its first call (0.39 CPU-s a process) and copied the rows' strided columns
+        buf = np.empty((len(names), min(max(len(times), 1), ROWS_PER_GROUP)))
         with pq.ParquetWriter(tmp, schema, use_dictionary=False) as writer:
             for a in range(0, max(len(times), 1), ROWS_PER_GROUP):
                 block = np.asarray(values[a:a + ROWS_PER_GROUP], float).reshape(-1, len(names))
-                cols = [times[a:a + ROWS_PER_GROUP]] + [block[:, i] for i in range(len(names))]
-                writer.write_table(pa.Table.from_arrays([pa.array(c) for c in cols], schema=schema))
+                cols = [times[a:a + ROWS_PER_GROUP]] + list(_columns(block, buf))
+                writer.write_table(pa.Table.from_arrays([_float_array(c) for c in cols], schema=schema))
         return publish(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def _columns(block, buf, rows: int = 256):
+    """The columns of ``block`` (m, k) as the first m entries of ``buf``'s k rows (k, >= m; reused from one row group to
+    the next: the writer has encoded a group when ``write_table`` returns), transposed ``rows`` rows at a time."""
+    m = len(block)
+    for a in range(0, m, rows):
+        part = block[a:a + rows]
+        buf[:, a:a + len(part)] = part.T
+    return buf[:, :m]
+
+
+def _float_array(c):
+    """A float64 Arrow array over the contiguous float64 vector ``c`` (its buffer, not a copy; no pandas import)."""
+    import pyarrow as pa
+
+    return pa.Array.from_buffers(pa.float64(), len(c), [None, pa.py_buffer(c)])
 
 
 # ---- folders the tool owns, and Ctrl-C while files are written ------------------------------------
