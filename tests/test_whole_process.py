@@ -71,16 +71,11 @@ def _backlash_pair(tmp_path):
     return parse_model(pair_data({"stiffness": 2.0e6, "damping": 50.0, "backlash_um": 100.0})), c, d
 
 
-def test_a_named_escalation_is_priced_like_a_smaller_step(tmp_path, monkeypatch):
-    """The other redo ``run.run_case`` names: the exact linear map has no step error, so its failed window moves to its
-    escalation (``Scheme.escalation``: the cheaper of the followed maps that passes its probes), whose preparation is
-    priced too (``prepare(..., priced=True)``): the escalated choice records its whole-process prediction, marked not
-    compared, and the summary does not say it was chosen over MuJoCo's converged stepping. On the short seed grid fault
-    (the linear map chosen at 5e-4 s), its start window made to fail."""
+def _first_window_fails(monkeypatch, end_s: float) -> list:
+    """``run.prepare`` spied (the list returned collects each call's ``priced``) and ``run.check`` made to fail the first
+    attempt's verification with a start window [0, end_s] s at 4x the bound, the later attempts checked as they are."""
     import importlib
 
-    from mjdrive.description.case import load_case
-    from mjdrive.description.loader import load_model
     from mjdrive.transient.verify import VerificationError, Window
 
     run_mod = importlib.import_module("mjdrive.transient.run")
@@ -92,13 +87,27 @@ def test_a_named_escalation_is_priced_like_a_smaller_step(tmp_path, monkeypatch)
 
     def fails_first(v):
         if len(seen) == 1:
-            raise VerificationError("made to fail by the test", v, Window(0.0, 0.03, "start", 4.0 * v.bound, "x", 0.0))
+            raise VerificationError("made to fail by the test", v, Window(0.0, end_s, "start", 4.0 * v.bound, "x", 0.0))
         check(v)
 
     monkeypatch.setattr(run_mod, "prepare", spied)
     monkeypatch.setattr(run_mod, "check", fails_first)
+    return seen
+
+
+def test_a_named_escalation_is_priced_like_a_smaller_step(tmp_path, monkeypatch):
+    """The other redo ``run.run_case`` names: the exact linear map has no step error, so its failed window moves to its
+    escalation (``Scheme.escalation``: the cheaper of the followed maps that passes its probes), whose preparation is
+    priced too (``prepare(..., priced=True)``): the escalated choice records its whole-process prediction, marked not
+    compared, and the summary does not say it was chosen over MuJoCo's converged stepping. On the short seed grid fault
+    (the linear map chosen at 5e-4 s), its start window made to fail."""
+    from mjdrive.description.case import load_case
+    from mjdrive.description.loader import load_model
+    from mjdrive.transient.run import run_case
+
+    seen = _first_window_fails(monkeypatch, 0.03)
     case, cdir = load_case(_short(tmp_path))
-    r = run_mod.run_case(load_model(MODEL), case, case_dir=cdir, out_dir=tmp_path / "escalated")
+    r = run_case(load_model(MODEL), case, case_dir=cdir, out_dir=tmp_path / "escalated")
     rec = json.loads((tmp_path / "escalated" / "run.json").read_text())
     redone, wp = rec["verification"]["redone"], rec["step_choice"]["whole_process"]
     assert seen == [False, True], seen
@@ -351,7 +360,6 @@ def test_a_redo_carries_its_whole_process_prediction_so_that_its_next_failure_is
     import importlib
 
     from mjdrive.transient.run import prepare, run_case
-    from mjdrive.transient.verify import VerificationError, Window
 
     model, case, cdir = _backlash_pair(tmp_path)
     named = case.with_options(integrator="linear-local")
@@ -364,19 +372,7 @@ def test_a_redo_carries_its_whole_process_prediction_so_that_its_next_failure_is
     assert prepare(model, named, cdir).step.whole_process == {}
     # the wiring: the first attempt's window made to fail, the redo's preparation is priced and records it
     run_mod = importlib.import_module("mjdrive.transient.run")
-    check, prepared, seen = run_mod.check, run_mod.prepare, []
-
-    def spied(*args, **kw):
-        seen.append(kw.get("priced"))
-        return prepared(*args, **kw)
-
-    def fails_first(v):
-        if len(seen) == 1:
-            raise VerificationError("made to fail by the test", v, Window(0.0, 0.08, "start", 4.0 * v.bound, "x", 0.0))
-        check(v)
-
-    monkeypatch.setattr(run_mod, "prepare", spied)
-    monkeypatch.setattr(run_mod, "check", fails_first)
+    seen = _first_window_fails(monkeypatch, 0.08)
     monkeypatch.setattr(run_mod, "_converged_redo", lambda choice, ratio: None)  # the same scheme's smaller step
     r = run_case(model, case, case_dir=cdir, out_dir=tmp_path / "redo")
     rec = json.loads((tmp_path / "redo" / "run.json").read_text())
