@@ -183,3 +183,41 @@ def test_the_terms_are_low_order_harmonics_of_the_carrier_angle(stage):
     pt = periodic_terms(cdt, q0, u * 2 * np.pi, f, harmonics=4, check_at=0.3)
     for name, r in pt.residual.items():
         assert r < 1e-6, name
+
+
+def test_the_speed_hessian_leaves_out_only_pairs_off_a_common_path(stage):
+    """``bias_velocity_hessian`` differences only the DOF pairs on one path to the root (``tree_related``): the bias
+    force of a body is quadratic in the speeds on its own path, so every other pair's second difference is round-off.
+    At a turned, spinning state of Lin & Parker every spin's full column set, differenced as before, reads at most
+    1e-12 of the largest entry off the related pairs and the same numbers on them."""
+    from mjdrive.analysis.turning import SPIN_STEP, bias_velocity_hessian, tree_related
+
+    cdt, *_ = stage
+    m = cdt.model
+    q, v = _state(stage, 17.0, 60.0)
+    v = v + np.random.default_rng(3).standard_normal(m.nv)
+    spins = [i for i, lb in enumerate(cdt.dof_labels) if lb.endswith(":spin")]
+    related = tree_related(m)
+    assert np.array_equal(related, related.T) and related.diagonal().all()
+    for j in range(m.nv):  # a DOF's parent (the joint before it in its body, or its parent body's last) is related
+        assert m.dof_parentid[j] < 0 or related[j, m.dof_parentid[j]]
+    H = bias_velocity_hessian(cdt, q, v, spins)
+    d = mujoco.MjData(m)
+    d.qpos[:] = q
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+
+    def bias(u):
+        out = np.zeros(m.nv)
+        d.qvel[:] = u
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, out)
+        return out
+
+    h, eye = SPIN_STEP, np.eye(m.nv)
+    full = np.array([[(bias(v + h * eye[s] + h * eye[j]) - bias(v + h * eye[s]) - bias(v + h * eye[j]) + bias(v))
+                      / (h * h) for j in range(m.nv)] for s in spins]).transpose(0, 2, 1)
+    top = np.abs(full).max()
+    off = ~related[spins][:, None, :].repeat(m.nv, axis=1)
+    assert off.any() and np.abs(full[off]).max() <= 1e-12 * top and not H[off].any()
+    assert np.allclose(H[~off], full[~off], rtol=0, atol=1e-12 * top)

@@ -214,7 +214,12 @@ def bias_velocity_hessian(cdt: CompiledDriveTrain, q: np.ndarray, v: np.ndarray,
     second differences are exact at any step; ``v`` only fixes where they are taken). The linearisation about the
     start speed v0 holds G(v0); with the spins' speeds moved by a (a grid fault: the high-speed shaft's by 10 %) the
     bias differs from it by a^T Gamma a + 2 a^T Gamma b (b the other DOFs' speed deviation, Gamma = G_s / 2 per s),
-    which ``transient.angle_follow.SpinSpeedTerms`` adds. Cost: nv (len(dofs) + 1) + len(dofs) + 1 ``mj_rne`` calls."""
+    which ``transient.angle_follow.SpinSpeedTerms`` adds. Only the columns j on a common path to the root with s
+    (``tree_related``) are differenced: a body's bias force is quadratic in the speeds of the DOFs on its own path, so the
+    others are zero (on NREL 5 MW 7.6 of 247 a spin; at a random pose and speed of five shipped models their differences
+    read at most 1.4e-14 of the largest entry, round-off that ``SpinSpeedTerms`` drops below 1e-12). Cost: the related
+    pairs + their columns + len(dofs) + 1 ``mj_rne`` calls (nv (len(dofs) + 1) + len(dofs) + 1 before: about 0.2 CPU-s
+    a pose on NREL, five poses a run)."""
     m = cdt.model
     d = mujoco.MjData(m)
     d.qpos[:] = np.asarray(q, float)
@@ -232,14 +237,28 @@ def bias_velocity_hessian(cdt: CompiledDriveTrain, q: np.ndarray, v: np.ndarray,
     v = np.asarray(v, float)
     b0 = bias(v)
     eye = np.eye(nv)
-    bj = np.array([bias(v + h * eye[j]) for j in range(nv)])
-    H = np.empty((len(dofs), nv, nv))
+    related = tree_related(m)
+    cols = [np.flatnonzero(related[s]) for s in dofs]
+    bj = {j: bias(v + h * eye[j]) for j in sorted(set(np.concatenate(cols + [np.zeros(0, int)]).tolist()))}
+    H = np.zeros((len(dofs), nv, nv))
     for i, s in enumerate(dofs):
         vs = v + h * eye[s]
         bs = bias(vs)
-        for j in range(nv):
+        for j in cols[i]:
             H[i, :, j] = (bias(vs + h * eye[j]) - bs - bj[j] + b0) / (h * h)
     return H
+
+
+def tree_related(m: mujoco.MjModel) -> np.ndarray:
+    """(nv, nv) bool: DOFs s and j lie on one path to the root of MuJoCo's kinematic tree (one is the other or among its
+    ancestors, ``dof_parentid``)."""
+    out = np.eye(m.nv, dtype=bool)
+    for j in range(m.nv):
+        k = m.dof_parentid[j]
+        while k >= 0:
+            out[j, k] = out[k, j] = True
+            k = m.dof_parentid[k]
+    return out
 
 
 MASS_STEP = 1e-6  # m (rad) of the central differences of the mass matrix in the pose (M is smooth: trig in the angles)
@@ -359,4 +378,4 @@ def periodic_terms(cdt: CompiledDriveTrain, q0: np.ndarray, v0: np.ndarray, f: n
 
 
 __all__ = ["FIELDS", "PeriodicTerms", "TurningTerms", "bias_velocity_hessian", "mass_pose_derivative", "mujoco_rk4", "periodic_terms", "qacc",
-           "reference", "spring_terms", "tendon_jacobians", "turning_terms"]
+           "reference", "spring_terms", "tendon_jacobians", "tree_related", "turning_terms"]

@@ -336,18 +336,25 @@ def _harmonics(at, na: int, ns: int, nv: int, roundoff: float = SPIN_ROUNDOFF):
     largest dropped: the nonzero entries (s, r, c), their values at the start and their harmonics (na, entries)."""
     base = at(np.zeros(na)) if ns else np.zeros((0, nv, nv))
     d = 2 * np.pi * np.arange(INERTIA_SAMPLES) / INERTIA_SAMPLES
-    cos, sin = np.zeros((na,) + base.shape), np.zeros((na,) + base.shape)
-    for i in range(na if ns else 0):  # first harmonics of each turning angle (a carrier's Coriolis terms)
-        X = np.array([base] + [at(np.where(np.arange(na) == i, dj, 0.0)) for dj in d[1:]])
+    turned = [[at(np.where(np.arange(na) == i, dj, 0.0)) for dj in d[1:]] for i in range(na if ns else 0)]
+    # the harmonics on the entries nonzero in some pose only (hundreds of the 42 x 247 x 247 on NREL 5 MW: the dense
+    # tensors' passes were half of the fit's CPU)
+    nz = base != 0
+    for X in (X for row in turned for X in row):
+        nz |= X != 0
+    s, r, c = np.nonzero(nz)
+    b = base[s, r, c].astype(float)
+    cos, sin = np.zeros((na, len(s))), np.zeros((na, len(s)))
+    for i, row in enumerate(turned):  # first harmonics of each turning angle (a carrier's Coriolis terms)
+        X = np.array([b] + [Y[s, r, c] for Y in row])
         cos[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.cos(d), X, axes=1)
         sin[i] = 2 / INERTIA_SAMPLES * np.tensordot(np.sin(d), X, axes=1)
-    top = max(np.abs(base).max(initial=0.0), np.abs(cos).max(initial=0.0), np.abs(sin).max(initial=0.0))
-    for X in (base, cos, sin):
+    top = max(np.abs(b).max(initial=0.0), np.abs(cos).max(initial=0.0), np.abs(sin).max(initial=0.0))
+    for X in (b, cos, sin):
         X[np.abs(X) < roundoff * top] = 0.0
-    nz = (base != 0) | (cos != 0).any(axis=0) | (sin != 0).any(axis=0)
-    s, r, c = np.nonzero(nz)
-    return (base[s, r, c].astype(float), np.ascontiguousarray(cos[:, s, r, c]).reshape(na, len(s)),
-            np.ascontiguousarray(sin[:, s, r, c]).reshape(na, len(s)), (s, r, c))
+    keep = (b != 0) | (cos != 0).any(axis=0) | (sin != 0).any(axis=0)
+    return (b[keep], np.ascontiguousarray(cos[:, keep]), np.ascontiguousarray(sin[:, keep]),
+            (s[keep], r[keep], c[keep]))
 
 
 @numba.njit(cache=True)
