@@ -33,6 +33,17 @@ def test_channel_statistics_in_blocks_equal_numpy():
         assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
     assert st["argmax_abs"][2] == 7777
     assert np.isnan(st["min"][4]) and np.isnan(st["mean"][4]) and st["argmax_abs"][4] == 0
+    # blocks without a non-finite value take the unmasked sums: the same numbers
+    F = rng.normal(size=(10_003, 5))
+    F[7777, 2] = -50.0
+    F[9, 0] = np.nan  # the first block masked, the rest not
+    st = run_mod._channel_statistics(F, rows=1000)
+    for i in range(5):
+        y = F[:, i]
+        assert st["min"][i] == np.nanmin(y) and st["max"][i] == np.nanmax(y)
+        assert st["mean"][i] == pytest.approx(np.nanmean(y), rel=1e-12)
+        assert st["rms"][i] == pytest.approx(np.sqrt(np.nanmean(y * y)), rel=1e-12)
+        assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
 
 
 def test_a_table_written_in_row_groups_reads_back(tmp_path, monkeypatch):

@@ -640,13 +640,18 @@ def _channel_statistics(Y: np.ndarray, rows: int = 32768) -> dict[str, np.ndarra
     for a in range(0, len(Y), rows):
         y = np.asarray(Y[a:a + rows])
         finite = np.isfinite(y)
-        z = np.where(finite, y, 0.0)
-        lo = np.minimum(lo, np.where(finite, y, np.inf).min(axis=0))
-        hi = np.maximum(hi, np.where(finite, y, -np.inf).max(axis=0))
+        if finite.all():  # the usual block: the same sums without the masked copies
+            z, mag = y, np.abs(y)
+            lo, hi = np.minimum(lo, y.min(axis=0)), np.maximum(hi, y.max(axis=0))
+            count += len(y)
+        else:
+            z = np.where(finite, y, 0.0)
+            lo = np.minimum(lo, np.where(finite, y, np.inf).min(axis=0))
+            hi = np.maximum(hi, np.where(finite, y, -np.inf).max(axis=0))
+            count += finite.sum(axis=0)
+            mag = np.where(finite, np.abs(y), -np.inf)
         total += z.sum(axis=0)
         squares += (z * z).sum(axis=0)
-        count += finite.sum(axis=0)
-        mag = np.where(finite, np.abs(y), -np.inf)
         j = mag.argmax(axis=0)
         m = mag[j, np.arange(nc)]
         better = m > best
