@@ -12,18 +12,24 @@ process, side by side:
 - *reduced at f_c*: the roots above f_c held at their quasi-static response (w = -B u / s: the static correction, in the
   stage rows' response to the loads and to the stage forces g, so the stage solve keeps their compliance, and in the
   kept displacements), the others stepped as before, so the state has fewer roots;
-- *3 stages*: the 3-stage rule (order 6, frequency error about (omega h)^6 / 100800: 1.5e-4 at the band edge at
-  1.667e-4 s, where the 2-stage rule's 0.696 % fails the 0.5 % bound) at twice the step, full and reduced;
+- *3 stages*: the 3-stage rule (order 6, frequency error about (omega h)^6 / 100800: 1.35e-4 at 1500 Hz at 1.667e-4
+  s, where the 2-stage rule's 0.724 % there, 0.696 % at the highest in-band mode, fails the 0.5 % bound) at twice the
+  step, full and reduced, and the 2-stage rule at that step beside them (what its errors are where the bound refuses
+  it);
 - *the spin speed terms' part of the step*: the full map at the run's step without them (``lm.spin_terms`` None; its
   difference from the reference is then the equations' own, ``docs/transient.md``); the full map again last, to show the
   timing's noise.
 
-Printed: the roots stepped, µs a step (process time, best of ``--repeat``; the first call compiles or loads the kernels
-and is not counted), CPU-s per DOF per simulated second of the loop alone (247 DOFs; the target 0.003 is for the whole
-process), the refinements and factorisations, and the largest difference of the kept displacements from the reference
-as a share of each DOF's range over the run (DOFs above 1e-6 of the largest range; a proxy of the run's error, not the
-contract's element-scaled metric). Study code, not a scheme: the reduced map's kept states (their own g, the spin
-force at a step's start) see the truncated roots' static part only through the outputs' correction.
+Printed: the block coordinates stepped (the rigid block's and the roots'), µs a step (process time of ``run`` alone,
+the loads evaluated before it; best of ``--repeat``; the first call compiles or loads the kernels and is not counted;
+one BLAS thread, as a run), that as CPU-s per DOF per simulated second (247 DOFs: the map's stepping alone, less than a
+run's loop, which also evaluates the loads and records; the target 0.003 is for the whole process), the refinements and
+factorisations, and the largest difference of the kept displacements from the reference as a share of each DOF's
+range over the run (DOFs above 1e-6 of the largest range; a proxy of the run's error, not the contract's
+element-scaled metric). ``--duration`` is rounded to whole output samples. Study code, not a scheme: the truncated
+roots' static part is in the stage rows' response to the loads, F0 and g only, not to the spin speed terms' force (it
+reaches the stepped roots alone), nor in the kept states' own g and accelerations and the spin force at a step's start,
+which see it only through the outputs' correction.
 """
 
 from __future__ import annotations
@@ -103,6 +109,15 @@ def timed(gm, w0, loop, h: float, duration: float, repeat: int):
 
 
 def main(argv=None) -> int:
+    from threadpoolctl import threadpool_limits
+
+    from mjdrive.transient.run import BLAS_THREADS
+
+    with threadpool_limits(BLAS_THREADS, user_api="blas"):  # as a run (``run_case``)
+        return _main(argv)
+
+
+def _main(argv=None) -> int:
     from mjdrive.description.case import load_case
     from mjdrive.description.loader import load_model
     from mjdrive.transient.gauss_follow import GaussFollowingMap
@@ -115,6 +130,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args(argv)
     cutoffs = [float(x) for x in a.cutoffs.split(",") if x]
+    a.duration = max(1, round(a.duration * OUTPUT_HZ)) / OUTPUT_HZ
     run_mod = importlib.import_module("mjdrive.transient.run")
     case, cdir = load_case(CASE)
     case = case.with_options(duration=max(a.duration, 0.4), bandwidth_hz=BAND_HZ, output_rate_hz=OUTPUT_HZ)
@@ -132,7 +148,8 @@ def main(argv=None) -> int:
           f"output {OUTPUT_HZ:g} Hz; budget of the target {TARGET * nv:.3f} CPU-s per simulated second = "
           f"{1e6 * TARGET * nv * h:.1f} us a step at {h:.4g} s, {2e6 * TARGET * nv * h:.1f} at {2 * h:.4g} s")
     rows = [("reference: full, 2 stages", None, 2, h / 4)]
-    rows += [("full, 2 stages", None, 2, h), ("full, 3 stages", None, 3, 2 * h)]
+    rows += [("full, 2 stages", None, 2, h), ("full, 3 stages", None, 3, 2 * h),
+             ("full, 2 stages at twice the step", None, 2, 2 * h)]
     rows += [(f"reduced at {fc:g} Hz, {st} stages", fc, st, hh) for fc in cutoffs for st, hh in ((2, h), (3, 2 * h))]
     out, ref = [], None
     for label, fc, st, hh in rows:
@@ -151,9 +168,9 @@ def main(argv=None) -> int:
     big = span > 1e-6 * span.max()
     for label, nw, hh, us, E, stats in out:
         diff = f"{(np.abs(E - ref).max(axis=0)[big] / span[big]).max():.3g}"
-        print(f"{label:42s} roots {nw:3d}  h {hh:.4g} s  {us:7.1f} us a step  loop {us / (1e6 * hh * nv):.5f} "
-              f"CPU-s/DOF/s  refinements {stats[0] / round(a.duration / hh):.2f} a step, factorisations {stats[1]}  "
-              f"displacements {diff} of their range")
+        print(f"{label:42s} coordinates {nw:3d}  h {hh:.4g} s  {us:7.1f} us a step  "
+              f"stepping {us / (1e6 * hh * nv):.5f} CPU-s/DOF/s  refinements {stats[0] / round(a.duration / hh):.2f} "
+              f"a step, factorisations {stats[1]}  displacements {diff} of their range")
     return 0
 
 

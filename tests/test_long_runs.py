@@ -33,17 +33,20 @@ def test_channel_statistics_in_blocks_equal_numpy():
         assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
     assert st["argmax_abs"][2] == 7777
     assert np.isnan(st["min"][4]) and np.isnan(st["mean"][4]) and st["argmax_abs"][4] == 0
-    # blocks without a non-finite value take the unmasked sums: the same numbers
+    # blocks without a non-finite value take the unmasked sums: the same numbers, to the bit, as the masked path's
     F = rng.normal(size=(10_003, 5))
     F[7777, 2] = -50.0
     F[9, 0] = np.nan  # the first block masked, the rest not
     st = run_mod._channel_statistics(F, rows=1000)
+    masked = run_mod._channel_statistics(np.column_stack([F, np.full(len(F), np.nan)]), rows=1000)  # all masked
     for i in range(5):
         y = F[:, i]
         assert st["min"][i] == np.nanmin(y) and st["max"][i] == np.nanmax(y)
         assert st["mean"][i] == pytest.approx(np.nanmean(y), rel=1e-12)
         assert st["rms"][i] == pytest.approx(np.sqrt(np.nanmean(y * y)), rel=1e-12)
         assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
+    for k in st:
+        assert np.array_equal(st[k], masked[k][:5]), k
 
 
 def test_a_table_written_in_row_groups_reads_back(tmp_path, monkeypatch):
@@ -64,6 +67,7 @@ def test_a_table_is_written_from_its_buffers_without_pandas(tmp_path):
     import subprocess
     import sys
 
+    pytest.importorskip("pandas")  # installed (weio's): what the check is about
     code = ("import sys, numpy as np; from mjdrive.io.files import write_table\n"
             "v = np.arange(60.0).reshape(20, 3) ** 1.5; v[4, 1] = np.nan; v[7, 2] = -np.inf\n"
             f"write_table({str(tmp_path / 't.parquet')!r}, np.arange(20) * 0.5, ['a', 'b', 'c'], v[:, ::-1])\n"
