@@ -18,6 +18,15 @@ from mjdrive.transient import run
 run_mod = importlib.import_module("mjdrive.transient.run")
 
 
+def _equal_numpy(st, Y, columns) -> None:
+    for i in columns:
+        y = Y[:, i]
+        assert st["min"][i] == np.nanmin(y) and st["max"][i] == np.nanmax(y)
+        assert st["mean"][i] == pytest.approx(np.nanmean(y), rel=1e-12)
+        assert st["rms"][i] == pytest.approx(np.sqrt(np.nanmean(y * y)), rel=1e-12)
+        assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
+
+
 def test_channel_statistics_in_blocks_equal_numpy():
     rng = np.random.default_rng(0)
     Y = rng.normal(size=(10_003, 5))
@@ -25,12 +34,7 @@ def test_channel_statistics_in_blocks_equal_numpy():
     Y[:, 4] = np.nan
     Y[7777, 2] = -50.0
     st = run_mod._channel_statistics(Y, rows=1000)
-    for i in range(4):
-        y = Y[:, i]
-        assert st["min"][i] == np.nanmin(y) and st["max"][i] == np.nanmax(y)
-        assert st["mean"][i] == pytest.approx(np.nanmean(y), rel=1e-12)
-        assert st["rms"][i] == pytest.approx(np.sqrt(np.nanmean(y * y)), rel=1e-12)
-        assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
+    _equal_numpy(st, Y, range(4))
     assert st["argmax_abs"][2] == 7777
     assert np.isnan(st["min"][4]) and np.isnan(st["mean"][4]) and st["argmax_abs"][4] == 0
     # blocks without a non-finite value take the unmasked sums: the same numbers, to the bit, as the masked path's
@@ -38,13 +42,8 @@ def test_channel_statistics_in_blocks_equal_numpy():
     F[7777, 2] = -50.0
     F[9, 0] = np.nan  # the first block masked, the rest not
     st = run_mod._channel_statistics(F, rows=1000)
+    _equal_numpy(st, F, range(5))
     masked = run_mod._channel_statistics(np.column_stack([F, np.full(len(F), np.nan)]), rows=1000)  # all masked
-    for i in range(5):
-        y = F[:, i]
-        assert st["min"][i] == np.nanmin(y) and st["max"][i] == np.nanmax(y)
-        assert st["mean"][i] == pytest.approx(np.nanmean(y), rel=1e-12)
-        assert st["rms"][i] == pytest.approx(np.sqrt(np.nanmean(y * y)), rel=1e-12)
-        assert st["argmax_abs"][i] == np.nanargmax(np.abs(y))
     for k in st:
         assert np.array_equal(st[k], masked[k][:5]), k
 
