@@ -237,14 +237,13 @@ def bias_velocity_hessian(cdt: CompiledDriveTrain, q: np.ndarray, v: np.ndarray,
     v = np.asarray(v, float)
     b0 = bias(v)
     eye = np.eye(nv)
-    related = tree_related(m)
-    cols = [np.flatnonzero(related[s]) for s in dofs]
-    bj = {j: bias(v + h * eye[j]) for j in sorted(set(np.concatenate(cols + [np.zeros(0, int)]).tolist()))}
+    related = tree_related(m)[np.asarray(dofs, int)]  # (len(dofs), nv)
+    bj = {j: bias(v + h * eye[j]) for j in np.flatnonzero(related.any(axis=0))}
     H = np.zeros((len(dofs), nv, nv))
     for i, s in enumerate(dofs):
         vs = v + h * eye[s]
         bs = bias(vs)
-        for j in cols[i]:
+        for j in np.flatnonzero(related[i]):
             H[i, :, j] = (bias(vs + h * eye[j]) - bs - bj[j] + b0) / (h * h)
     return H
 
